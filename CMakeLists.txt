@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.25)
+project(depth_cuprl LANGUAGES C CXX)
+
+option(DCUPRL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(DCUPRL_BUILD_BENCHMARKS "Build the Google Benchmark programs in tools/bench" ON)
+option(DCUPRL_SANITIZE "AddressSanitizer + UBSan build (links no tcmalloc)" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+add_compile_options(-Wall -Wextra)
+if(DCUPRL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(fcl REQUIRED)
+find_package(assimp REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+# The revision every output records as created_by.
+execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE DCUPRL_GIT_REV OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT DCUPRL_GIT_REV)
+  set(DCUPRL_GIT_REV "unknown")
+endif()
+
+# Torch executables get tcmalloc (see DESIGN.md, performance notes); the sanitizer build must not.
+set(DCUPRL_TCMALLOC /usr/lib/x86_64-linux-gnu/libtcmalloc_minimal.so.4)
+function(dcuprl_link_tcmalloc target)
+  if(NOT DCUPRL_SANITIZE AND EXISTS ${DCUPRL_TCMALLOC})
+    target_link_libraries(${target} PRIVATE ${DCUPRL_TCMALLOC})
+  endif()
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(collect)
+add_subdirectory(tools)
+if(DCUPRL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

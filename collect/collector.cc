@@ -1,0 +1,362 @@
+#include "collect/collector.h"
+
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "collect/world.h"
+#include "core/atomic_file.h"
+#include "core/build_info.h"
+#include "core/config.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/registry.h"
+#include "core/sha256.h"
+#include "core/signals.h"
+#include "core/threads.h"
+
+namespace fs = std::filesystem;
+
+namespace dcuprl {
+
+CollectSettings read_collect_settings(const Config& c) {
+  CollectSettings s;
+  s.flight = read_random_flight_spec(c);
+  s.block_sequences = c.get<int>("collect.block_sequences", s.block_sequences);
+  s.deflate_level = c.get<int>("collect.deflate_level", s.deflate_level);
+  if (s.block_sequences <= 0) throw InputError(c.origin() + ": collect.block_sequences: must be positive");
+  if (s.deflate_level < 0 || s.deflate_level > 9) throw InputError(c.origin() + ": collect.deflate_level: 0..9");
+  return s;
+}
+
+std::vector<std::string> expand_world_names(const std::string& arg) {
+  // procedural:S:N
+  if (arg.rfind("procedural:", 0) == 0) {
+    const std::string rest = arg.substr(11);
+    const size_t colon = rest.find(':');
+    if (colon != std::string::npos) {
+      try {
+        size_t used_s = 0, used_n = 0;
+        const unsigned long long s = std::stoull(rest.substr(0, colon), &used_s);
+        const unsigned long long n = std::stoull(rest.substr(colon + 1), &used_n);
+        if (used_s != colon || used_n != rest.size() - colon - 1 || n == 0) throw std::invalid_argument("");
+        std::vector<std::string> names;
+        for (unsigned long long i = 0; i < n; ++i) names.push_back("procedural:" + std::to_string(s + i));
+        return names;
+      } catch (const std::exception&) {
+        throw InputError("--world " + arg + ": expected procedural:<seed>:<count> with integers, count >= 1");
+      }
+    }
+  }
+  return {arg};
+}
+
+std::pair<int64_t, int64_t> shard_range(int64_t total, int i, int n) {
+  if (n <= 0 || i < 0 || i >= n) throw InputError("--shard " + std::to_string(i) + "/" + std::to_string(n) + ": need 0 <= i < n");
+  return {total * i / n, total * (i + 1) / n};
+}
+
+Sequence fly_sequence(const World& world, const CollectSettings& settings, uint64_t run_seed, int64_t global_index,
+                      int64_t length) {
+  const uint64_t seed = derive_seed(run_seed, "collect.sequence", static_cast<uint64_t>(global_index));
+  const PinholeCamera& cam = world.camera();
+  const size_t pixels = static_cast<size_t>(cam.width) * cam.height;
+  Sequence s;
+  s.name = sequence_name(static_cast<uint64_t>(global_index));
+  s.seed = seed;
+  s.world = world.name();
+  s.world_sha256 = world.sha256();
+  s.camera_K = cam.K();
+  s.width = cam.width;
+  s.height = cam.height;
+  s.rgb.reserve(static_cast<size_t>(length) * pixels * 3);
+  s.depth.reserve(static_cast<size_t>(length) * pixels);
+  EnvState state;
+  reset_env(world, state, seed);
+  RandomFlight flight(settings.flight, derive_seed(seed, "flight"));
+  s.terminated_by = "length";
+  for (int64_t t = 0; t < length; ++t) {
+    s.rgb.resize(s.rgb.size() + pixels * 3);
+    s.depth.resize(s.depth.size() + pixels);
+    world.render(state.vehicle, s.rgb.data() + s.rgb.size() - pixels * 3, s.depth.data() + s.depth.size() - pixels);
+    for (double p : pose7(state.vehicle)) s.pose.push_back(p);
+    s.clearance.push_back(static_cast<float>(state.clearance_m));
+    const BodyVelocity v = flight.next(world, state);
+    s.action.push_back(static_cast<float>(v.forward_m_s));
+    s.action.push_back(static_cast<float>(v.yaw_rate_rad_s));
+    if (t + 1 == length) break;
+    state.time_limit = false;  // collect's length, not the world's episode limit, ends a sequence
+    if (step_env_velocity(world, state, v).crashed) {
+      s.terminated_by = "crash";
+      break;
+    }
+  }
+  return s;
+}
+
+namespace {
+
+std::string block_path(const std::string& out, int64_t block) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "block_%04lld.h5", static_cast<long long>(block));
+  return (fs::path(out + ".d") / name).string();
+}
+
+// Worlds are loaded on first use and shared between workers.
+class WorldCache {
+ public:
+  explicit WorldCache(std::vector<std::string> names) : names_(std::move(names)) {}
+  std::shared_ptr<const World> for_sequence(int64_t global_index) {
+    const std::string& name = names_[static_cast<size_t>(global_index) % names_.size()];
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = worlds_.find(name);
+    if (it != worlds_.end()) return it->second;
+    if (worlds_.size() >= 8) worlds_.clear();  // bounded memory for many-world pretraining sets
+    auto world = World::load(name);
+    worlds_[name] = world;
+    return world;
+  }
+
+ private:
+  std::vector<std::string> names_;
+  std::mutex mutex_;
+  std::map<std::string, std::shared_ptr<const World>> worlds_;
+};
+
+// Flies sequences on worker threads, in index order, a bounded number ahead of the writer.
+class SequenceProducer {
+ public:
+  SequenceProducer(std::vector<int64_t> indices, int threads, size_t max_ahead,
+                   std::function<Sequence(int64_t)> fly)
+      : indices_(std::move(indices)), max_ahead_(max_ahead), fly_(std::move(fly)) {
+    for (int w = 0; w < threads; ++w) workers_.emplace_back([this] { work(); });
+  }
+  ~SequenceProducer() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      abort_ = true;
+    }
+    cv_.notify_all();
+    for (auto& t : workers_) t.join();
+  }
+
+  // The sequence at position k of the index list; throws on worker errors or a stop request.
+  Sequence take(size_t k) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      if (error_) std::rethrow_exception(error_);
+      auto it = done_.find(k);
+      if (it != done_.end()) {
+        Sequence s = std::move(it->second);
+        done_.erase(it);
+        taken_ = k + 1;
+        cv_.notify_all();
+        return s;
+      }
+      if (stop_requested()) throw_if_stop_requested("collect");
+      cv_.wait_for(lock, std::chrono::milliseconds(100));
+    }
+  }
+
+ private:
+  void work() {
+    for (;;) {
+      size_t k;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [&] { return abort_ || error_ || next_ >= indices_.size() || next_ < taken_ + max_ahead_; });
+        if (abort_ || error_ || next_ >= indices_.size() || stop_requested()) return;
+        k = next_++;
+      }
+      try {
+        Sequence s = fly_(indices_[k]);
+        std::lock_guard<std::mutex> lock(mutex_);
+        done_[k] = std::move(s);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (!error_) error_ = std::current_exception();
+      }
+      cv_.notify_all();
+    }
+  }
+
+  std::vector<int64_t> indices_;
+  size_t max_ahead_;
+  std::function<Sequence(int64_t)> fly_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::map<size_t, Sequence> done_;
+  size_t next_ = 0, taken_ = 0;
+  bool abort_ = false;
+  std::exception_ptr error_;
+  std::vector<std::thread> workers_;
+};
+
+// A block file is reusable on --resume when it opens, carries the same configuration and holds exactly
+// the expected sequences, each readable in full.
+bool block_is_complete(const std::string& path, const std::string& config_json, int64_t begin, int64_t end,
+                       int64_t* frames, int64_t* crashed) {
+  try {
+    SequencesReader reader(path);
+    if (reader.header().config_json != config_json) {
+      throw InputError(path + ": written with another configuration; remove it or use another --out");
+    }
+    std::vector<std::string> expected;
+    for (int64_t i = begin; i < end; ++i) expected.push_back(sequence_name(static_cast<uint64_t>(i)));
+    if (reader.names() != expected) return false;
+    for (const std::string& name : expected) {
+      Sequence s = reader.read(name);
+      *frames += static_cast<int64_t>(s.frames());
+      *crashed += s.terminated_by == "crash";
+    }
+    return true;
+  } catch (const InputError& e) {
+    if (std::string(e.what()).find("another configuration") != std::string::npos) throw;
+    spdlog::warn("{}: incomplete or unreadable block, collecting it again ({})", path, e.what());
+    return false;
+  }
+}
+
+}  // namespace
+
+CollectSummary run_collect(const CollectSettings& settings, const CollectRequest& req, const std::string& config_json) {
+  if (req.sequences <= 0) throw InputError("--sequences must be positive");
+  if (req.length <= 0) throw InputError("--length must be positive");
+  if (req.out.empty()) throw InputError("--out is required");
+  const auto [begin, end] = shard_range(req.sequences, req.shard_index, req.shard_count);
+  WorldCache worlds(expand_world_names(req.world));
+  auto first_world = worlds.for_sequence(begin);  // fails early on a bad world
+
+  nlohmann::json file_config = nlohmann::json::parse(config_json);
+  file_config["world"] = req.world;
+  file_config["seed"] = req.seed;
+  file_config["sequences"] = req.sequences;
+  file_config["length"] = req.length;
+  const std::string header_config = file_config.dump();
+
+  CollectSummary summary;
+  summary.out = req.out;
+  if (fs::exists(req.out)) {
+    if (!req.resume) throw InputError(req.out + ": already exists; pass --resume to check and keep it, or remove it");
+    SequencesReader existing(req.out);
+    if (existing.header().config_json != header_config) {
+      throw InputError(req.out + ": written with another configuration; remove it or use another --out");
+    }
+    summary.already_complete = true;
+    summary.sequences = static_cast<int64_t>(existing.names().size());
+    for (const auto& name : existing.names()) summary.frames += static_cast<int64_t>(existing.frames(name));
+    summary.sha256 = sha256_file(req.out);
+    return summary;
+  }
+  if (fs::exists(req.out + ".d") && !req.resume) {
+    throw InputError(req.out + ".d: an interrupted collect left blocks here; pass --resume to continue, or remove it");
+  }
+
+  Registry registry(req.registry_path);
+  const int64_t run_id = registry.start_run("collect", req.out, header_config, req.resume);
+  const auto started = std::chrono::steady_clock::now();
+  try {
+    SequencesHeader header;
+    header.camera_K = first_world->camera().K();
+    header.image_width = first_world->camera().width;
+    header.image_height = first_world->camera().height;
+    header.dt_s = first_world->spec().vehicle.dt_s;
+    header.far_m = first_world->camera().far_m;
+    header.config_json = header_config;
+    header.created_by = git_revision();
+
+    // Blocks are numbered by global index, so shards and resumes agree on their contents.
+    const int64_t B = settings.block_sequences;
+    struct Block {
+      int64_t id, begin, end;
+    };
+    std::vector<Block> pending, all;
+    int64_t done_frames = 0, done_sequences = 0;
+    for (int64_t b = begin / B; b * B < end; ++b) {
+      Block block{b, std::max(begin, b * B), std::min(end, (b + 1) * B)};
+      all.push_back(block);
+      const std::string path = block_path(req.out, b);
+      if (req.resume && fs::exists(path) &&
+          block_is_complete(path, header_config, block.begin, block.end, &done_frames, &summary.crashed)) {
+        done_sequences += block.end - block.begin;
+        continue;
+      }
+      pending.push_back(block);
+    }
+    if (done_sequences > 0) spdlog::info("resuming: {} of {} sequences already collected", done_sequences, end - begin);
+
+    std::vector<int64_t> indices;
+    for (const Block& block : pending) {
+      for (int64_t i = block.begin; i < block.end; ++i) indices.push_back(i);
+    }
+    const int threads = thread_budget();
+    Progress progress("collect " + req.out, static_cast<uint64_t>(end - begin), "seq",
+                      static_cast<uint64_t>(done_sequences));
+    int64_t new_frames = 0;
+    {
+      SequenceProducer producer(indices, threads, static_cast<size_t>(2 * threads), [&](int64_t i) {
+        return fly_sequence(*worlds.for_sequence(i), settings, req.seed, i, req.length);
+      });
+      size_t k = 0;
+      for (const Block& block : pending) {
+        PartialFile file(block_path(req.out, block.id));
+        SequencesWriter writer(file.partial_path(), header, settings.deflate_level);
+        for (int64_t i = block.begin; i < block.end; ++i, ++k) {
+          Sequence s = producer.take(k);
+          new_frames += static_cast<int64_t>(s.frames());
+          summary.crashed += s.terminated_by == "crash";
+          writer.write(s);
+          progress.advance(1);
+        }
+        writer.close();
+        file.commit();
+        throw_if_stop_requested("collect");
+      }
+    }
+    progress.finish();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+    // Assemble the output from the blocks (chunks are copied, not recompressed).
+    {
+      PartialFile file(req.out);
+      SequencesWriter writer(file.partial_path(), header, settings.deflate_level);
+      for (const Block& block : all) {
+        SequencesReader reader(block_path(req.out, block.id));
+        for (const std::string& name : reader.names()) writer.copy_from(reader, name);
+      }
+      writer.close();
+      file.commit();
+    }
+    fs::remove_all(req.out + ".d");
+
+    summary.sequences = end - begin;
+    summary.frames = done_frames + new_frames;
+    summary.seconds = seconds;
+    summary.frames_per_s = seconds > 0 ? static_cast<double>(new_frames) / seconds : 0;
+    summary.sha256 = sha256_file(req.out);
+    registry.add_artifact(run_id, {"sequences", req.out, summary.sha256, static_cast<int64_t>(fs::file_size(req.out))});
+    registry.add_metric(run_id, 0, "sequences", static_cast<double>(summary.sequences));
+    registry.add_metric(run_id, 0, "frames", static_cast<double>(summary.frames));
+    registry.add_metric(run_id, 0, "crashed_sequences", static_cast<double>(summary.crashed));
+    registry.add_metric(run_id, 0, "frames_per_s", summary.frames_per_s);
+    registry.finish_run(run_id, "finished");
+  } catch (const Interrupted&) {
+    registry.finish_run(run_id, "interrupted");
+    throw;
+  } catch (...) {
+    registry.finish_run(run_id, "failed");
+    throw;
+  }
+  return summary;
+}
+
+}  // namespace dcuprl

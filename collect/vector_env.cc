@@ -1,0 +1,39 @@
+#include "collect/vector_env.h"
+
+#include "core/error.h"
+
+namespace dcuprl {
+
+VectorEnv::VectorEnv(std::shared_ptr<const World> world, int num_envs, int threads)
+    : world_(std::move(world)),
+      states_(static_cast<size_t>(num_envs)),
+      results_(static_cast<size_t>(num_envs)),
+      frame_pixels_(static_cast<size_t>(world_->camera().width) * world_->camera().height),
+      rgb_(static_cast<size_t>(num_envs) * frame_pixels_ * 3),
+      depth_(static_cast<size_t>(num_envs) * frame_pixels_),
+      pool_(threads) {
+  if (num_envs <= 0) throw InputError("VectorEnv: the number of environments must be positive");
+}
+
+void VectorEnv::reset(const std::vector<int>& envs, const std::vector<uint64_t>& episode_seeds) {
+  if (envs.size() != episode_seeds.size()) throw RunError("VectorEnv::reset: one seed per environment");
+  pool_.parallel_for(envs.size(), [&](size_t k, int) {
+    const int i = envs[k];
+    reset_env(*world_, states_.at(static_cast<size_t>(i)), episode_seeds[k]);
+    results_[static_cast<size_t>(i)] = StepResult{0, false, false, states_[static_cast<size_t>(i)].clearance_m};
+    world_->render(states_[static_cast<size_t>(i)].vehicle, rgb_.data() + static_cast<size_t>(i) * frame_pixels_ * 3,
+                   depth_.data() + static_cast<size_t>(i) * frame_pixels_);
+  });
+}
+
+void VectorEnv::step(const std::vector<float>& actions) {
+  if (actions.size() != states_.size() * 2) throw RunError("VectorEnv::step: expected [N,2] actions");
+  pool_.parallel_for(states_.size(), [&](size_t i, int) {
+    EnvState& s = states_[i];
+    if (s.done()) return;
+    results_[i] = step_env(*world_, s, actions[2 * i], actions[2 * i + 1]);
+    world_->render(s.vehicle, rgb_.data() + i * frame_pixels_ * 3, depth_.data() + i * frame_pixels_);
+  });
+}
+
+}  // namespace dcuprl

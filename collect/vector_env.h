@@ -1,0 +1,42 @@
+// N environments over one shared World, stepped in lockstep on a worker pool: a batch of actions in, a
+// batch of frames (contiguous [N,H,W,3] RGB and [N,H,W] depth) out, so networks can run batched. Each
+// instance owns its random streams, so an episode's result does not depend on its batch neighbours.
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "collect/env.h"
+#include "core/threads.h"
+
+namespace dcuprl {
+
+class VectorEnv {
+ public:
+  VectorEnv(std::shared_ptr<const World> world, int num_envs, int threads);
+
+  int size() const { return static_cast<int>(states_.size()); }
+  const World& world() const { return *world_; }
+
+  // Resets the listed instances and renders their first frames.
+  void reset(const std::vector<int>& envs, const std::vector<uint64_t>& episode_seeds);
+  // actions: [N,2] normalised; instances whose episode has ended are left as they are.
+  void step(const std::vector<float>& actions);
+
+  const EnvState& state(int i) const { return states_[static_cast<size_t>(i)]; }
+  const StepResult& last_step(int i) const { return results_[static_cast<size_t>(i)]; }
+  const uint8_t* rgb(int i) const { return rgb_.data() + static_cast<size_t>(i) * frame_pixels_ * 3; }
+  const float* depth(int i) const { return depth_.data() + static_cast<size_t>(i) * frame_pixels_; }
+  const std::vector<uint8_t>& rgb_batch() const { return rgb_; }
+  const std::vector<float>& depth_batch() const { return depth_; }
+
+ private:
+  std::shared_ptr<const World> world_;
+  std::vector<EnvState> states_;
+  std::vector<StepResult> results_;
+  size_t frame_pixels_;
+  std::vector<uint8_t> rgb_;
+  std::vector<float> depth_;
+  WorkerPool pool_;
+};
+
+}  // namespace dcuprl

@@ -1,0 +1,106 @@
+#include "collect/world_spec.h"
+
+#include <cmath>
+
+#include "core/config.h"
+#include "core/error.h"
+
+namespace dcuprl {
+namespace {
+
+Eigen::Vector3d vec3(const Config& c, const std::string& key, const Eigen::Vector3d& fallback) {
+  std::vector<double> v = c.get<std::vector<double>>(key, {fallback.x(), fallback.y(), fallback.z()});
+  if (v.size() != 3) throw InputError(c.origin() + ": " + key + ": expected a list of 3 numbers");
+  return {v[0], v[1], v[2]};
+}
+
+void require_positive(const Config& c, const std::string& key, double value) {
+  if (!(value > 0) || !std::isfinite(value)) {
+    throw InputError(c.origin() + ": " + key + ": must be a positive number, found " + std::to_string(value));
+  }
+}
+
+}  // namespace
+
+void read_world_settings(const Config& c, WorldSpec& spec) {
+  SpawnSpec& s = spec.spawn;
+  s.position = vec3(c, "spawn.position", s.position);
+  s.yaw_rad = c.get<double>("spawn.yaw_rad", s.yaw_rad);
+  s.position_noise_m = c.get<double>("spawn.position_noise_m", s.position_noise_m);
+  s.yaw_noise_rad = c.get<double>("spawn.yaw_noise_rad", s.yaw_noise_rad);
+  s.min_clearance_m = c.get<double>("spawn.min_clearance_m", s.min_clearance_m);
+
+  CameraSpec& cam = spec.camera;
+  cam.width = c.get<int>("camera.width", cam.width);
+  cam.height = c.get<int>("camera.height", cam.height);
+  cam.hfov_deg = c.get<double>("camera.hfov_deg", cam.hfov_deg);
+  cam.far_m = c.get<double>("camera.far_m", cam.far_m);
+  if (cam.width <= 0 || cam.height <= 0 || cam.width % 8 != 0) {
+    throw InputError(c.origin() + ": camera.width/height: must be positive, width a multiple of 8");
+  }
+  if (!(cam.hfov_deg > 1 && cam.hfov_deg < 179)) throw InputError(c.origin() + ": camera.hfov_deg: must be in (1, 179)");
+  require_positive(c, "camera.far_m", cam.far_m);
+
+  VehicleSpec& v = spec.vehicle;
+  v.altitude_m = c.get<double>("vehicle.altitude_m", v.altitude_m);
+  v.max_linear_m_s = c.get<double>("vehicle.max_linear_m_s", v.max_linear_m_s);
+  v.max_yaw_rate_rad_s = c.get<double>("vehicle.max_yaw_rate_rad_s", v.max_yaw_rate_rad_s);
+  v.dt_s = c.get<double>("vehicle.dt_s", v.dt_s);
+  v.substep_m = c.get<double>("vehicle.substep_m", v.substep_m);
+  v.actuation_noise = c.get<double>("vehicle.actuation_noise", v.actuation_noise);
+  v.collision_box_m = vec3(c, "vehicle.collision_box_m", v.collision_box_m);
+  require_positive(c, "vehicle.dt_s", v.dt_s);
+  require_positive(c, "vehicle.substep_m", v.substep_m);
+
+  RewardSpec& r = spec.reward;
+  r.kind = c.get<std::string>("reward.kind", r.kind);
+  if (r.kind != "paper" && r.kind != "coverage") {
+    throw InputError(c.origin() + ": reward.kind: expected paper or coverage, found '" + r.kind + "'");
+  }
+  r.step_reward = c.get<double>("reward.step", r.step_reward);
+  r.crash_reward = c.get<double>("reward.crash", r.crash_reward);
+  r.crash_clearance_m = c.get<double>("reward.crash_clearance_m", r.crash_clearance_m);
+  r.coverage_reward = c.get<double>("reward.coverage_per_cell", r.coverage_reward);
+  r.coverage_cell_m = c.get<double>("reward.coverage_cell_m", r.coverage_cell_m);
+  require_positive(c, "reward.coverage_cell_m", r.coverage_cell_m);
+
+  RenderSpec& rs = spec.render;
+  rs.ambient = c.get<double>("render.ambient", rs.ambient);
+  rs.light_dir = vec3(c, "render.light_dir", rs.light_dir).normalized();
+  rs.sky_horizon = vec3(c, "render.sky_horizon", rs.sky_horizon);
+  rs.sky_zenith = vec3(c, "render.sky_zenith", rs.sky_zenith);
+
+  spec.max_steps = c.get<int>("episode.max_steps", spec.max_steps);
+  if (spec.max_steps <= 0) throw InputError(c.origin() + ": episode.max_steps: must be positive");
+}
+
+WorldSpec parse_world_spec(const Config& c, const std::string& folder) {
+  WorldSpec spec;
+  spec.folder = folder;
+  spec.source = c.origin();
+  const std::string format = c.require<std::string>("format");
+  if (format != "dcuprl.world") throw InputError(c.origin() + ": format: expected dcuprl.world, found " + format);
+  const int version = c.require<int>("version");
+  if (version != 1) throw InputError(c.origin() + ": version: expected 1, found " + std::to_string(version));
+  spec.name = c.require<std::string>("name");
+  const size_t n = c.list_size("meshes");
+  if (n == 0) throw InputError(c.origin() + ": meshes: a world needs at least one mesh");
+  for (size_t i = 0; i < n; ++i) {
+    const std::string p = "meshes[" + std::to_string(i) + "].";
+    MeshEntry m;
+    m.file = c.require<std::string>(p + "file");
+    m.name = c.get<std::string>(p + "name", m.file);
+    m.texture = c.get<std::string>(p + "texture", "");
+    m.obstacle = c.get<bool>(p + "obstacle", false);
+    m.position = vec3(c, p + "position", m.position);
+    m.yaw_rad = c.get<double>(p + "yaw_deg", 0.0) * M_PI / 180.0;
+    m.scale = c.get<double>(p + "scale", 1.0);
+    require_positive(c, p + "scale", m.scale);
+    spec.meshes.push_back(m);
+  }
+  read_world_settings(c, spec);
+  c.check_all_keys_known();
+  return spec;
+}
+
+}  // namespace dcuprl

@@ -1,0 +1,81 @@
+// Everything a world file (`assets/worlds/<name>/world.yaml`) says, validated: meshes and where they go,
+// spawn and its noise, camera, vehicle, episode limits, reward, lighting. Defaults are the paper's.
+#pragma once
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace dcuprl {
+
+class Config;
+
+struct MeshEntry {
+  std::string name;
+  std::string file;     // relative to the world folder, assimp-loadable (OBJ, glTF, ...)
+  std::string texture;  // optional override of the material's texture, relative to the world folder
+  bool obstacle = false;
+  Eigen::Vector3d position{0, 0, 0};
+  double yaw_rad = 0.0;
+  double scale = 1.0;
+};
+
+struct SpawnSpec {
+  Eigen::Vector3d position{3.6, -2.6, 2.0};
+  double yaw_rad = 0.0;
+  double position_noise_m = 0.2;    // radius of the uniform disc
+  double yaw_noise_rad = M_PI;      // uniform in +-this
+  double min_clearance_m = 0.92;    // spawns are redrawn until clear
+};
+
+struct CameraSpec {
+  int width = 160, height = 128;
+  double hfov_deg = 90.0;
+  double far_m = 100.0;
+};
+
+struct VehicleSpec {
+  double altitude_m = 2.0;
+  double max_linear_m_s = 0.22;
+  double max_yaw_rate_rad_s = 0.25;
+  double dt_s = 0.2;
+  double substep_m = 0.01;          // crash checks at least this often along the path
+  double actuation_noise = 0.05;    // sigma, normalised action units
+  Eigen::Vector3d collision_box_m{0.47, 0.47, 0.09};
+};
+
+struct RewardSpec {
+  std::string kind = "paper";       // paper | coverage
+  double step_reward = 0.01;
+  double crash_reward = -1.0;
+  double crash_clearance_m = 0.62;  // the paper's c_o
+  double coverage_reward = 0.0;     // per new cell (kind: coverage)
+  double coverage_cell_m = 0.5;
+};
+
+struct RenderSpec {
+  double ambient = 0.35;
+  Eigen::Vector3d light_dir{0.45, 0.3, 0.84};  // towards the light
+  Eigen::Vector3d sky_horizon{0.80, 0.86, 0.93};
+  Eigen::Vector3d sky_zenith{0.35, 0.55, 0.85};
+};
+
+struct WorldSpec {
+  std::string name;
+  std::string folder;  // where relative paths start; empty for procedural worlds
+  std::string source;  // the world file, or "procedural:<seed>"
+  std::vector<MeshEntry> meshes;
+  SpawnSpec spawn;
+  CameraSpec camera;
+  VehicleSpec vehicle;
+  RewardSpec reward;
+  RenderSpec render;
+  int max_steps = 1000;
+};
+
+// Reads and validates; unknown keys are errors naming the file and the key path.
+WorldSpec parse_world_spec(const Config& world_file, const std::string& folder);
+// Applies defaults and validation to sections other than meshes (shared with procedural worlds).
+void read_world_settings(const Config& config, WorldSpec& spec);
+
+}  // namespace dcuprl

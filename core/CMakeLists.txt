@@ -1,0 +1,8 @@
+add_library(dcuprl_core
+  atomic_file.cc build_info.cc cli.cc config.cc h5.cc progress.cc registry.cc rng.cc sequences_io.cc
+  sha256.cc signals.cc threads.cc)
+target_include_directories(dcuprl_core PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(dcuprl_core PRIVATE DCUPRL_GIT_REV="${DCUPRL_GIT_REV}"
+  DCUPRL_SOURCE_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
+target_link_libraries(dcuprl_core PUBLIC yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11 spdlog::spdlog
+  SQLite::SQLite3 ${HDF5_C_LIBRARIES} Threads::Threads)

@@ -1,0 +1,54 @@
+#include "core/atomic_file.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "core/error.h"
+
+namespace dcuprl {
+
+PartialFile::PartialFile(std::string final_path)
+    : final_path_(std::move(final_path)), partial_path_(final_path_ + ".partial") {
+  make_parent_dirs(final_path_);
+  std::remove(partial_path_.c_str());
+}
+
+PartialFile::~PartialFile() {
+  if (!committed_) std::remove(partial_path_.c_str());
+}
+
+void PartialFile::commit() {
+  int fd = ::open(partial_path_.c_str(), O_RDONLY);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+  if (std::rename(partial_path_.c_str(), final_path_.c_str()) != 0) {
+    throw RunError(final_path_ + ": cannot rename " + partial_path_ + " into place");
+  }
+  committed_ = true;
+}
+
+void write_file_atomically(const std::string& path, const std::string& contents) {
+  PartialFile file(path);
+  {
+    std::ofstream out(file.partial_path(), std::ios::binary);
+    out << contents;
+    if (!out) throw RunError(path + ": write failed");
+  }
+  file.commit();
+}
+
+void make_parent_dirs(const std::string& path) {
+  std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (parent.empty()) return;
+  std::error_code ec;
+  std::filesystem::create_directories(parent, ec);
+  if (ec) throw RunError(parent.string() + ": cannot create directory: " + ec.message());
+}
+
+}  // namespace dcuprl

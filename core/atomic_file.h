@@ -1,0 +1,29 @@
+// Files appear under their final name only when complete: written as `<path>.partial`, renamed on commit.
+// A crash leaves at most a `.partial` that the next run removes or overwrites; the final file is never
+// half-written.
+#pragma once
+#include <string>
+
+namespace dcuprl {
+
+class PartialFile {
+ public:
+  explicit PartialFile(std::string final_path);
+  ~PartialFile();  // removes the partial file unless committed
+  PartialFile(const PartialFile&) = delete;
+  PartialFile& operator=(const PartialFile&) = delete;
+
+  const std::string& partial_path() const { return partial_path_; }
+  const std::string& final_path() const { return final_path_; }
+  void commit();  // fsyncs and renames; throws RunError
+
+ private:
+  std::string final_path_;
+  std::string partial_path_;
+  bool committed_ = false;
+};
+
+void write_file_atomically(const std::string& path, const std::string& contents);
+void make_parent_dirs(const std::string& path);
+
+}  // namespace dcuprl

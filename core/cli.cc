@@ -1,0 +1,53 @@
+#include "core/cli.h"
+
+#include <cstdio>
+
+#include "core/error.h"
+#include "core/signals.h"
+#include "core/threads.h"
+
+namespace dcuprl {
+
+void add_common_options(CLI::App& app, CommonOptions& options, bool with_config) {
+  if (with_config) app.add_option("--config", options.config_path, "YAML profile (assets/configs/*.yaml)");
+  app.add_option("--registry", options.registry_path, "SQLite run registry")->capture_default_str();
+  app.add_option("--threads", options.threads, "thread budget for the whole process (0: all cores)")
+      ->capture_default_str();
+  app.add_flag("--print-config", options.print_config, "print the resolved configuration and exit");
+  app.add_option("--set", options.overrides, "override a config key, e.g. --set collect.length=200");
+}
+
+Config load_config(const CommonOptions& options) {
+  Config config = options.config_path.empty() ? Config() : Config::load_file(options.config_path);
+  for (const std::string& assignment : options.overrides) config.set_override(assignment);
+  int threads = options.threads > 0 ? options.threads : config.get<int>("threads", 0);
+  set_thread_budget(threads);
+  return config;
+}
+
+int run_cli(CLI::App& app, int argc, char** argv, const std::function<void()>& body) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return static_cast<int>(ExitStatus::bad_input);
+  }
+  install_stop_handlers();
+  try {
+    body();
+    return 0;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "%s: %s: %s\n", app.get_name().c_str(),
+                 e.status() == ExitStatus::interrupted ? "interrupted" : "error", e.what());
+    return static_cast<int>(e.status());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: error: %s\n", app.get_name().c_str(), e.what());
+    return static_cast<int>(ExitStatus::failed);
+  }
+}
+
+}  // namespace dcuprl

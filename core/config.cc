@@ -1,0 +1,303 @@
+#include "core/config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdint>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+
+namespace dcuprl {
+
+struct Config::Nodes {
+  YAML::Node root{YAML::NodeType::Map};
+  YAML::Node resolved{YAML::NodeType::Map};
+};
+
+namespace {
+
+struct PathPart {
+  std::string key;  // empty for a list index
+  size_t index = 0;
+};
+
+std::vector<PathPart> split_path(const std::string& path) {
+  std::vector<PathPart> parts;
+  size_t i = 0;
+  while (i < path.size()) {
+    if (path[i] == '.') {
+      ++i;
+      continue;
+    }
+    if (path[i] == '[') {
+      size_t close = path.find(']', i);
+      if (close == std::string::npos) throw std::logic_error("bad config path " + path);
+      parts.push_back({"", std::stoul(path.substr(i + 1, close - i - 1))});
+      i = close + 1;
+      continue;
+    }
+    size_t end = path.find_first_of(".[", i);
+    if (end == std::string::npos) end = path.size();
+    parts.push_back({path.substr(i, end - i), 0});
+    i = end;
+  }
+  return parts;
+}
+
+YAML::Node find_node(const YAML::Node& root, const std::string& path) {
+  YAML::Node node;
+  node.reset(root);
+  for (const PathPart& part : split_path(path)) {
+    if (part.key.empty()) {
+      if (!node.IsSequence() || part.index >= node.size()) return YAML::Node(YAML::NodeType::Undefined);
+      YAML::Node next = node[part.index];
+      node.reset(next);
+    } else {
+      if (!node.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+      const YAML::Node& const_node = node;
+      YAML::Node next = const_node[part.key];
+      if (!next.IsDefined()) return next;
+      node.reset(next);
+    }
+  }
+  return node;
+}
+
+// Walks to `path`, creating maps on the way; list elements must exist already.
+YAML::Node make_node(YAML::Node root, const std::string& path) {
+  YAML::Node node;
+  node.reset(root);
+  for (const PathPart& part : split_path(path)) {
+    YAML::Node next;
+    if (part.key.empty()) {
+      next.reset(node[part.index]);
+    } else {
+      next.reset(node[part.key]);
+    }
+    node.reset(next);
+  }
+  return node;
+}
+
+template <class T>
+const char* type_name() {
+  if constexpr (std::is_same_v<T, bool>) return "true or false";
+  if constexpr (std::is_integral_v<T>) return "an integer";
+  if constexpr (std::is_floating_point_v<T>) return "a number";
+  if constexpr (std::is_same_v<T, std::string>) return "a string";
+  return "a list";
+}
+
+template <class T>
+T convert(const YAML::Node& node, const std::string& origin, const std::string& path) {
+  try {
+    if constexpr (std::is_same_v<T, std::string>) {
+      if (!node.IsScalar()) throw YAML::BadConversion(node.Mark());
+    }
+    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+      // yaml-cpp accepts "2.5" for an int on some versions; be strict.
+      const std::string text = node.Scalar();
+      if (text.find_first_of(".eE") != std::string::npos) throw YAML::BadConversion(node.Mark());
+    }
+    return node.as<T>();
+  } catch (const YAML::Exception&) {
+    std::ostringstream msg;
+    msg << origin << ": " << path;
+    if (node.Mark().line >= 0) msg << " (line " << node.Mark().line + 1 << ")";
+    msg << ": expected " << type_name<T>();
+    if (node.IsScalar()) msg << ", found '" << node.Scalar() << "'";
+    throw InputError(msg.str());
+  }
+}
+
+}  // namespace
+
+Config::Config() : nodes_(std::make_unique<Nodes>()), origin_("<defaults>") {}
+Config::~Config() = default;
+Config::Config(const Config& other)
+    : nodes_(std::make_unique<Nodes>()),
+      origin_(other.origin_),
+      read_paths_(other.read_paths_),
+      allowed_subtrees_(other.allowed_subtrees_) {
+  nodes_->root = YAML::Clone(other.nodes_->root);
+  nodes_->resolved = YAML::Clone(other.nodes_->resolved);
+}
+Config& Config::operator=(const Config& other) {
+  if (this != &other) {
+    Config copy(other);
+    std::swap(nodes_, copy.nodes_);
+    origin_ = other.origin_;
+    read_paths_ = other.read_paths_;
+    allowed_subtrees_ = other.allowed_subtrees_;
+  }
+  return *this;
+}
+
+Config Config::load_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open config file");
+  std::stringstream text;
+  text << in.rdbuf();
+  return from_text(text.str(), path);
+}
+
+Config Config::from_text(const std::string& yaml_text, const std::string& origin) {
+  Config config;
+  config.origin_ = origin;
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(origin + ": not valid YAML (line " + std::to_string(e.mark.line + 1) + "): " + e.msg);
+  }
+  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  if (!root.IsMap()) throw InputError(origin + ": the top level must be a mapping of keys");
+  config.nodes_->root = root;
+  config.nodes_->resolved = YAML::Clone(root);
+  return config;
+}
+
+bool Config::has(const std::string& path) const {
+  YAML::Node node = find_node(nodes_->root, path);
+  return node.IsDefined() && !node.IsNull();
+}
+
+size_t Config::list_size(const std::string& path) const {
+  YAML::Node node = find_node(nodes_->root, path);
+  if (!node.IsDefined() || node.IsNull()) return 0;
+  if (!node.IsSequence()) throw InputError(origin_ + ": " + path + ": expected a list");
+  read_paths_.insert(path);
+  return node.size();
+}
+
+template <class T>
+T Config::get(const std::string& path, const T& fallback) const {
+  read_paths_.insert(path);
+  YAML::Node node = find_node(nodes_->root, path);
+  if (!node.IsDefined() || node.IsNull()) {
+    make_node(nodes_->resolved, path) = fallback;
+    return fallback;
+  }
+  return convert<T>(node, origin_, path);
+}
+
+template <class T>
+T Config::require(const std::string& path) const {
+  read_paths_.insert(path);
+  YAML::Node node = find_node(nodes_->root, path);
+  if (!node.IsDefined() || node.IsNull()) throw InputError(origin_ + ": " + path + ": required key is missing");
+  return convert<T>(node, origin_, path);
+}
+
+#define DCUPRL_CONFIG_TYPE(T)                                             \
+  template T Config::get<T>(const std::string&, const T&) const; \
+  template T Config::require<T>(const std::string&) const;
+DCUPRL_CONFIG_TYPE(bool)
+DCUPRL_CONFIG_TYPE(int)
+DCUPRL_CONFIG_TYPE(int64_t)
+DCUPRL_CONFIG_TYPE(uint64_t)
+DCUPRL_CONFIG_TYPE(double)
+DCUPRL_CONFIG_TYPE(std::string)
+DCUPRL_CONFIG_TYPE(std::vector<double>)
+DCUPRL_CONFIG_TYPE(std::vector<int>)
+DCUPRL_CONFIG_TYPE(std::vector<std::string>)
+#undef DCUPRL_CONFIG_TYPE
+
+void Config::set_override(const std::string& assignment) {
+  size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) throw InputError("--set " + assignment + ": expected KEY=VALUE");
+  const std::string path = assignment.substr(0, eq);
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw InputError("--set " + assignment + ": value is not valid YAML: " + e.msg);
+  }
+  make_node(nodes_->root, path) = value;
+  make_node(nodes_->resolved, path) = YAML::Clone(value);
+}
+
+void Config::allow_subtree(const std::string& path) { allowed_subtrees_.insert(path); }
+
+void Config::check_all_keys_known() const {
+  std::vector<std::string> unknown;
+  auto allowed = [&](const std::string& path) {
+    if (read_paths_.count(path)) return true;
+    for (const std::string& prefix : allowed_subtrees_) {
+      if (path == prefix || path.rfind(prefix + ".", 0) == 0 || path.rfind(prefix + "[", 0) == 0) return true;
+    }
+    return false;
+  };
+  std::function<void(const YAML::Node&, const std::string&)> walk = [&](const YAML::Node& node,
+                                                                       const std::string& path) {
+    if (node.IsMap()) {
+      for (const auto& entry : node) {
+        const std::string key = entry.first.as<std::string>();
+        walk(entry.second, path.empty() ? key : path + "." + key);
+      }
+      return;
+    }
+    if (node.IsSequence()) {
+      bool all_scalars = true;
+      for (const auto& item : node) all_scalars = all_scalars && (item.IsScalar() || item.IsNull());
+      if (!all_scalars) {
+        for (size_t i = 0; i < node.size(); ++i) walk(node[i], path + "[" + std::to_string(i) + "]");
+        return;
+      }
+    }
+    if (!allowed(path)) {
+      std::string msg = origin_ + ": unknown key '" + path + "'";
+      if (node.Mark().line >= 0) msg += " (line " + std::to_string(node.Mark().line + 1) + ")";
+      unknown.push_back(msg);
+    }
+  };
+  walk(nodes_->root, "");
+  if (!unknown.empty()) {
+    std::string msg = unknown.front();
+    if (unknown.size() > 1) msg += " (and " + std::to_string(unknown.size() - 1) + " more)";
+    throw InputError(msg);
+  }
+}
+
+std::string Config::resolved_yaml() const {
+  YAML::Emitter out;
+  out << nodes_->resolved;
+  return std::string(out.c_str()) + "\n";
+}
+
+namespace {
+nlohmann::json to_json(const YAML::Node& node) {
+  if (node.IsMap()) {
+    nlohmann::json obj = nlohmann::json::object();
+    for (const auto& entry : node) obj[entry.first.as<std::string>()] = to_json(entry.second);
+    return obj;
+  }
+  if (node.IsSequence()) {
+    nlohmann::json arr = nlohmann::json::array();
+    for (const auto& item : node) arr.push_back(to_json(item));
+    return arr;
+  }
+  if (!node.IsScalar()) return nullptr;
+  const std::string& s = node.Scalar();
+  if (node.Tag() == "!") return s;  // quoted in the file
+  bool b;
+  if (YAML::convert<bool>::decode(node, b) && (s == "true" || s == "false")) return b;
+  try {
+    size_t used = 0;
+    long long i = std::stoll(s, &used);
+    if (used == s.size()) return i;
+    double d = std::stod(s, &used);
+    if (used == s.size()) return d;
+  } catch (...) {
+  }
+  return s;
+}
+}  // namespace
+
+std::string Config::resolved_json() const { return to_json(nodes_->resolved).dump(); }
+
+}  // namespace dcuprl

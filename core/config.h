@@ -1,0 +1,55 @@
+// A YAML configuration read with validation: every key a program reads is recorded, defaults included,
+// so that `check_all_keys_known()` can reject unknown or misspelt keys by their full path, and
+// `resolved_yaml()` prints the configuration actually in force (`--print-config`).
+//
+// Paths are dotted with list indices: "collect.length", "meshes[2].file". A value of the wrong type is an
+// InputError naming the file, the key path and the line.
+#pragma once
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace dcuprl {
+
+class Config {
+ public:
+  Config();  // empty configuration: every key takes its default
+  ~Config();
+  Config(const Config&);
+  Config& operator=(const Config&);
+
+  static Config load_file(const std::string& path);
+  static Config from_text(const std::string& yaml_text, const std::string& origin);
+
+  const std::string& origin() const { return origin_; }
+  bool has(const std::string& path) const;
+  size_t list_size(const std::string& path) const;  // 0 when absent
+
+  template <class T>
+  T get(const std::string& path, const T& fallback) const;
+  template <class T>
+  T require(const std::string& path) const;
+
+  // Replaces or adds a value from the command line ("collect.length=200"), parsed as YAML.
+  void set_override(const std::string& assignment);
+
+  // Marks a subtree as owned by another program (e.g. rl_train's section read by collect), so its keys
+  // are not reported as unknown here.
+  void allow_subtree(const std::string& path);
+
+  // Throws InputError naming the first key present in the file that no one read.
+  void check_all_keys_known() const;
+
+  std::string resolved_yaml() const;
+  std::string resolved_json() const;
+
+ private:
+  struct Nodes;
+  std::unique_ptr<Nodes> nodes_;
+  std::string origin_;
+  mutable std::set<std::string> read_paths_;
+  std::set<std::string> allowed_subtrees_;
+};
+
+}  // namespace dcuprl

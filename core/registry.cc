@@ -1,0 +1,211 @@
+#include "core/registry.h"
+
+#include <sqlite3.h>
+
+#include "core/atomic_file.h"
+#include "core/build_info.h"
+#include "core/error.h"
+
+namespace dcuprl {
+namespace {
+
+const char* kSchemaV1 = R"sql(
+CREATE TABLE IF NOT EXISTS runs(
+  id INTEGER PRIMARY KEY AUTOINCREMENT, stage TEXT NOT NULL, name TEXT NOT NULL, config_json TEXT,
+  git_rev TEXT, host TEXT, libtorch TEXT, blas TEXT, started_at TEXT, finished_at TEXT, status TEXT);
+CREATE INDEX IF NOT EXISTS runs_stage_name ON runs(stage, name);
+CREATE TABLE IF NOT EXISTS run_inputs(run_id INTEGER NOT NULL REFERENCES runs(id), input_run_id INTEGER,
+  path TEXT, sha256 TEXT);
+CREATE TABLE IF NOT EXISTS metrics(run_id INTEGER NOT NULL REFERENCES runs(id), step INTEGER, key TEXT,
+  value REAL);
+CREATE INDEX IF NOT EXISTS metrics_run_key ON metrics(run_id, key);
+CREATE TABLE IF NOT EXISTS artifacts(run_id INTEGER NOT NULL REFERENCES runs(id), kind TEXT, path TEXT,
+  sha256 TEXT, bytes INTEGER, UNIQUE(run_id, kind, path));
+CREATE TABLE IF NOT EXISTS episodes(run_id INTEGER NOT NULL REFERENCES runs(id), episode INTEGER, seed INTEGER,
+  success INTEGER, crashed INTEGER, steps INTEGER, return REAL, path_length_m REAL, min_clearance_m REAL);
+CREATE TABLE IF NOT EXISTS depth_metrics(run_id INTEGER NOT NULL REFERENCES runs(id), data TEXT,
+  predictor TEXT, split TEXT, scaling TEXT, abs_rel REAL, sq_rel REAL, rmse REAL, rmse_log REAL, a1 REAL,
+  a2 REAL, a3 REAL);
+)sql";
+
+class Statement {
+ public:
+  Statement(sqlite3* db, const std::string& sql, const std::string& path) : path_(path) {
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK) {
+      throw RunError(path + ": sqlite: " + sqlite3_errmsg(db));
+    }
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement& bind(int i, const std::string& v) {
+    sqlite3_bind_text(stmt_, i, v.c_str(), -1, SQLITE_TRANSIENT);
+    return *this;
+  }
+  Statement& bind(int i, int64_t v) {
+    sqlite3_bind_int64(stmt_, i, v);
+    return *this;
+  }
+  Statement& bind(int i, double v) {
+    sqlite3_bind_double(stmt_, i, v);
+    return *this;
+  }
+  bool step() {
+    int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw RunError(path_ + ": sqlite: " + sqlite3_errmsg(sqlite3_db_handle(stmt_)));
+  }
+  std::string text(int col) const {
+    const unsigned char* t = sqlite3_column_text(stmt_, col);
+    return t ? reinterpret_cast<const char*>(t) : "";
+  }
+  int64_t integer(int col) const { return sqlite3_column_int64(stmt_, col); }
+
+ private:
+  sqlite3_stmt* stmt_ = nullptr;
+  std::string path_;
+};
+
+RunRecord read_run(const Statement& s) {
+  RunRecord r;
+  r.id = s.integer(0);
+  r.stage = s.text(1);
+  r.name = s.text(2);
+  r.config_json = s.text(3);
+  r.git_rev = s.text(4);
+  r.host = s.text(5);
+  r.status = s.text(6);
+  r.started_at = s.text(7);
+  r.finished_at = s.text(8);
+  return r;
+}
+
+const char* kRunColumns = "id, stage, name, config_json, git_rev, host, status, started_at, finished_at";
+
+}  // namespace
+
+Registry::Registry(const std::string& path) : path_(path) {
+  make_parent_dirs(path);
+  if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK) {
+    std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw InputError(path + ": cannot open run registry: " + msg);
+  }
+  sqlite3_busy_timeout(db_, 10000);
+  try {
+    exec("PRAGMA journal_mode=WAL;");
+    int version = schema_version();
+    if (version > kRegistrySchemaVersion) {
+      throw InputError(path + ": run registry schema version " + std::to_string(version) +
+                       " is newer than this build's " + std::to_string(kRegistrySchemaVersion));
+    }
+    if (version < kRegistrySchemaVersion) {
+      // Version 0 is an empty file; later versions add their migrations here, one step at a time.
+      exec(std::string("BEGIN;") + kSchemaV1 + "PRAGMA user_version=1; COMMIT;");
+    }
+  } catch (const RunError& e) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw InputError(path + ": not a usable run registry (" + e.what() + ")");
+  } catch (...) {
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw;
+  }
+}
+
+Registry::~Registry() { sqlite3_close(db_); }
+
+void Registry::exec(const std::string& sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+    std::string msg = err ? err : "unknown error";
+    sqlite3_free(err);
+    throw RunError(path_ + ": sqlite: " + msg);
+  }
+}
+
+int Registry::schema_version() const {
+  Statement s(db_, "PRAGMA user_version;", path_);
+  return s.step() ? static_cast<int>(s.integer(0)) : 0;
+}
+
+int64_t Registry::start_run(const std::string& stage, const std::string& name, const std::string& config_json,
+                            bool resume, const std::string& libtorch, const std::string& blas) {
+  if (resume) {
+    Statement find(db_, "SELECT id FROM runs WHERE stage=? AND name=? ORDER BY id DESC LIMIT 1;", path_);
+    find.bind(1, stage).bind(2, name);
+    if (find.step()) {
+      int64_t id = find.integer(0);
+      Statement upd(db_, "UPDATE runs SET status='running', finished_at=NULL, git_rev=?, host=? WHERE id=?;", path_);
+      upd.bind(1, git_revision()).bind(2, host_name()).bind(3, id);
+      upd.step();
+      return id;
+    }
+  }
+  Statement ins(db_,
+                "INSERT INTO runs(stage, name, config_json, git_rev, host, libtorch, blas, started_at, status) "
+                "VALUES(?,?,?,?,?,?,?,?,'running');",
+                path_);
+  ins.bind(1, stage).bind(2, name).bind(3, config_json).bind(4, git_revision()).bind(5, host_name());
+  ins.bind(6, libtorch).bind(7, blas).bind(8, utc_timestamp());
+  ins.step();
+  return sqlite3_last_insert_rowid(db_);
+}
+
+void Registry::finish_run(int64_t run_id, const std::string& status) {
+  Statement s(db_, "UPDATE runs SET status=?, finished_at=? WHERE id=?;", path_);
+  s.bind(1, status).bind(2, utc_timestamp()).bind(3, run_id);
+  s.step();
+}
+
+void Registry::add_metric(int64_t run_id, int64_t step, const std::string& key, double value) {
+  Statement s(db_, "INSERT INTO metrics(run_id, step, key, value) VALUES(?,?,?,?);", path_);
+  s.bind(1, run_id).bind(2, step).bind(3, key).bind(4, value);
+  s.step();
+}
+
+void Registry::add_artifact(int64_t run_id, const ArtifactRecord& a) {
+  Statement s(db_, "INSERT OR REPLACE INTO artifacts(run_id, kind, path, sha256, bytes) VALUES(?,?,?,?,?);", path_);
+  s.bind(1, run_id).bind(2, a.kind).bind(3, a.path).bind(4, a.sha256).bind(5, a.bytes);
+  s.step();
+}
+
+void Registry::add_input(int64_t run_id, int64_t input_run_id, const std::string& path, const std::string& sha256) {
+  Statement s(db_, "INSERT INTO run_inputs(run_id, input_run_id, path, sha256) VALUES(?,?,?,?);", path_);
+  s.bind(1, run_id).bind(2, input_run_id).bind(3, path).bind(4, sha256);
+  s.step();
+}
+
+RunRecord Registry::run(int64_t run_id) const {
+  Statement s(db_, std::string("SELECT ") + kRunColumns + " FROM runs WHERE id=?;", path_);
+  s.bind(1, run_id);
+  if (!s.step()) throw RunError(path_ + ": no run with id " + std::to_string(run_id));
+  return read_run(s);
+}
+
+std::vector<RunRecord> Registry::runs(const std::string& stage) const {
+  std::string sql = std::string("SELECT ") + kRunColumns + " FROM runs";
+  if (!stage.empty()) sql += " WHERE stage=?";
+  Statement s(db_, sql + " ORDER BY id;", path_);
+  if (!stage.empty()) s.bind(1, stage);
+  std::vector<RunRecord> out;
+  while (s.step()) out.push_back(read_run(s));
+  return out;
+}
+
+std::vector<ArtifactRecord> Registry::artifacts(int64_t run_id) const {
+  Statement s(db_, "SELECT kind, path, sha256, bytes FROM artifacts WHERE run_id=? ORDER BY rowid;", path_);
+  s.bind(1, run_id);
+  std::vector<ArtifactRecord> out;
+  while (s.step()) out.push_back({s.text(0), s.text(1), s.text(2), s.integer(3)});
+  return out;
+}
+
+int64_t Registry::run_of_artifact(const std::string& path) const {
+  Statement s(db_, "SELECT run_id FROM artifacts WHERE path=? ORDER BY run_id DESC LIMIT 1;", path_);
+  s.bind(1, path);
+  return s.step() ? s.integer(0) : 0;
+}
+
+}  // namespace dcuprl

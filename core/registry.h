@@ -1,0 +1,57 @@
+// The run registry `runs/registry.sqlite` (DESIGN.md, schema v1): one row per stage run, with its metrics,
+// inputs and artifacts. WAL mode, so readers (reports) never block a writer. A `--resume` continues the
+// same row. Not for network filesystems: shards there write their own registries.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+struct sqlite3;
+
+namespace dcuprl {
+
+constexpr int kRegistrySchemaVersion = 1;
+
+struct RunRecord {
+  int64_t id = 0;
+  std::string stage, name, config_json, git_rev, host, status, started_at, finished_at;
+};
+
+struct ArtifactRecord {
+  std::string kind, path, sha256;
+  int64_t bytes = 0;
+};
+
+class Registry {
+ public:
+  explicit Registry(const std::string& path);  // creates or migrates; throws InputError naming the file
+  ~Registry();
+  Registry(const Registry&) = delete;
+  Registry& operator=(const Registry&) = delete;
+
+  const std::string& path() const { return path_; }
+  int schema_version() const;
+
+  // A new row, or with `resume` the newest row of the same stage and name (its status set back to running).
+  int64_t start_run(const std::string& stage, const std::string& name, const std::string& config_json,
+                    bool resume, const std::string& libtorch = "", const std::string& blas = "");
+  void finish_run(int64_t run_id, const std::string& status);  // finished | failed | interrupted
+
+  void add_metric(int64_t run_id, int64_t step, const std::string& key, double value);
+  void add_artifact(int64_t run_id, const ArtifactRecord& artifact);  // replaces same run, kind, path
+  void add_input(int64_t run_id, int64_t input_run_id, const std::string& path, const std::string& sha256);
+
+  RunRecord run(int64_t run_id) const;
+  std::vector<RunRecord> runs(const std::string& stage = "") const;
+  std::vector<ArtifactRecord> artifacts(int64_t run_id) const;
+  // The newest run that produced an artifact at this path, or 0.
+  int64_t run_of_artifact(const std::string& path) const;
+
+  void exec(const std::string& sql);  // schema work and tests
+
+ private:
+  std::string path_;
+  sqlite3* db_ = nullptr;
+};
+
+}  // namespace dcuprl

@@ -1,0 +1,166 @@
+#include "core/sequences_io.h"
+
+#include <cstdio>
+
+#include "core/error.h"
+#include "core/h5.h"
+
+namespace dcuprl {
+
+std::string sequence_name(uint64_t global_index) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "seq_%06llu", static_cast<unsigned long long>(global_index));
+  return buf;
+}
+
+struct SequencesWriter::Impl {
+  h5::File file;
+  SequencesHeader header;
+  int deflate_level = 1;
+};
+
+SequencesWriter::SequencesWriter(const std::string& path, const SequencesHeader& header, int deflate_level)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->file = h5::File::create(path);
+  impl_->header = header;
+  impl_->deflate_level = deflate_level;
+  hid_t root = impl_->file.id();
+  h5::write_attr(root, "format", std::string(kSequencesFormat));
+  h5::write_attr(root, "version", kSequencesVersion);
+  h5::write_attr(root, "camera_K", std::vector<double>(header.camera_K.begin(), header.camera_K.end()));
+  h5::write_attr(root, "image_width", header.image_width);
+  h5::write_attr(root, "image_height", header.image_height);
+  h5::write_attr(root, "dt", header.dt_s);
+  h5::write_attr(root, "far_m", header.far_m);
+  h5::write_attr(root, "config", header.config_json);
+  h5::write_attr(root, "created_by", header.created_by);
+}
+
+SequencesWriter::~SequencesWriter() = default;
+
+void SequencesWriter::write(const Sequence& s) {
+  const std::string& context = impl_->file.path();
+  const hsize_t T = s.frames(), H = static_cast<hsize_t>(s.height), W = static_cast<hsize_t>(s.width);
+  if (s.rgb.size() != T * H * W * 3 || s.depth.size() != T * H * W || s.pose.size() != T * 7 ||
+      s.action.size() != T * 2) {
+    throw RunError(context + ": " + s.name + ": arrays of inconsistent length");
+  }
+  h5::Handle group = h5::create_group(impl_->file.id(), s.name, context);
+  hid_t g = group.id();
+  h5::write_attr(g, "seed", static_cast<int64_t>(s.seed));
+  h5::write_attr(g, "world", s.world);
+  h5::write_attr(g, "world_sha256", s.world_sha256);
+  h5::write_attr(g, "terminated_by", s.terminated_by);
+  h5::write_attr(g, "camera_K", std::vector<double>(s.camera_K.begin(), s.camera_K.end()));
+  h5::write_attr(g, "image_width", s.width);
+  h5::write_attr(g, "image_height", s.height);
+  const int level = impl_->deflate_level;
+  h5::write_dataset(g, "rgb", s.rgb.data(), {T, H, W, 3}, {{1, H, W, 3}, level, false}, context);
+  // Shuffle groups the bytes of each float, which roughly halves the compressed size of depth.
+  h5::write_dataset(g, "depth", s.depth.data(), {T, H, W}, {{1, H, W}, level, true}, context);
+  h5::write_dataset(g, "pose", s.pose.data(), {T, 7}, {{std::max<hsize_t>(T, 1), 7}, level, true}, context);
+  h5::write_dataset(g, "action", s.action.data(), {T, 2}, {{std::max<hsize_t>(T, 1), 2}, level, true}, context);
+  h5::write_dataset(g, "clearance", s.clearance.data(), {T}, {{std::max<hsize_t>(T, 1)}, level, true}, context);
+}
+
+void SequencesWriter::copy_from(const SequencesReader& reader, const std::string& name) {
+  h5::copy_object(static_cast<hid_t>(reader.file_id()), name, impl_->file.id(), name, impl_->file.path());
+}
+
+void SequencesWriter::close() { impl_->file.close(); }
+
+struct SequencesReader::Impl {
+  h5::File file;
+  SequencesHeader header;
+  std::vector<std::string> names;
+};
+
+SequencesReader::SequencesReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  impl_->file = h5::File::open_read(path);
+  hid_t root = impl_->file.id();
+  if (!h5::has_attr(root, "format")) {
+    throw InputError(path + ": attribute 'format' is missing: expected format \"" + std::string(kSequencesFormat) +
+                     "\" (not a sequences file)");
+  }
+  std::string format = h5::read_attr_string(root, "format", path);
+  if (format != kSequencesFormat) {
+    throw InputError(path + ": format is \"" + format + "\", expected \"" + kSequencesFormat + "\"");
+  }
+  int64_t version = h5::read_attr_int(root, "version", path);
+  if (version != kSequencesVersion) {
+    throw InputError(path + ": " + kSequencesFormat + " version is " + std::to_string(version) + ", expected " +
+                     std::to_string(kSequencesVersion));
+  }
+  SequencesHeader& h = impl_->header;
+  std::vector<double> K = h5::read_attr_doubles(root, "camera_K", path);
+  if (K.size() != 9) throw InputError(path + ": attribute camera_K must hold 9 values");
+  std::copy(K.begin(), K.end(), h.camera_K.begin());
+  h.image_width = h5::read_attr_int(root, "image_width", path);
+  h.image_height = h5::read_attr_int(root, "image_height", path);
+  h.dt_s = h5::read_attr_double(root, "dt", path);
+  h.far_m = h5::read_attr_double(root, "far_m", path);
+  h.config_json = h5::read_attr_string(root, "config", path);
+  h.created_by = h5::read_attr_string(root, "created_by", path);
+  for (const std::string& name : h5::child_names(root, path)) {
+    if (name.rfind("seq_", 0) == 0) impl_->names.push_back(name);
+  }
+}
+
+SequencesReader::~SequencesReader() = default;
+const std::string& SequencesReader::path() const { return impl_->file.path(); }
+const SequencesHeader& SequencesReader::header() const { return impl_->header; }
+const std::vector<std::string>& SequencesReader::names() const { return impl_->names; }
+int64_t SequencesReader::file_id() const { return impl_->file.id(); }
+
+size_t SequencesReader::frames(const std::string& name) const {
+  const std::string context = path() + ": " + name;
+  h5::Handle g = h5::open_group(impl_->file.id(), name, path());
+  std::vector<hsize_t> dims = h5::dataset_dims(g.id(), "clearance", context);
+  if (dims.size() != 1) throw InputError(context + "/clearance: expected rank 1");
+  return dims[0];
+}
+
+Sequence SequencesReader::read(const std::string& name) const {
+  const std::string context = path() + ": " + name;
+  h5::Handle group = h5::open_group(impl_->file.id(), name, path());
+  hid_t g = group.id();
+  Sequence s;
+  s.name = name;
+  s.seed = static_cast<uint64_t>(h5::read_attr_int(g, "seed", context));
+  s.world = h5::read_attr_string(g, "world", context);
+  s.world_sha256 = h5::read_attr_string(g, "world_sha256", context);
+  s.terminated_by = h5::read_attr_string(g, "terminated_by", context);
+  if (h5::has_attr(g, "camera_K")) {
+    std::vector<double> K = h5::read_attr_doubles(g, "camera_K", context);
+    if (K.size() != 9) throw InputError(context + ": attribute camera_K must hold 9 values");
+    std::copy(K.begin(), K.end(), s.camera_K.begin());
+    s.width = h5::read_attr_int(g, "image_width", context);
+    s.height = h5::read_attr_int(g, "image_height", context);
+  } else {
+    s.camera_K = impl_->header.camera_K;
+    s.width = impl_->header.image_width;
+    s.height = impl_->header.image_height;
+  }
+  std::vector<hsize_t> dims;
+  s.clearance = h5::read_dataset<float>(g, "clearance", &dims, context);
+  const hsize_t T = s.clearance.size(), H = static_cast<hsize_t>(s.height), W = static_cast<hsize_t>(s.width);
+  auto expect = [&](const char* field, const std::vector<hsize_t>& got, const std::vector<hsize_t>& want) {
+    if (got != want) {
+      std::string g_s, w_s;
+      for (auto d : got) g_s += (g_s.empty() ? "" : "x") + std::to_string(d);
+      for (auto d : want) w_s += (w_s.empty() ? "" : "x") + std::to_string(d);
+      throw InputError(context + "/" + field + ": shape " + g_s + ", expected " + w_s);
+    }
+  };
+  s.rgb = h5::read_dataset<uint8_t>(g, "rgb", &dims, context);
+  expect("rgb", dims, {T, H, W, 3});
+  s.depth = h5::read_dataset<float>(g, "depth", &dims, context);
+  expect("depth", dims, {T, H, W});
+  s.pose = h5::read_dataset<double>(g, "pose", &dims, context);
+  expect("pose", dims, {T, 7});
+  s.action = h5::read_dataset<float>(g, "action", &dims, context);
+  expect("action", dims, {T, 2});
+  return s;
+}
+
+}  // namespace dcuprl
