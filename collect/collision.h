@@ -11,7 +11,7 @@
 namespace dcuprl {
 
 struct ClearanceQuery {
-  double clearance_m = 0;          // 0 when the point touches a surface
+  double clearance_m = 0;          // within 1e-4 m of 0 when the point touches a surface
   int mesh = -1;                   // index into the world's meshes of the nearest obstacle
   Eigen::Vector3d nearest{0, 0, 0};  // nearest point on that obstacle
 };

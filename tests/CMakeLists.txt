@@ -1,1 +1,23 @@
-# tests
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Unit tests of the libraries.
+add_executable(core_tests
+  core/config_test.cc core/registry_test.cc core/rng_test.cc core/sequences_io_test.cc core/sha256_test.cc
+  core/threads_test.cc)
+target_link_libraries(core_tests PRIVATE dcuprl_core GTest::gtest_main)
+gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(collect_tests
+  collect/collision_test.cc collect/env_test.cc collect/render_test.cc collect/world_test.cc)
+target_link_libraries(collect_tests PRIVATE dcuprl_world GTest::gtest_main assimp::assimp opencv_core opencv_imgcodecs)
+target_compile_definitions(collect_tests PRIVATE DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
+gtest_discover_tests(collect_tests DISCOVERY_TIMEOUT 60)
+
+# Integration tests: the executables, run as a user runs them.
+add_executable(collect_cli_tests collect/collect_cli_test.cc tools/dataset_tools_test.cc cli_runner.cc)
+target_link_libraries(collect_cli_tests PRIVATE dcuprl_world GTest::gtest_main opencv_core opencv_imgcodecs)
+target_compile_definitions(collect_cli_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
+add_dependencies(collect_cli_tests collect dataset_inspect dataset_export dataset_merge world_check)
+gtest_discover_tests(collect_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

@@ -7,3 +7,10 @@ endfunction()
 
 dcuprl_tool(make_world_assets)
 dcuprl_tool(world_check)
+dcuprl_tool(dataset_inspect)
+dcuprl_tool(dataset_export)
+dcuprl_tool(dataset_merge)
+
+if(DCUPRL_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,106 @@
+#include "collect/env.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "collect/vector_env.h"
+#include "test_world.h"
+
+using namespace dcuprl;
+using namespace dcuprl::testing;
+
+namespace {
+std::shared_ptr<const World> open_field(double noise = 0.0) {
+  WorldSpec spec = default_spec("open");
+  spec.vehicle.actuation_noise = noise;
+  spec.spawn.position = {0, 0, 2};
+  return world_of({wall_at(1000.0f)}, spec);
+}
+}  // namespace
+
+TEST(Kinematics, ActionMappingIsThePapers) {
+  const VehicleSpec v;
+  EXPECT_DOUBLE_EQ(velocity_from_action(-1, 0, v).forward_m_s, 0.0);
+  EXPECT_DOUBLE_EQ(velocity_from_action(1, 1, v).forward_m_s, 0.22);
+  EXPECT_DOUBLE_EQ(velocity_from_action(1, 1, v).yaw_rate_rad_s, 0.25);
+  EXPECT_DOUBLE_EQ(velocity_from_action(0, -1, v).forward_m_s, 0.11);
+  EXPECT_DOUBLE_EQ(velocity_from_action(0, -1, v).yaw_rate_rad_s, -0.25);
+  EXPECT_DOUBLE_EQ(velocity_from_action(5, -5, v).forward_m_s, 0.22);  // clamped
+}
+
+TEST(Kinematics, ManyStepsMatchTheClosedFormCircle) {
+  auto world = open_field();
+  EnvState s;
+  s.vehicle = {1.0, -2.0, 2.0, 0.4};
+  s.clearance_m = 900;
+  const double v = 0.22 * 0.75, w = 0.25 * 0.6;  // a0 = 0.5, a1 = 0.6
+  const int steps = 700;
+  for (int i = 0; i < steps; ++i) {
+    step_env(*world, s, 0.5, 0.6);
+  }
+  const double t = steps * 0.2, th0 = 0.4;
+  const double x = 1.0 + v / w * (std::sin(th0 + w * t) - std::sin(th0));
+  const double y = -2.0 - v / w * (std::cos(th0 + w * t) - std::cos(th0));
+  EXPECT_NEAR(s.vehicle.x, x, 1e-9);
+  EXPECT_NEAR(s.vehicle.y, y, 1e-9);
+  EXPECT_NEAR(s.vehicle.yaw, wrap_angle(th0 + w * t), 1e-9);
+  EXPECT_NEAR(s.path_length_m, v * t, 1e-9);
+}
+
+TEST(Kinematics, StraightAndLateralMotionInTheBodyFrame) {
+  const VehicleState s{0, 0, 2, M_PI / 2};  // facing +y
+  VehicleState a = integrate(s, {1.0, 0, 0}, 2.0);
+  EXPECT_NEAR(a.x, 0.0, 1e-12);
+  EXPECT_NEAR(a.y, 2.0, 1e-12);
+  VehicleState b = integrate(s, {0, 1.0, 0}, 2.0);  // left of +y is -x
+  EXPECT_NEAR(b.x, -2.0, 1e-12);
+  EXPECT_NEAR(b.y, 0.0, 1e-12);
+}
+
+TEST(Episode, TimeLimitEndsWithoutCrashAndRewardsEveryStep) {
+  WorldSpec spec = default_spec("open");
+  spec.max_steps = 25;
+  spec.spawn.position = {0, 0, 2};
+  auto world = world_of({wall_at(1000.0f)}, spec);
+  EnvState s;
+  reset_env(*world, s, 11);
+  StepResult r;
+  for (int i = 0; i < 25; ++i) r = step_env(*world, s, -1, 0);
+  EXPECT_TRUE(r.time_limit);
+  EXPECT_FALSE(r.crashed);
+  EXPECT_NEAR(s.episode_return, 0.25, 1e-12);
+  EXPECT_THROW(step_env(*world, s, 0, 0), std::exception);
+}
+
+TEST(Episode, SpawnNoiseIsSeededAndWithinTheDisc) {
+  auto world = open_field();
+  EnvState a, b, c;
+  reset_env(*world, a, 5);
+  reset_env(*world, b, 5);
+  reset_env(*world, c, 6);
+  EXPECT_EQ(a.vehicle.x, b.vehicle.x);
+  EXPECT_EQ(a.vehicle.yaw, b.vehicle.yaw);
+  EXPECT_NE(a.vehicle.x, c.vehicle.x);
+  for (uint64_t seed = 0; seed < 100; ++seed) {
+    reset_env(*world, a, seed);
+    EXPECT_LE(std::hypot(a.vehicle.x, a.vehicle.y), 0.2 + 1e-12);
+    EXPECT_LE(std::abs(a.vehicle.yaw), M_PI);
+  }
+}
+
+TEST(VectorEnv, AnEpisodeIsTheSameAloneAndInABatch) {
+  auto world = World::load("stage1");
+  VectorEnv alone(world, 1, 1), batch(world, 4, 2);
+  alone.reset({0}, {77});
+  batch.reset({0, 1, 2, 3}, {5, 77, 9, 10});
+  for (int t = 0; t < 30; ++t) {
+    const float a0 = 0.3f * static_cast<float>(std::sin(t)), a1 = 0.8f * static_cast<float>(std::cos(0.3 * t));
+    alone.step({a0, a1});
+    batch.step({0.1f, 0.2f, a0, a1, -0.5f, 0.9f, 1.0f, -1.0f});
+  }
+  EXPECT_EQ(alone.state(0).vehicle.x, batch.state(1).vehicle.x);
+  EXPECT_EQ(alone.state(0).vehicle.yaw, batch.state(1).vehicle.yaw);
+  const size_t frame = 160 * 128 * 3;
+  EXPECT_TRUE(std::equal(alone.rgb(0), alone.rgb(0) + frame, batch.rgb(1)));
+}

@@ -1,0 +1,140 @@
+#include "collect/world.h"
+
+#include <gtest/gtest.h>
+
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/scene.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "collect/mesh_primitives.h"
+#include "collect/obj_writer.h"
+#include "core/build_info.h"
+#include "core/error.h"
+
+namespace fs = std::filesystem;
+using namespace dcuprl;
+
+namespace {
+
+std::string world_error(const std::string& name) {
+  try {
+    World::load(name);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A one-mesh world folder: a textured wall in front of the start, written as OBJ.
+fs::path write_small_world(const std::string& folder_name, const std::string& extra_yaml = "",
+                           bool with_texture = true) {
+  fs::path dir = fs::path(DCUPRL_TEST_TMP) / folder_name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  TriangleMesh wall = make_box({0.1f, 0, 2.5f}, {0.2f, 20, 5}, 0, 2);
+  write_obj((dir / "wall.obj").string(), wall, with_texture ? "wall.png" : "");
+  fs::copy_file(fs::path(assets_dir()) / "worlds/stage1/textures/wall_bricks.png", dir / "wall.png");
+  std::ofstream(dir / "world.yaml") << "format: dcuprl.world\nversion: 1\nname: small\nmeshes:\n"
+                                       "  - {name: wall, file: wall.obj, obstacle: true, position: [3, 0, 0]}\n"
+                                       "spawn: {position: [0, 0, 2], yaw_noise_rad: 0, position_noise_m: 0}\n"
+                                    << extra_yaml;
+  return dir;
+}
+
+}  // namespace
+
+TEST(World, Stage1HasTheDesignedObstacles) {
+  auto world = World::load("stage1");
+  int obstacles = 0;
+  for (const auto& m : world->meshes()) obstacles += m.obstacle;
+  EXPECT_EQ(obstacles, 8);  // four walls, four cylinders
+  // Start (3.6, -2.6) to the cylinder axis at (2, -2) minus r = 0.6 (128 facets: within 2e-4 m).
+  const double expected = std::hypot(1.6, 0.6) - 0.6;
+  EXPECT_NEAR(world->clearance({3.6, -2.6, 2.0}).clearance_m, expected, 2e-4);
+  // Inner wall faces at +-4.9 m.
+  EXPECT_NEAR(world->clearance({4.0, 0.0, 2.0}).clearance_m, 0.9, 1e-6);
+  EXPECT_NEAR(world->camera().fx, 80.0, 1e-9);
+  EXPECT_EQ(world->camera().width, 160);
+}
+
+TEST(World, Stage2LeavesPassagesOfAtLeast1_6m) {
+  auto world = World::load("stage2");
+  std::vector<int> ids;
+  for (size_t i = 0; i < world->meshes().size(); ++i) {
+    if (world->meshes()[i].obstacle) ids.push_back(static_cast<int>(i));
+  }
+  EXPECT_GE(ids.size(), 4u + 4u + 8u);
+  for (size_t a = 0; a < ids.size(); ++a) {
+    for (size_t b = a + 1; b < ids.size(); ++b) {
+      const double gap = world->obstacles().mesh_distance(ids[a], ids[b]);
+      EXPECT_TRUE(gap < 1e-3 || gap >= 1.6) << world->meshes()[ids[a]].name << " - " << world->meshes()[ids[b]].name
+                                            << ": " << gap;
+    }
+  }
+}
+
+TEST(World, ProceduralWorldsAreReproducibleAndDistinct) {
+  auto a = World::load("procedural:12"), b = World::load("procedural:12"), c = World::load("procedural:13");
+  EXPECT_EQ(a->sha256(), b->sha256());
+  EXPECT_NE(a->sha256(), c->sha256());
+  ASSERT_EQ(a->meshes().size(), b->meshes().size());
+  EXPECT_EQ(a->meshes().back().positions, b->meshes().back().positions);
+  const auto& sp = a->spec().spawn;
+  EXPECT_GE(a->clearance(sp.position).clearance_m, 1.6 - 1e-6);
+}
+
+TEST(World, LoadsGltfThroughAssimp) {
+  fs::path dir = write_small_world("gltf_world");
+  // Convert the OBJ to glTF 2 with assimp's exporter, then point the world at the glTF file.
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFile((dir / "wall.obj").string(), 0);
+  ASSERT_NE(scene, nullptr);
+  Assimp::Exporter exporter;
+  ASSERT_EQ(exporter.Export(scene, "gltf2", (dir / "wall.gltf").string()), AI_SUCCESS) << exporter.GetErrorString();
+  std::ofstream(dir / "world.yaml") << "format: dcuprl.world\nversion: 1\nname: gltf\nmeshes:\n"
+                                       "  - {name: wall, file: wall.gltf, obstacle: true, position: [3, 0, 0]}\n"
+                                       "spawn: {position: [0, 0, 2], yaw_noise_rad: 0, position_noise_m: 0}\n";
+  auto world = World::load((dir / "world.yaml").string());
+  ASSERT_EQ(world->meshes().size(), 1u);
+  EXPECT_GE(world->meshes()[0].texture, 0) << "the glTF material's texture was not found";
+  EXPECT_NEAR(world->clearance({0, 0, 2}).clearance_m, 3.0, 1e-5);
+  std::vector<uint8_t> rgb(160 * 128 * 3);
+  std::vector<float> depth(160 * 128);
+  world->render({0, 0, 2, 0}, rgb.data(), depth.data());
+  EXPECT_NEAR(depth[64 * 160 + 80], 3.0, 1e-3);
+}
+
+TEST(World, BadWorldsNameTheCulprit) {
+  EXPECT_NE(world_error("stage9").find("unknown world 'stage9'"), std::string::npos);
+  EXPECT_NE(world_error("stage9").find("stage1"), std::string::npos);  // lists what exists
+  EXPECT_NE(world_error("procedural:x").find("procedural:x"), std::string::npos);
+
+  fs::path dir = write_small_world("missing_mesh");
+  fs::remove(dir / "wall.obj");
+  std::string msg = world_error(dir.string());
+  EXPECT_NE(msg.find("wall.obj"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("meshes[0]"), std::string::npos) << msg;
+
+  dir = write_small_world("missing_texture");
+  fs::remove(dir / "wall.png");
+  msg = world_error(dir.string());
+  EXPECT_NE(msg.find("wall.png"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("texture"), std::string::npos) << msg;
+
+  dir = write_small_world("unknown_key", "camera: {width: 160, hfov: 90}\n");
+  msg = world_error(dir.string());
+  EXPECT_NE(msg.find("camera.hfov"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("world.yaml"), std::string::npos) << msg;
+
+  dir = write_small_world("bad_value", "vehicle: {dt_s: fast}\n");
+  msg = world_error(dir.string());
+  EXPECT_NE(msg.find("vehicle.dt_s"), std::string::npos) << msg;
+
+  dir = write_small_world("corrupt_texture");
+  std::ofstream(dir / "wall.png") << "not a png";
+  msg = world_error(dir.string());
+  EXPECT_NE(msg.find("wall.png"), std::string::npos) << msg;
+}

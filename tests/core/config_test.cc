@@ -1,0 +1,78 @@
+#include "core/config.h"
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+
+using namespace dcuprl;
+
+namespace {
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(Config, ReadsValuesAndRecordsDefaults) {
+  Config c = Config::from_text("collect:\n  length: 50\n  speed_scale: 2.5\n", "quick.yaml");
+  EXPECT_EQ(c.get<int>("collect.length", 7), 50);
+  EXPECT_DOUBLE_EQ(c.get<double>("collect.speed_scale", 1.0), 2.5);
+  EXPECT_EQ(c.get<int>("collect.block_sequences", 16), 16);
+  c.check_all_keys_known();
+  EXPECT_NE(c.resolved_yaml().find("block_sequences: 16"), std::string::npos);
+}
+
+TEST(Config, UnknownKeyNamesKeyPathAndFile) {
+  Config c = Config::from_text("collect:\n  length: 50\n  lenght: 60\n", "profiles/quick.yaml");
+  c.get<int>("collect.length", 1);
+  const std::string msg = error_of([&] { c.check_all_keys_known(); });
+  EXPECT_NE(msg.find("profiles/quick.yaml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("collect.lenght"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("line 3"), std::string::npos) << msg;
+}
+
+TEST(Config, MistypedValueNamesKeyAndFoundValue) {
+  Config c = Config::from_text("collect:\n  length: fifty\n", "q.yaml");
+  const std::string msg = error_of([&] { c.get<int>("collect.length", 1); });
+  EXPECT_NE(msg.find("q.yaml: collect.length"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'fifty'"), std::string::npos) << msg;
+  Config d = Config::from_text("collect:\n  length: 2.5\n", "q.yaml");
+  EXPECT_THROW(d.get<int>("collect.length", 1), InputError);
+}
+
+TEST(Config, ListsOfMapsAreCheckedElementByElement) {
+  Config c = Config::from_text("meshes:\n  - {file: a.obj}\n  - {file: b.obj, textur: t.png}\n", "w.yaml");
+  ASSERT_EQ(c.list_size("meshes"), 2u);
+  c.get<std::string>("meshes[0].file", "");
+  c.get<std::string>("meshes[1].file", "");
+  c.get<std::string>("meshes[1].texture", "");
+  const std::string msg = error_of([&] { c.check_all_keys_known(); });
+  EXPECT_NE(msg.find("meshes[1].textur"), std::string::npos) << msg;
+}
+
+TEST(Config, OverridesReplaceFileValues) {
+  Config c = Config::from_text("collect:\n  length: 50\n", "q.yaml");
+  c.set_override("collect.length=200");
+  c.set_override("collect.new_key=3");
+  EXPECT_EQ(c.get<int>("collect.length", 1), 200);
+  EXPECT_EQ(c.get<int>("collect.new_key", 1), 3);
+  EXPECT_THROW(c.set_override("no_equals_sign"), InputError);
+}
+
+TEST(Config, AllowedSubtreesAreNotReported) {
+  Config c = Config::from_text("rl:\n  batch: 128\ncollect: {length: 5}\n", "q.yaml");
+  c.get<int>("collect.length", 1);
+  c.allow_subtree("rl");
+  EXPECT_NO_THROW(c.check_all_keys_known());
+}
+
+TEST(Config, InvalidYamlIsAnInputError) {
+  EXPECT_THROW(Config::from_text("a: [1, 2\n", "bad.yaml"), InputError);
+  EXPECT_THROW(Config::load_file("/nonexistent/x.yaml"), InputError);
+}

@@ -1,0 +1,105 @@
+// dataset_inspect, dataset_export and world_check on real collect output.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "../cli_runner.h"
+#include "core/h5.h"
+#include "core/sequences_io.h"
+
+namespace fs = std::filesystem;
+using namespace dcuprl;
+using namespace dcuprl::testing;
+
+namespace {
+
+std::string collected(const std::string& dir) {
+  const std::string out = dir + "/seq.h5";
+  CommandResult r = run_tool("collect", "--world stage1 --sequences 2 --length 6 --seed 1 --out " + out +
+                                            " --registry " + dir + "/registry.sqlite");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return out;
+}
+
+}  // namespace
+
+TEST(DatasetTools, InspectSummarisesACollectedFile) {
+  const std::string dir = fresh_dir("inspect");
+  CommandResult r = run_tool("dataset_inspect", collected(dir) + " --full");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("2 sequences, 12 frames"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("world stage1"), std::string::npos) << r.output;
+}
+
+TEST(DatasetTools, InspectRejectsOtherFormatsVersionsAndTruncatedFiles) {
+  const std::string dir = fresh_dir("inspect_bad");
+  {
+    h5::File f = h5::File::create(dir + "/episodes.h5");
+    h5::write_attr(f.id(), "format", std::string("dcuprl.episodes"));
+    h5::write_attr(f.id(), "version", int64_t{1});
+  }
+  CommandResult r = run_tool("dataset_inspect", dir + "/episodes.h5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find(dir + "/episodes.h5"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("dcuprl.episodes"), std::string::npos) << r.output;
+  {
+    h5::File f = h5::File::create(dir + "/v9.h5");
+    h5::write_attr(f.id(), "format", std::string(kSequencesFormat));
+    h5::write_attr(f.id(), "version", int64_t{9});
+  }
+  r = run_tool("dataset_inspect", dir + "/v9.h5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("version is 9"), std::string::npos) << r.output;
+
+  const std::string seq = collected(dir);
+  fs::copy_file(seq, dir + "/cut.h5");
+  fs::resize_file(dir + "/cut.h5", fs::file_size(seq) * 2 / 3);
+  r = run_tool("dataset_inspect", dir + "/cut.h5 --full");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find(dir + "/cut.h5"), std::string::npos) << r.output;
+}
+
+TEST(DatasetTools, ExportWritesFramesDepthInMillimetresAndKittiLayout) {
+  const std::string dir = fresh_dir("export");
+  const std::string seq = collected(dir);
+  ASSERT_EQ(run_tool("dataset_export", seq + " --out " + dir + "/png").exit_code, 0);
+  const cv::Mat rgb = cv::imread(dir + "/png/seq_000000/rgb/000003.png", cv::IMREAD_UNCHANGED);
+  const cv::Mat depth = cv::imread(dir + "/png/seq_000000/depth/000003.png", cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(rgb.empty());
+  ASSERT_FALSE(depth.empty());
+  EXPECT_EQ(rgb.cols, 160);
+  EXPECT_EQ(depth.type(), CV_16U);
+  // The 16-bit depth is the stored depth in millimetres (0 where the sky is).
+  SequencesReader reader(seq);
+  const Sequence s = reader.read("seq_000000");
+  for (auto [i, j] : {std::pair{64, 80}, {120, 10}, {0, 0}}) {
+    const float d = s.depth[3 * 160 * 128 + static_cast<size_t>(i) * 160 + j];
+    const int expected = d < 100.0f ? static_cast<int>(std::lround(d * 1000)) : 0;
+    EXPECT_EQ(depth.at<uint16_t>(i, j), expected) << i << "," << j;
+  }
+
+  ASSERT_EQ(run_tool("dataset_export", seq + " --out " + dir + "/kitti --format kitti").exit_code, 0);
+  EXPECT_TRUE(fs::exists(dir + "/kitti/seq_000001/0000000005.jpg"));
+  std::ifstream cam(dir + "/kitti/seq_000000/cam.txt");
+  double k[9];
+  for (double& v : k) cam >> v;
+  EXPECT_DOUBLE_EQ(k[0], 80.0);
+  EXPECT_DOUBLE_EQ(k[5], 64.0);
+  std::ifstream train(dir + "/kitti/train.txt"), val(dir + "/kitti/val.txt");
+  std::string a, b;
+  train >> a;
+  val >> b;
+  EXPECT_FALSE(a.empty());
+  EXPECT_FALSE(b.empty());
+}
+
+TEST(DatasetTools, WorldCheckReportsStage2Passages) {
+  const std::string dir = fresh_dir("world_check");
+  CommandResult r = run_tool("world_check", "stage2 --min-passage 1.6 --preview " + dir + "/p.png");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("narrowest passage"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir + "/p.png"));
+}

@@ -1,0 +1,82 @@
+// dataset_inspect: a readable summary of a sequences file (header, sequences, lengths, how they ended,
+// depth and clearance ranges), and with --sequence one sequence in detail.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+
+#include "core/cli.h"
+#include "core/sequences_io.h"
+
+using namespace dcuprl;
+
+int main(int argc, char** argv) {
+  CLI::App app("Summarise a sequences HDF5 file written by collect.", "dataset_inspect");
+  std::string path, only;
+  bool full = false;
+  app.add_option("file", path, "sequences file")->required();
+  app.add_option("--sequence", only, "show one sequence frame by frame (every 10th frame)");
+  app.add_flag("--full", full, "read every array (checks the whole file; slower)");
+  return run_cli(app, argc, argv, [&] {
+    SequencesReader reader(path);
+    const SequencesHeader& h = reader.header();
+    std::printf("%s: %s v%lld, created by %s\n", path.c_str(), kSequencesFormat, static_cast<long long>(kSequencesVersion),
+                h.created_by.c_str());
+    std::printf("  image %lld x %lld, dt %.3f s, far %.1f m, K = [%.2f 0 %.2f; 0 %.2f %.2f; 0 0 1]\n",
+                static_cast<long long>(h.image_width), static_cast<long long>(h.image_height), h.dt_s, h.far_m,
+                h.camera_K[0], h.camera_K[2], h.camera_K[4], h.camera_K[5]);
+    if (!only.empty()) {
+      Sequence s = reader.read(only);
+      std::printf("%s: world %s, seed %llu, %zu frames, ended by %s\n", s.name.c_str(), s.world.c_str(),
+                  static_cast<unsigned long long>(s.seed), s.frames(), s.terminated_by.c_str());
+      std::printf("  %5s %8s %8s %8s %9s %9s %10s\n", "frame", "x", "y", "yaw", "v m/s", "w rad/s", "clear m");
+      for (size_t t = 0; t < s.frames(); t += (t + 10 < s.frames() ? 10 : std::max<size_t>(1, s.frames() - 1 - t))) {
+        const double qw = s.pose[t * 7 + 3], qz = s.pose[t * 7 + 6];
+        std::printf("  %5zu %8.3f %8.3f %8.3f %9.3f %9.3f %10.3f\n", t, s.pose[t * 7], s.pose[t * 7 + 1],
+                    2 * std::atan2(qz, qw), s.action[t * 2], s.action[t * 2 + 1], s.clearance[t]);
+        if (t + 1 >= s.frames()) break;
+      }
+      return;
+    }
+    std::map<std::string, int> ended, worlds;
+    size_t frames = 0, shortest = std::numeric_limits<size_t>::max(), longest = 0;
+    float min_clear = std::numeric_limits<float>::infinity(), min_depth = min_clear, max_depth = 0;
+    double valid = 0, total_px = 0;
+    for (const std::string& name : reader.names()) {
+      if (full) {
+        Sequence s = reader.read(name);
+        ended[s.terminated_by]++;
+        worlds[s.world]++;
+        frames += s.frames();
+        shortest = std::min(shortest, s.frames());
+        longest = std::max(longest, s.frames());
+        for (float c : s.clearance) min_clear = std::min(min_clear, c);
+        for (float d : s.depth) {
+          total_px += 1;
+          if (d < h.far_m) {
+            valid += 1;
+            min_depth = std::min(min_depth, d);
+            max_depth = std::max(max_depth, d);
+          }
+        }
+      } else {
+        size_t n = reader.frames(name);
+        frames += n;
+        shortest = std::min(shortest, n);
+        longest = std::max(longest, n);
+      }
+    }
+    const size_t n = reader.names().size();
+    std::printf("  %zu sequences, %zu frames (length %zu..%zu, mean %.1f)\n", n, frames, n ? shortest : 0, longest,
+                n ? static_cast<double>(frames) / static_cast<double>(n) : 0.0);
+    if (full) {
+      for (const auto& [how, count] : ended) std::printf("  ended by %-7s %d\n", how.c_str(), count);
+      for (const auto& [world, count] : worlds) std::printf("  world %-20s %d sequences\n", world.c_str(), count);
+      std::printf("  clearance min %.3f m; depth %.3f..%.3f m on %.1f%% of pixels (the rest is sky)\n", min_clear,
+                  min_depth, max_depth, total_px > 0 ? 100.0 * valid / total_px : 0.0);
+    } else {
+      std::printf("  (--full reads every array: how sequences ended, worlds, depth and clearance ranges)\n");
+    }
+  });
+}
