@@ -38,12 +38,13 @@ find_package(assimp REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 
-# The revision every output records as created_by.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE DCUPRL_GIT_REV OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT DCUPRL_GIT_REV)
-  set(DCUPRL_GIT_REV "unknown")
-endif()
+# The revision every output records as created_by, refreshed at every build.
+set(DCUPRL_GIT_REV_HEADER ${CMAKE_BINARY_DIR}/generated/dcuprl_git_rev.h)
+add_custom_target(dcuprl_git_rev
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${DCUPRL_GIT_REV_HEADER}
+          -P ${CMAKE_SOURCE_DIR}/cmake/write_git_rev.cmake
+  BYPRODUCTS ${DCUPRL_GIT_REV_HEADER}
+  COMMENT "Recording the git revision")
 
 # Torch executables get tcmalloc (see DESIGN.md, performance notes); the sanitizer build must not.
 set(DCUPRL_TCMALLOC /usr/lib/x86_64-linux-gnu/libtcmalloc_minimal.so.4)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -11,6 +12,17 @@
 
 namespace dcuprl {
 namespace {
+
+// log2 to ~0.01 (mip selection needs no more): exponent bits plus a quadratic on the mantissa.
+inline float fast_log2(float x) {
+  uint32_t bits;
+  std::memcpy(&bits, &x, sizeof(bits));
+  const float exponent = static_cast<float>(static_cast<int>((bits >> 23) & 0xff) - 127);
+  bits = (bits & 0x007fffffu) | 0x3f800000u;  // mantissa in [1, 2)
+  float m;
+  std::memcpy(&m, &bits, sizeof(m));
+  return exponent + (-0.34484843f * m + 2.02466578f) * m - 0.67487759f;
+}
 
 // What shading needs per triangle, flattened so the hot loop touches one array.
 struct TriangleShading {
@@ -59,7 +71,7 @@ struct Renderer::Impl {
       const Eigen::Vector2f uv = w0 * tri.uv0 + bu * tri.uv1 + bv * tri.uv2;
       // Footprint of the pixel on the surface, in texels: distance x pixel angle, stretched at grazing view.
       const float footprint_m = t * dir_norm * pixel_angle / std::max(std::sqrt(cos_view), 0.3f);
-      const float lod = std::log2(std::max(footprint_m, 1e-6f)) + tri.log2_texels_per_m;
+      const float lod = fast_log2(std::max(footprint_m, 1e-6f)) + tri.log2_texels_per_m;
       float tex[3];
       (*textures)[static_cast<size_t>(m.texture)].sample(uv.x(), uv.y(), lod, tex);
       for (int c = 0; c < 3; ++c) albedo[c] *= tex[c];

@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#endif
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -14,23 +18,25 @@ Texture Texture::from_rgb8(const uint8_t* rgb, int width, int height, std::strin
   if (width <= 0 || height <= 0) throw InputError(source + ": texture has no pixels");
   Texture t;
   t.source_ = std::move(source);
-  Level base{width, height, std::vector<float>(static_cast<size_t>(width) * height * 3)};
-  for (size_t i = 0; i < base.rgb.size(); ++i) base.rgb[i] = rgb[i] / 255.0f;
+  Level base{width, height, std::vector<float>(static_cast<size_t>(width) * height * 4, 0.0f)};
+  for (size_t i = 0; i < static_cast<size_t>(width) * height; ++i) {
+    for (int c = 0; c < 3; ++c) base.rgba[i * 4 + c] = rgb[i * 3 + c] / 255.0f;
+  }
   t.levels_.push_back(std::move(base));
   // Box-filtered pyramid down to 1 texel; odd sizes take the floor and average the covered texels.
   while (t.levels_.back().width > 1 || t.levels_.back().height > 1) {
     const Level& src = t.levels_.back();
     Level dst{std::max(1, src.width / 2), std::max(1, src.height / 2), {}};
-    dst.rgb.assign(static_cast<size_t>(dst.width) * dst.height * 3, 0.0f);
+    dst.rgba.assign(static_cast<size_t>(dst.width) * dst.height * 4, 0.0f);
     const int fx = src.width / dst.width, fy = src.height / dst.height;
     for (int y = 0; y < dst.height; ++y) {
       for (int x = 0; x < dst.width; ++x) {
         for (int c = 0; c < 3; ++c) {
           float sum = 0;
           for (int dy = 0; dy < fy; ++dy) {
-            for (int dx = 0; dx < fx; ++dx) sum += src.rgb[((y * fy + dy) * src.width + x * fx + dx) * 3 + c];
+            for (int dx = 0; dx < fx; ++dx) sum += src.rgba[((y * fy + dy) * src.width + x * fx + dx) * 4 + c];
           }
-          dst.rgb[(y * dst.width + x) * 3 + c] = sum / static_cast<float>(fx * fy);
+          dst.rgba[(y * dst.width + x) * 4 + c] = sum / static_cast<float>(fx * fy);
         }
       }
     }
@@ -49,24 +55,37 @@ Texture Texture::load(const std::string& path) {
 }
 
 void Texture::sample_level(const Level& level, float u, float v, float out[3]) const {
-  // Texel centres at (i + 0.5) / width; image row 0 is v = 1.
-  float x = (u - std::floor(u)) * level.width - 0.5f;
-  float y = (1.0f - (v - std::floor(v))) * level.height - 0.5f;
-  float x0f = std::floor(x), y0f = std::floor(y);
-  float ax = x - x0f, ay = y - y0f;
-  int x0 = static_cast<int>(x0f), y0 = static_cast<int>(y0f);
-  auto wrap = [](int i, int n) { return ((i % n) + n) % n; };
-  int xa = wrap(x0, level.width), xb = wrap(x0 + 1, level.width);
-  int ya = wrap(y0, level.height), yb = wrap(y0 + 1, level.height);
-  const float* p00 = &level.rgb[(ya * level.width + xa) * 3];
-  const float* p01 = &level.rgb[(ya * level.width + xb) * 3];
-  const float* p10 = &level.rgb[(yb * level.width + xa) * 3];
-  const float* p11 = &level.rgb[(yb * level.width + xb) * 3];
+  // Texel centres at (i + 0.5) / width; image row 0 is v = 1. After wrapping u, v into [0, 1) the
+  // neighbours are at most one texel outside the image, so wrapping needs a compare, not a modulo.
+  const int w = level.width, h = level.height;
+  const float x = (u - std::floor(u)) * static_cast<float>(w) - 0.5f;            // [-0.5, w - 0.5)
+  const float y = (1.0f - (v - std::floor(v))) * static_cast<float>(h) - 0.5f;   // (-0.5, h - 0.5]
+  const int x0 = static_cast<int>(x + 1.0f) - 1, y0 = static_cast<int>(y + 1.0f) - 1;  // floor, x + 1 > 0
+  const float ax = x - static_cast<float>(x0), ay = y - static_cast<float>(y0);
+  const int xa = x0 < 0 ? w - 1 : x0, xb = x0 + 1 >= w ? 0 : x0 + 1;
+  const int ya = y0 < 0 ? h - 1 : (y0 >= h ? y0 - h : y0);
+  const int yb = y0 + 1 >= h ? y0 + 1 - h : y0 + 1;
+  const float* row_a = &level.rgba[static_cast<size_t>(ya) * w * 4];
+  const float* row_b = &level.rgba[static_cast<size_t>(yb) * w * 4];
+#if defined(__SSE2__)
+  const __m128 p00 = _mm_loadu_ps(row_a + xa * 4), p01 = _mm_loadu_ps(row_a + xb * 4);
+  const __m128 p10 = _mm_loadu_ps(row_b + xa * 4), p11 = _mm_loadu_ps(row_b + xb * 4);
+  const __m128 vx = _mm_set1_ps(ax), vy = _mm_set1_ps(ay);
+  const __m128 top = _mm_add_ps(p00, _mm_mul_ps(vx, _mm_sub_ps(p01, p00)));
+  const __m128 bottom = _mm_add_ps(p10, _mm_mul_ps(vx, _mm_sub_ps(p11, p10)));
+  alignas(16) float result[4];
+  _mm_store_ps(result, _mm_add_ps(top, _mm_mul_ps(vy, _mm_sub_ps(bottom, top))));
+  out[0] = result[0];
+  out[1] = result[1];
+  out[2] = result[2];
+#else
+  const float *p00 = row_a + xa * 4, *p01 = row_a + xb * 4, *p10 = row_b + xa * 4, *p11 = row_b + xb * 4;
   for (int c = 0; c < 3; ++c) {
-    float top = p00[c] + ax * (p01[c] - p00[c]);
-    float bottom = p10[c] + ax * (p11[c] - p10[c]);
+    const float top = p00[c] + ax * (p01[c] - p00[c]);
+    const float bottom = p10[c] + ax * (p11[c] - p10[c]);
     out[c] = top + ay * (bottom - top);
   }
+#endif
 }
 
 void Texture::sample(float u, float v, float lod, float rgb_out[3]) const {

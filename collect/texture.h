@@ -24,7 +24,7 @@ class Texture {
  private:
   struct Level {
     int width, height;
-    std::vector<float> rgb;  // 0..1
+    std::vector<float> rgba;  // 0..1, alpha unused: four floats a texel make one SIMD load
   };
   void sample_level(const Level& level, float u, float v, float out[3]) const;
 

@@ -1,8 +1,9 @@
 add_library(dcuprl_core
   atomic_file.cc build_info.cc cli.cc config.cc h5.cc progress.cc registry.cc rng.cc sequences_io.cc
   sha256.cc signals.cc threads.cc)
-target_include_directories(dcuprl_core PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(dcuprl_core PRIVATE DCUPRL_GIT_REV="${DCUPRL_GIT_REV}"
-  DCUPRL_SOURCE_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
+target_include_directories(dcuprl_core PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS}
+  PRIVATE ${CMAKE_BINARY_DIR}/generated)
+target_compile_definitions(dcuprl_core PRIVATE DCUPRL_SOURCE_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
+add_dependencies(dcuprl_core dcuprl_git_rev)
 target_link_libraries(dcuprl_core PUBLIC yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11 spdlog::spdlog
   SQLite::SQLite3 ${HDF5_C_LIBRARIES} Threads::Threads)

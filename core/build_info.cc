@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <ctime>
 
+#include "dcuprl_git_rev.h"
+
 namespace dcuprl {
 
 std::string git_revision() { return DCUPRL_GIT_REV; }

@@ -43,7 +43,7 @@ void Progress::advance(uint64_t n) {
   done_ += n;
   auto now = std::chrono::steady_clock::now();
   double since = std::chrono::duration<double>(now - last_draw_).count();
-  if (since >= (tty_ ? 0.2 : 5.0) || done_ >= total_) {
+  if (since >= (tty_ ? 0.2 : 5.0) && done_ < total_) {
     last_draw_ = now;
     draw(false);
   }
