@@ -308,7 +308,8 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
       });
       size_t k = 0;
       for (const Block& block : pending) {
-        PartialFile file(block_path(req.out, block.id));
+        // Not fsynced: a block damaged by a power cut fails block_is_complete() and is collected again.
+        PartialFile file(block_path(req.out, block.id), false);
         SequencesWriter writer(file.partial_path(), header, settings.deflate_level);
         for (int64_t i = block.begin; i < block.end; ++i, ++k) {
           Sequence s = producer.take(k);
@@ -323,7 +324,6 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
       }
     }
     progress.finish();
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
     // Assemble the output from the blocks (chunks are copied, not recompressed).
     {
@@ -340,9 +340,11 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
 
     summary.sequences = end - begin;
     summary.frames = done_frames + new_frames;
+    summary.sha256 = sha256_file(req.out);
+    // End to end: flying, rendering, compressing, assembling and hashing.
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     summary.seconds = seconds;
     summary.frames_per_s = seconds > 0 ? static_cast<double>(new_frames) / seconds : 0;
-    summary.sha256 = sha256_file(req.out);
     registry.add_artifact(run_id, {"sequences", req.out, summary.sha256, static_cast<int64_t>(fs::file_size(req.out))});
     registry.add_metric(run_id, 0, "sequences", static_cast<double>(summary.sequences));
     registry.add_metric(run_id, 0, "frames", static_cast<double>(summary.frames));

@@ -11,8 +11,8 @@
 
 namespace dcuprl {
 
-PartialFile::PartialFile(std::string final_path)
-    : final_path_(std::move(final_path)), partial_path_(final_path_ + ".partial") {
+PartialFile::PartialFile(std::string final_path, bool durable)
+    : final_path_(std::move(final_path)), partial_path_(final_path_ + ".partial"), durable_(durable) {
   make_parent_dirs(final_path_);
   std::remove(partial_path_.c_str());
 }
@@ -22,7 +22,7 @@ PartialFile::~PartialFile() {
 }
 
 void PartialFile::commit() {
-  int fd = ::open(partial_path_.c_str(), O_RDONLY);
+  int fd = durable_ ? ::open(partial_path_.c_str(), O_RDONLY) : -1;
   if (fd >= 0) {
     ::fsync(fd);
     ::close(fd);

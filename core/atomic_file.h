@@ -8,7 +8,8 @@ namespace dcuprl {
 
 class PartialFile {
  public:
-  explicit PartialFile(std::string final_path);
+  // durable: fsync before the rename, so the file survives a power cut, not only a killed process.
+  explicit PartialFile(std::string final_path, bool durable = true);
   ~PartialFile();  // removes the partial file unless committed
   PartialFile(const PartialFile&) = delete;
   PartialFile& operator=(const PartialFile&) = delete;
@@ -20,6 +21,7 @@ class PartialFile {
  private:
   std::string final_path_;
   std::string partial_path_;
+  bool durable_;
   bool committed_ = false;
 };
 
