@@ -162,8 +162,8 @@ void Renderer::render(const PinholeCamera& cam, const Eigen::Isometry3d& world_f
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  RTCRayHit8 packet;
-  int valid[8];
+  RTCRayHit8 packet;   // RTC_ALIGN(32) in the header
+  alignas(32) int valid[8];  // rtcIntersect8 requires the mask 32-byte aligned too
   Eigen::Vector3f dirs[8];
   for (int row = 0; row < cam.height; ++row) {
     for (int col0 = 0; col0 < cam.width; col0 += 8) {

@@ -29,7 +29,8 @@ void write_image(const fs::path& path, const cv::Mat& image, const std::vector<i
 int main(int argc, char** argv) {
   CLI::App app("Export a sequences file as PNG frames and 16-bit depth PNGs, or as the KITTI layout of SC-SfMLearner.",
                "dataset_export");
-  std::string path, out, format = "png";
+  std::string path, out, format = "png", sheet;
+  int sheet_every = 10;
   int max_sequences = 0, jpeg_quality = 95;
   double val_fraction = 0.1;
   uint64_t seed = 0;
@@ -40,6 +41,8 @@ int main(int argc, char** argv) {
   app.add_option("--val-fraction", val_fraction, "kitti: share of sequences listed in val.txt")->capture_default_str();
   app.add_option("--seed", seed, "kitti: seed of the train/val split")->capture_default_str();
   app.add_option("--jpeg-quality", jpeg_quality, "kitti: JPEG quality")->capture_default_str();
+  app.add_option("--contact-sheet", sheet, "also write a PNG of RGB | depth rows for the first sequence");
+  app.add_option("--sheet-every", sheet_every, "contact sheet: one row every N frames")->capture_default_str();
   return run_cli(app, argc, argv, [&] {
     SequencesReader reader(path);
     std::vector<std::string> names = reader.names();
@@ -89,6 +92,21 @@ int main(int argc, char** argv) {
         write_image(dir / "depth" / file, depth_mm);
       }
       frames += s.frames();
+      if (!sheet.empty() && name == names.front()) {
+        std::vector<cv::Mat> rows;
+        for (size_t t = 0; t < s.frames(); t += static_cast<size_t>(std::max(1, sheet_every))) {
+          cv::Mat rgb(H, W, CV_8UC3, const_cast<uint8_t*>(s.rgb.data() + t * pixels * 3)), bgr, row;
+          cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+          cv::Mat depth(H, W, CV_32F, const_cast<float*>(s.depth.data() + t * pixels)), depth8, colored;
+          depth.convertTo(depth8, CV_8U, -255.0 / 10.0, 255.0);  // near bright, 10 m and sky dark
+          cv::applyColorMap(depth8, colored, cv::COLORMAP_INFERNO);
+          cv::hconcat(bgr, colored, row);
+          rows.push_back(row);
+        }
+        cv::Mat all;
+        cv::vconcat(rows, all);
+        write_image(sheet, all);
+      }
     }
     if (format == "kitti") {
       if (val.empty() && train.size() > 1) {  // keep at least one validation sequence
