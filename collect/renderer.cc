@@ -165,12 +165,15 @@ void Renderer::render(const PinholeCamera& cam, const Eigen::Isometry3d& world_f
   RTCRayHit8 packet;   // RTC_ALIGN(32) in the header
   alignas(32) int valid[8];  // rtcIntersect8 requires the mask 32-byte aligned too
   Eigen::Vector3f dirs[8];
+  // Optical-frame rays of one row differ only in x: rotate the row's first ray and step along R's x column.
+  const Eigen::Vector3f step_x = R.col(0) * static_cast<float>(1.0 / cam.fx);
   for (int row = 0; row < cam.height; ++row) {
+    const Eigen::Vector3f row_start = R * cam.ray(row, 0).cast<float>();
     for (int col0 = 0; col0 < cam.width; col0 += 8) {
       for (int k = 0; k < 8; ++k) {
         const int col = col0 + k;
         valid[k] = col < cam.width ? -1 : 0;
-        dirs[k] = R * cam.ray(row, std::min(col, cam.width - 1)).cast<float>();
+        dirs[k] = row_start + static_cast<float>(std::min(col, cam.width - 1)) * step_x;
         packet.ray.org_x[k] = o.x();
         packet.ray.org_y[k] = o.y();
         packet.ray.org_z[k] = o.z();

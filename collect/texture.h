@@ -24,7 +24,8 @@ class Texture {
  private:
   struct Level {
     int width, height;
-    std::vector<float> rgba;  // 0..1, alpha unused: four floats a texel make one SIMD load
+    std::vector<uint8_t> rgba;  // alpha unused: four bytes a texel make one load, and a quarter of the
+                                // cache footprint of floats (sampling is bound by cache misses)
   };
   void sample_level(const Level& level, float u, float v, float out[3]) const;
 
