@@ -70,7 +70,10 @@ void File::close() {
 }
 
 Handle create_group(hid_t parent, const std::string& name, const std::string& context) {
-  Handle g(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  // No modification times in object headers: the same data gives the same bytes (and sha256).
+  Handle gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+  H5Pset_obj_track_times(gcpl.id(), false);
+  Handle g(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, gcpl.id(), H5P_DEFAULT), H5Gclose);
   if (g.id() < 0) throw RunError(context + ": cannot create group " + name);
   return g;
 }
@@ -186,6 +189,7 @@ void write_dataset(hid_t parent, const std::string& name, const T* data, const s
                    const WriteOptions& options, const std::string& context) {
   Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
   Handle plist(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_obj_track_times(plist.id(), false);
   bool empty = std::any_of(dims.begin(), dims.end(), [](hsize_t d) { return d == 0; });
   if (!options.chunk.empty() && !empty) {
     std::vector<hsize_t> chunk = options.chunk;

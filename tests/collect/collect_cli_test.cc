@@ -11,6 +11,7 @@
 #include "../cli_runner.h"
 #include "core/registry.h"
 #include "core/sequences_io.h"
+#include "core/sha256.h"
 
 namespace fs = std::filesystem;
 using namespace dcuprl;
@@ -48,6 +49,7 @@ TEST(CollectCli, SameSeedSameArraysDifferentSeedsDiffer) {
   ASSERT_EQ(run_tool("collect", collect_args(dir, "b.h5", 3, 12, 5, "--threads 1")).exit_code, 0);
   ASSERT_EQ(run_tool("collect", collect_args(dir, "c.h5", 3, 12, 6)).exit_code, 0);
   expect_same_sequences(dir + "/a.h5", dir + "/b.h5");
+  EXPECT_EQ(sha256_file(dir + "/a.h5"), sha256_file(dir + "/b.h5")) << "the same data should give the same bytes";
   SequencesReader a(dir + "/a.h5"), c(dir + "/c.h5");
   EXPECT_NE(a.read("seq_000000").pose, c.read("seq_000000").pose);
   EXPECT_NE(a.read("seq_000000").rgb, c.read("seq_000000").rgb);
@@ -105,6 +107,7 @@ TEST(CollectCli, KilledRunResumesWithEverySequenceOnceAndIdentical) {
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resuming"), std::string::npos) << resumed.output;
   expect_same_sequences(dir + "/ref.h5", dir + "/run.h5");
+  EXPECT_EQ(sha256_file(dir + "/ref.h5"), sha256_file(dir + "/run.h5"));
   EXPECT_FALSE(fs::exists(dir + "/run.h5.d"));
   // The resumed run continued its registry row.
   Registry reg(dir + "/registry.sqlite");
