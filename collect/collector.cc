@@ -202,28 +202,37 @@ class SequenceProducer {
 };
 
 // A block file is reusable on --resume when it opens, carries the same configuration and holds exactly
-// the expected sequences, each readable in full.
+// the expected sequences, each readable in full. A block from another configuration is an error (mixing
+// them would corrupt the dataset); a damaged one is collected again.
 bool block_is_complete(const std::string& path, const std::string& config_json, int64_t begin, int64_t end,
                        int64_t* frames, int64_t* crashed) {
+  std::unique_ptr<SequencesReader> reader;
   try {
-    SequencesReader reader(path);
-    if (reader.header().config_json != config_json) {
-      throw InputError(path + ": written with another configuration; remove it or use another --out");
-    }
-    std::vector<std::string> expected;
-    for (int64_t i = begin; i < end; ++i) expected.push_back(sequence_name(static_cast<uint64_t>(i)));
-    if (reader.names() != expected) return false;
-    for (const std::string& name : expected) {
-      Sequence s = reader.read(name);
-      *frames += static_cast<int64_t>(s.frames());
-      *crashed += s.terminated_by == "crash";
-    }
-    return true;
+    reader = std::make_unique<SequencesReader>(path);
   } catch (const InputError& e) {
-    if (std::string(e.what()).find("another configuration") != std::string::npos) throw;
-    spdlog::warn("{}: incomplete or unreadable block, collecting it again ({})", path, e.what());
+    spdlog::warn("{}: unreadable block, collecting it again ({})", path, e.what());
     return false;
   }
+  if (reader->header().config_json != config_json) {
+    throw InputError(path + ": written with another configuration; remove it or use another --out");
+  }
+  std::vector<std::string> expected;
+  for (int64_t i = begin; i < end; ++i) expected.push_back(sequence_name(static_cast<uint64_t>(i)));
+  if (reader->names() != expected) return false;
+  int64_t block_frames = 0, block_crashed = 0;
+  try {
+    for (const std::string& name : expected) {
+      const Sequence s = reader->read(name);
+      block_frames += static_cast<int64_t>(s.frames());
+      block_crashed += s.terminated_by == "crash";
+    }
+  } catch (const InputError& e) {
+    spdlog::warn("{}: damaged block, collecting it again ({})", path, e.what());
+    return false;
+  }
+  *frames += block_frames;
+  *crashed += block_crashed;
+  return true;
 }
 
 }  // namespace
