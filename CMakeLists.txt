@@ -37,6 +37,14 @@ find_package(fcl REQUIRED)
 find_package(assimp REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(Torch REQUIRED)
+# Debian's libraries use the C++11 ABI; a LibTorch built with the old one (some CUDA downloads) cannot link.
+if(TORCH_CXX_FLAGS MATCHES "_GLIBCXX_USE_CXX11_ABI=0")
+  message(FATAL_ERROR "The LibTorch at ${Torch_DIR} uses _GLIBCXX_USE_CXX11_ABI=0, but Debian's libraries "
+                      "(assimp, yaml-cpp, ...) use the C++11 ABI. Use a LibTorch built with the cxx11 ABI "
+                      "(the 'cxx11 ABI' download) and pass -DTorch_DIR=<it>/share/cmake/Torch.")
+endif()
+separate_arguments(DCUPRL_TORCH_CXX_FLAGS UNIX_COMMAND "${TORCH_CXX_FLAGS}")
 
 # The revision every output records as created_by, refreshed at every build.
 set(DCUPRL_GIT_REV_HEADER ${CMAKE_BINARY_DIR}/generated/dcuprl_git_rev.h)
@@ -56,6 +64,7 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(collect)
+add_subdirectory(depth_train)
 add_subdirectory(tools)
 if(DCUPRL_BUILD_TESTS)
   enable_testing()

@@ -21,3 +21,9 @@ target_compile_definitions(collect_cli_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BIN
   DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
 add_dependencies(collect_cli_tests collect dataset_inspect dataset_export dataset_merge world_check)
 gtest_discover_tests(collect_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The depth network: warping, losses, networks, learning checks.
+add_executable(depth_tests depth_train/warp_test.cc depth_train/losses_test.cc depth_train/overfit_test.cc)
+target_link_libraries(depth_tests PRIVATE dcuprl_depth GTest::gtest_main)
+dcuprl_link_tcmalloc(depth_tests)
+gtest_discover_tests(depth_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300)

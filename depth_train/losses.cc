@@ -1,0 +1,93 @@
+#include "depth_train/losses.h"
+
+#include "depth_train/inverse_warp.h"
+
+namespace dcuprl {
+
+namespace F = torch::nn::functional;
+
+torch::Tensor ssim_loss_map(const torch::Tensor& x_in, const torch::Tensor& y_in) {
+  constexpr double C1 = 0.01 * 0.01, C2 = 0.03 * 0.03;
+  const auto pad = F::PadFuncOptions({1, 1, 1, 1}).mode(torch::kReflect);
+  const torch::Tensor x = F::pad(x_in, pad), y = F::pad(y_in, pad);
+  auto pool = [](const torch::Tensor& t) { return F::avg_pool2d(t, F::AvgPool2dFuncOptions(3).stride(1)); };
+  const torch::Tensor mu_x = pool(x), mu_y = pool(y);
+  const torch::Tensor sigma_x = pool(x * x) - mu_x * mu_x;
+  const torch::Tensor sigma_y = pool(y * y) - mu_y * mu_y;
+  const torch::Tensor sigma_xy = pool(x * y) - mu_x * mu_y;
+  const torch::Tensor n = (2 * mu_x * mu_y + C1) * (2 * sigma_xy + C2);
+  const torch::Tensor d = (mu_x * mu_x + mu_y * mu_y + C1) * (sigma_x + sigma_y + C2);
+  return ((1 - n / d) / 2).clamp(0, 1);
+}
+
+torch::Tensor mean_on_mask(const torch::Tensor& value, const torch::Tensor& mask, double min_fraction) {
+  const torch::Tensor m = mask.expand_as(value);
+  const torch::Tensor count = m.sum();
+  if (count.item<double>() <= min_fraction * static_cast<double>(m.numel())) return torch::zeros({}, value.options());
+  return (value * m).sum() / count;
+}
+
+torch::Tensor smoothness_loss(const torch::Tensor& depth, const torch::Tensor& image) {
+  const torch::Tensor d = depth / (depth.mean({2, 3}, true) + 1e-7);
+  auto dx = [](const torch::Tensor& t) { return (t.slice(3, 0, -1) - t.slice(3, 1)).abs(); };
+  auto dy = [](const torch::Tensor& t) { return (t.slice(2, 0, -1) - t.slice(2, 1)).abs(); };
+  const torch::Tensor grad_x = dx(d) * torch::exp(-dx(image).mean(1, true));
+  const torch::Tensor grad_y = dy(d) * torch::exp(-dy(image).mean(1, true));
+  return grad_x.mean() + grad_y.mean();
+}
+
+PairLoss pairwise_loss(const torch::Tensor& tgt_image, const torch::Tensor& ref_image, const torch::Tensor& tgt_depth,
+                       const torch::Tensor& ref_depth, const torch::Tensor& pose, const torch::Tensor& K,
+                       const LossWeights& w) {
+  const WarpResult warp = inverse_warp(ref_image, tgt_depth, ref_depth, pose, K);
+  torch::Tensor diff_image = (tgt_image - warp.warped).abs().clamp(0, 1);
+  const torch::Tensor diff_depth =
+      ((warp.computed_depth - warp.projected_depth).abs() / (warp.computed_depth + warp.projected_depth)).clamp(0, 1);
+  torch::Tensor valid = warp.valid;
+  if (w.auto_mask) {
+    // Keep pixels that warping explains better than standing still (static scenes, no motion).
+    const torch::Tensor better = diff_image.mean(1, true) < (tgt_image - ref_image).abs().mean(1, true);
+    valid = better.to(valid.scalar_type()) * valid;
+  }
+  if (w.ssim) diff_image = 0.15 * diff_image + 0.85 * ssim_loss_map(tgt_image, warp.warped);
+  if (w.self_discovered_mask) diff_image = diff_image * (1 - diff_depth);
+  return {mean_on_mask(diff_image, valid, w.min_mask_fraction), mean_on_mask(diff_depth, valid, w.min_mask_fraction)};
+}
+
+SnippetLoss snippet_loss(const torch::Tensor& tgt_image, const std::vector<torch::Tensor>& ref_images,
+                         const std::vector<torch::Tensor>& tgt_depths,
+                         const std::vector<std::vector<torch::Tensor>>& ref_depths,
+                         const std::vector<torch::Tensor>& poses, const std::vector<torch::Tensor>& poses_inv,
+                         const torch::Tensor& K, const LossWeights& w) {
+  torch::Tensor photometric = torch::zeros({}, tgt_image.options());
+  torch::Tensor geometry = torch::zeros({}, tgt_image.options());
+  const int64_t H = tgt_image.size(2);
+  for (size_t s = 0; s < tgt_depths.size(); ++s) {
+    const int64_t h = tgt_depths[s].size(2), wdt = tgt_depths[s].size(3);
+    torch::Tensor tgt = tgt_image, K_s = K;
+    std::vector<torch::Tensor> refs = ref_images;
+    if (h != H) {
+      const auto resize = F::InterpolateFuncOptions().size(std::vector<int64_t>{h, wdt}).mode(torch::kArea);
+      tgt = F::interpolate(tgt_image, resize);
+      for (auto& r : refs) r = F::interpolate(r, resize);
+      const double scale = static_cast<double>(h) / static_cast<double>(H);
+      K_s = K.clone();
+      K_s.slice(1, 0, 2).mul_(scale);  // fx, cx, fy, cy rows scale with the image (centres at +0.5 stay consistent)
+    }
+    for (size_t r = 0; r < refs.size(); ++r) {
+      const PairLoss fwd = pairwise_loss(tgt, refs[r], tgt_depths[s], ref_depths[r][s], poses[r], K_s, w);
+      const PairLoss bwd = pairwise_loss(refs[r], tgt, ref_depths[r][s], tgt_depths[s], poses_inv[r], K_s, w);
+      photometric = photometric + fwd.photometric + bwd.photometric;
+      geometry = geometry + fwd.geometry + bwd.geometry;
+    }
+  }
+  const torch::Tensor smoothness = smoothness_loss(tgt_depths[0], tgt_image);
+  SnippetLoss out;
+  out.photometric = photometric;
+  out.geometry = geometry;
+  out.smoothness = smoothness;
+  out.total = w.photometric * photometric + w.smoothness * smoothness + w.geometry * geometry;
+  return out;
+}
+
+}  // namespace dcuprl

@@ -1,0 +1,46 @@
+// SC-SfMLearner's losses (REFERENCE.md): photometric 0.15 L1 + 0.85 SSIM with the auto-mask and the
+// self-discovered mask, geometry consistency, and edge-aware smoothness on mean-normalised depth. The
+// images are the normalised network inputs, as in the reference (its L1 clamp and SSIM constants act on
+// normalised values).
+#pragma once
+#include <torch/torch.h>
+
+#include <vector>
+
+namespace dcuprl {
+
+struct LossWeights {
+  double photometric = 1.0, smoothness = 0.1, geometry = 0.5;
+  bool auto_mask = true, ssim = true, self_discovered_mask = true;
+  // The reference's masked mean returns 0 when the mask holds <= 10,000 values (of 832 x 256 x 3 x 4);
+  // we keep its intent with a fraction of the values, so small test images are not silently zeroed.
+  double min_mask_fraction = 0.001;
+};
+
+// (1 - SSIM) / 2, clamped to [0, 1], over 3x3 windows with reflection padding; [B,C,H,W].
+torch::Tensor ssim_loss_map(const torch::Tensor& x, const torch::Tensor& y);
+// sum(value * mask) / sum(mask), 0 when the mask is (nearly) empty; mask broadcast over channels.
+torch::Tensor mean_on_mask(const torch::Tensor& value, const torch::Tensor& mask, double min_fraction);
+torch::Tensor smoothness_loss(const torch::Tensor& depth, const torch::Tensor& image);
+
+struct PairLoss {
+  torch::Tensor photometric, geometry;
+};
+// One direction of one pair: tgt warped from ref with tgt_depth and pose T_ref<-tgt.
+PairLoss pairwise_loss(const torch::Tensor& tgt_image, const torch::Tensor& ref_image, const torch::Tensor& tgt_depth,
+                       const torch::Tensor& ref_depth, const torch::Tensor& pose, const torch::Tensor& K,
+                       const LossWeights& weights);
+
+struct SnippetLoss {
+  torch::Tensor total, photometric, smoothness, geometry;
+};
+// A snippet (target, references): depths per scale (full resolution first), poses T_ref<-tgt and their
+// inverses T_tgt<-ref from PoseNet, K at full resolution. Both directions of every pair, every scale
+// (images and K are resized to each depth's scale).
+SnippetLoss snippet_loss(const torch::Tensor& tgt_image, const std::vector<torch::Tensor>& ref_images,
+                         const std::vector<torch::Tensor>& tgt_depths,
+                         const std::vector<std::vector<torch::Tensor>>& ref_depths,
+                         const std::vector<torch::Tensor>& poses, const std::vector<torch::Tensor>& poses_inv,
+                         const torch::Tensor& K, const LossWeights& weights);
+
+}  // namespace dcuprl

@@ -1,0 +1,26 @@
+// ResNet encoders written by hand (LibTorch C++ has no torchvision) with torchvision's parameter names, so
+// a state_dict saved from PyTorch loads: conv1, bn1, layer1.0.conv1, layer1.0.downsample.0, ...
+// forward() returns SC-SfMLearner's five feature maps: relu(bn1(conv1)) and layer1..4.
+#pragma once
+#include <torch/torch.h>
+
+#include <vector>
+
+namespace dcuprl {
+
+struct ResNetEncoderImpl : torch::nn::Module {
+  // layers: 18 or 50. input_images: 1 (RGB) or 2 (PoseNet's target + reference, 6 channels).
+  ResNetEncoderImpl(int layers, int input_images);
+  std::vector<torch::Tensor> forward(torch::Tensor x);
+  std::vector<int64_t> channels() const { return channels_; }  // of the five feature maps
+
+  torch::nn::Conv2d conv1{nullptr};
+  torch::nn::BatchNorm2d bn1{nullptr};
+  torch::nn::Sequential layer1{nullptr}, layer2{nullptr}, layer3{nullptr}, layer4{nullptr};
+
+ private:
+  std::vector<int64_t> channels_;
+};
+TORCH_MODULE(ResNetEncoder);
+
+}  // namespace dcuprl
