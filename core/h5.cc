@@ -232,7 +232,27 @@ std::vector<T> read_dataset(hid_t parent, const std::string& name, std::vector<h
   return values;
 }
 
+template <class T>
+void read_rows(hid_t parent, const std::string& name, hsize_t first, hsize_t count, T* out, const std::string& context) {
+  std::vector<hsize_t> dims = dataset_dims(parent, name, context);
+  if (dims.empty() || first + count > dims[0]) {
+    throw InputError(context + ": dataset " + name + ": rows " + std::to_string(first) + ".." +
+                     std::to_string(first + count) + " out of range");
+  }
+  Handle ds(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
+  Handle file_space(H5Dget_space(ds.id()), H5Sclose);
+  std::vector<hsize_t> start(dims.size(), 0), extent = dims;
+  start[0] = first;
+  extent[0] = count;
+  H5Sselect_hyperslab(file_space.id(), H5S_SELECT_SET, start.data(), nullptr, extent.data(), nullptr);
+  Handle mem_space(H5Screate_simple(static_cast<int>(extent.size()), extent.data(), nullptr), H5Sclose);
+  if (H5Dread(ds.id(), native_type<T>(), mem_space.id(), file_space.id(), H5P_DEFAULT, out) < 0) {
+    throw InputError(context + ": cannot read dataset " + name + " (truncated or corrupt file?)");
+  }
+}
+
 #define DCUPRL_H5_TYPE(T)                                                                                 \
+  template void read_rows<T>(hid_t, const std::string&, hsize_t, hsize_t, T*, const std::string&);       \
   template void write_dataset<T>(hid_t, const std::string&, const T*, const std::vector<hsize_t>&,       \
                                  const WriteOptions&, const std::string&);                               \
   template std::vector<T> read_dataset<T>(hid_t, const std::string&, std::vector<hsize_t>*, const std::string&);

@@ -87,6 +87,10 @@ template <class T>
 std::vector<T> read_dataset(hid_t parent, const std::string& name, std::vector<hsize_t>* dims,
                             const std::string& context);
 
+// Reads rows [first, first + count) along the first dimension into out (row_elements values each).
+template <class T>
+void read_rows(hid_t parent, const std::string& name, hsize_t first, hsize_t count, T* out, const std::string& context);
+
 // Copies an object (group with everything in it) between files without decompressing chunks.
 void copy_object(hid_t src_parent, const std::string& src_name, hid_t dst_parent, const std::string& dst_name,
                  const std::string& context);

@@ -120,6 +120,33 @@ size_t SequencesReader::frames(const std::string& name) const {
   return dims[0];
 }
 
+void SequencesReader::read_rgb_frame(const std::string& name, size_t t, uint8_t* rgb) const {
+  h5::Handle g = h5::open_group(impl_->file.id(), name, path());
+  h5::read_rows(g.id(), "rgb", t, 1, rgb, path() + ": " + name);
+}
+
+void SequencesReader::read_depth_frame(const std::string& name, size_t t, float* depth) const {
+  h5::Handle g = h5::open_group(impl_->file.id(), name, path());
+  h5::read_rows(g.id(), "depth", t, 1, depth, path() + ": " + name);
+}
+
+void SequencesReader::camera_of(const std::string& name, std::array<double, 9>* K, int64_t* width,
+                                int64_t* height) const {
+  const std::string context = path() + ": " + name;
+  h5::Handle g = h5::open_group(impl_->file.id(), name, path());
+  if (h5::has_attr(g.id(), "camera_K")) {
+    std::vector<double> k = h5::read_attr_doubles(g.id(), "camera_K", context);
+    if (k.size() != 9) throw InputError(context + ": attribute camera_K must hold 9 values");
+    std::copy(k.begin(), k.end(), K->begin());
+    *width = h5::read_attr_int(g.id(), "image_width", context);
+    *height = h5::read_attr_int(g.id(), "image_height", context);
+  } else {
+    *K = impl_->header.camera_K;
+    *width = impl_->header.image_width;
+    *height = impl_->header.image_height;
+  }
+}
+
 Sequence SequencesReader::read(const std::string& name) const {
   const std::string context = path() + ": " + name;
   h5::Handle group = h5::open_group(impl_->file.id(), name, path());

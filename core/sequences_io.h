@@ -60,6 +60,11 @@ class SequencesReader {
   const std::vector<std::string>& names() const;
   size_t frames(const std::string& name) const;
   Sequence read(const std::string& name) const;
+  // One frame without reading the rest: rgb H*W*3 bytes, depth H*W floats (sizes from the sequence).
+  void read_rgb_frame(const std::string& name, size_t t, uint8_t* rgb) const;
+  void read_depth_frame(const std::string& name, size_t t, float* depth) const;
+  // Intrinsics and image size of one sequence (its own attributes, else the file's).
+  void camera_of(const std::string& name, std::array<double, 9>* K, int64_t* width, int64_t* height) const;
   int64_t file_id() const;  // hid_t, for copy_from
 
  private:

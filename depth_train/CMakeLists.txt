@@ -1,3 +1,9 @@
-add_library(dcuprl_depth depth_networks.cc inverse_warp.cc losses.cc resnet.cc)
-target_link_libraries(dcuprl_depth PUBLIC dcuprl_world ${TORCH_LIBRARIES})
+add_library(dcuprl_depth depth_metrics.cc depth_model.cc depth_networks.cc frame_store.cc inverse_warp.cc losses.cc
+  evaluation.cc model_file.cc resnet.cc snippet_dataset.cc trainer.cc)
+target_link_libraries(dcuprl_depth PUBLIC dcuprl_world ${TORCH_LIBRARIES} PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
 target_compile_options(dcuprl_depth PUBLIC ${DCUPRL_TORCH_CXX_FLAGS})
+
+add_executable(depth_train main_depth_train.cc)
+target_link_libraries(depth_train PRIVATE dcuprl_depth opencv_core)
+dcuprl_link_tcmalloc(depth_train)
+set_target_properties(depth_train PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

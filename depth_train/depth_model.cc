@@ -1,0 +1,65 @@
+#include "depth_train/depth_model.h"
+
+#include <cstring>
+
+#include "core/error.h"
+#include "core/sha256.h"
+#include "depth_train/model_file.h"
+
+namespace dcuprl {
+
+struct DepthModel::Impl {
+  DispResNet disp{nullptr};
+  DepthModelMeta meta;
+  torch::Device device{torch::kCPU};
+  int max_batch = 32;
+  std::string sha256, path;
+};
+
+DepthModel::DepthModel() : impl_(std::make_unique<Impl>()) {}
+DepthModel::~DepthModel() = default;
+
+std::unique_ptr<DepthModel> DepthModel::load(const std::string& path, const std::string& device, int max_batch) {
+  std::unique_ptr<DepthModel> model(new DepthModel());
+  Impl& m = *model->impl_;
+  const DepthModelMeta meta = read_depth_model_meta(path);
+  m.disp = DispResNet(meta.layers, 1);
+  m.meta = load_depth_model(path, m.disp, nullptr);
+  if (device == "cuda" || (device == "auto" && torch::cuda::is_available())) {
+    if (!torch::cuda::is_available()) throw InputError("--device cuda: this LibTorch has no CUDA device");
+    m.device = torch::Device(torch::kCUDA);
+  } else if (device != "cpu" && device != "auto") {
+    throw InputError("--device " + device + ": expected cpu, cuda or auto");
+  }
+  m.disp->to(m.device);
+  m.disp->eval();
+  m.max_batch = std::max(1, max_batch);
+  m.sha256 = sha256_file(path);
+  m.path = path;
+  return model;
+}
+
+int DepthModel::width() const { return impl_->meta.width; }
+int DepthModel::height() const { return impl_->meta.height; }
+double DepthModel::scale() const { return impl_->meta.scale; }
+const std::string& DepthModel::scale_kind() const { return impl_->meta.scale_kind; }
+const std::string& DepthModel::sha256() const { return impl_->sha256; }
+const std::string& DepthModel::path() const { return impl_->path; }
+
+void DepthModel::predict(const uint8_t* rgb, int64_t n, float* depth) const {
+  Impl& m = *impl_;  // forward() is not const in LibTorch; inference changes no state
+  const int64_t H = m.meta.height, W = m.meta.width, B = m.max_batch;
+  torch::NoGradGuard no_grad;
+  for (int64_t start = 0; start < n; start += B) {
+    const int64_t count = std::min(B, n - start);
+    // A fixed batch size (zero-padded): the same frame gives the same bits alone and in a batch.
+    torch::Tensor batch = torch::zeros({B, H, W, 3}, torch::kByte);
+    std::memcpy(batch.data_ptr<uint8_t>(), rgb + start * H * W * 3, static_cast<size_t>(count * H * W * 3));
+    torch::Tensor x = normalize_images(batch.to(m.device).permute({0, 3, 1, 2}).contiguous());
+    torch::Tensor disparity = m.disp->forward(x)[0];
+    torch::Tensor metric = (m.meta.scale / disparity).slice(0, 0, count).to(torch::kCPU).contiguous();
+    std::memcpy(depth + start * H * W, metric.data_ptr<float>(), static_cast<size_t>(count * H * W) * sizeof(float));
+  }
+}
+
+}  // namespace dcuprl

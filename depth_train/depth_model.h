@@ -1,0 +1,34 @@
+// DepthModel: the inference API the agent and the evaluation call on every frame. Load a depth model file
+// once; predict() takes a batch of uint8 RGB frames and returns metric depth (the model's stored scale /
+// disparity). No gradients; batches of at most max_batch run at a fixed size, so a frame's result does not
+// depend on what it is batched with. LibTorch stays out of this header.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace dcuprl {
+
+class DepthModel {
+ public:
+  // device: cpu | cuda | auto (cuda when this LibTorch has it). InputError names the file on bad input.
+  static std::unique_ptr<DepthModel> load(const std::string& path, const std::string& device = "cpu",
+                                          int max_batch = 32);
+  ~DepthModel();
+
+  int width() const;
+  int height() const;
+  double scale() const;
+  const std::string& scale_kind() const;
+  const std::string& sha256() const;
+  const std::string& path() const;
+  // rgb [n,H,W,3] -> depth [n,H,W] metres.
+  void predict(const uint8_t* rgb, int64_t n, float* depth) const;
+
+ private:
+  DepthModel();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dcuprl

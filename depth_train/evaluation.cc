@@ -1,0 +1,205 @@
+#include "depth_train/evaluation.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/h5.h"
+#include "core/progress.h"
+#include "core/registry.h"
+#include "depth_train/depth_model.h"
+#include "depth_train/frame_store.h"
+
+namespace fs = std::filesystem;
+
+namespace dcuprl {
+
+std::vector<uint8_t> depth_observation(const float* depth, int width, int height, double far_m, int size) {
+  cv::Mat obs(height, width, CV_8U);
+  for (int i = 0; i < height * width; ++i) {
+    const float d = depth[i];
+    obs.data[i] = (!std::isfinite(d) || d >= far_m) ? 255 : static_cast<uint8_t>(std::lround(std::min(d, 5.0f) * 51.0f));
+  }
+  cv::Mat resized;
+  cv::resize(obs, resized, cv::Size(size, size), 0, 0, cv::INTER_AREA);
+  return std::vector<uint8_t>(resized.data, resized.data + size * size);
+}
+
+namespace {
+
+cv::Mat colorize(const float* depth, int w, int h) {
+  cv::Mat d(h, w, CV_32F, const_cast<float*>(depth)), d8, color;
+  d.convertTo(d8, CV_8U, -255.0 / 10.0, 255.0);  // near bright, 10 m and beyond dark
+  cv::applyColorMap(d8, color, cv::COLORMAP_INFERNO);
+  return color;
+}
+
+}  // namespace
+
+EvalSummary run_eval(const EvalRequest& req) {
+  auto model = DepthModel::load(req.model, req.device);
+  auto store = open_frame_store(req.data);
+  const int W = model->width(), H = model->height();
+  const size_t pixels = static_cast<size_t>(W) * H;
+  const double far = store->far_m();
+  struct Cell {
+    std::string predictor, split, scaling;
+    DepthErrorAccumulator acc;
+  };
+  // The constant baseline predicts 1 m everywhere: median-scaled it becomes each image's median depth; with
+  // the "metric" scale it uses the dataset's median depth (computed below, in a first pass over a sample).
+  std::vector<double> gt_medians;
+  std::vector<int64_t> counts;
+  for (const StoredSequence& s : store->sequences()) {
+    if (!s.has_depth) throw InputError(req.data + ": " + s.name + ": no ground-truth depth to evaluate against");
+    if (s.width != W || s.height != H) {
+      throw InputError(req.data + ": " + s.name + ": frames are " + std::to_string(s.width) + " x " +
+                       std::to_string(s.height) + ", the model takes " + std::to_string(W) + " x " + std::to_string(H));
+    }
+  }
+  std::vector<float> gt(pixels), pred(pixels * 32);
+  std::vector<uint8_t> rgb(pixels * 32 * 3);
+  for (size_t i = 0; i < store->sequences().size(); ++i) {
+    for (int64_t t = 0; t < store->sequences()[i].frames; t += std::max(1, req.every) * 10) {
+      store->read_depth(i, t, gt.data());
+      std::vector<double> v;
+      for (float d : gt) if (d > 1e-3f && d < far) v.push_back(d);
+      if (!v.empty()) gt_medians.push_back(median_of(v));
+    }
+  }
+  const double constant_metric = gt_medians.empty() ? 1.0 : median_of(gt_medians);
+  std::vector<Cell> cells;
+  for (const char* predictor : {"model", "constant"}) {
+    for (auto [split, max_depth] : {std::pair<const char*, double>{"all_valid", far}, {"gt_le_5m", 5.0 + 1e-6}}) {
+      cells.push_back({predictor, split, "median", DepthErrorAccumulator(DepthScaling::median, 1.0, max_depth)});
+      const double fixed = std::string(predictor) == "model" ? 1.0 : constant_metric;
+      cells.push_back({predictor, split, "metric", DepthErrorAccumulator(DepthScaling::fixed, fixed, max_depth)});
+    }
+  }
+  EvalSummary summary;
+  double obs_error = 0;
+  int64_t total_frames = 0;
+  for (const auto& s : store->sequences()) total_frames += (s.frames + req.every - 1) / std::max(1, req.every);
+  Progress progress("depth_train eval", static_cast<uint64_t>(total_frames), "frames");
+  std::vector<cv::Mat> sample_rows;
+  const std::vector<float> ones(pixels, 1.0f);
+  for (size_t i = 0; i < store->sequences().size(); ++i) {
+    std::vector<int64_t> frames;
+    for (int64_t t = 0; t < store->sequences()[i].frames; t += std::max(1, req.every)) frames.push_back(t);
+    for (size_t start = 0; start < frames.size(); start += 32) {
+      const size_t n = std::min<size_t>(32, frames.size() - start);
+      for (size_t k = 0; k < n; ++k) store->read_rgb(i, frames[start + k], rgb.data() + k * pixels * 3);
+      model->predict(rgb.data(), static_cast<int64_t>(n), pred.data());
+      for (size_t k = 0; k < n; ++k) {
+        store->read_depth(i, frames[start + k], gt.data());
+        const float* p = pred.data() + k * pixels;
+        for (Cell& c : cells) c.acc.add(gt.data(), c.predictor == "model" ? p : ones.data(), pixels);
+        const auto obs_gt = depth_observation(gt.data(), W, H, far), obs_pred = depth_observation(p, W, H, far);
+        double e = 0;
+        for (size_t j = 0; j < obs_gt.size(); ++j) e += std::abs(int(obs_gt[j]) - int(obs_pred[j]));
+        obs_error += e / static_cast<double>(obs_gt.size());
+        ++summary.frames;
+        if (!req.samples_png.empty() && sample_rows.size() < 4 && frames[start + k] % 20 == 0) {
+          cv::Mat rgb_mat(H, W, CV_8UC3, rgb.data() + k * pixels * 3), bgr, row;
+          cv::cvtColor(rgb_mat, bgr, cv::COLOR_RGB2BGR);
+          cv::hconcat(std::vector<cv::Mat>{bgr, colorize(gt.data(), W, H), colorize(p, W, H)}, row);
+          sample_rows.push_back(row);
+        }
+      }
+      progress.advance(n);
+    }
+  }
+  progress.finish();
+  summary.observation_mae = summary.frames ? obs_error / static_cast<double>(summary.frames) : 0;
+  for (Cell& c : cells) summary.rows.push_back({c.predictor, c.split, c.scaling, c.acc.mean()});
+
+  Registry registry(req.registry_path);
+  const int64_t run_id = registry.start_run("depth_eval", req.model + " on " + req.data, "{}", false);
+  registry.add_input(run_id, registry.run_of_artifact(req.model), req.model, model->sha256());
+  for (const EvalRow& r : summary.rows) {
+    const DepthErrors& e = r.errors;
+    char sql[1024];
+    std::snprintf(sql, sizeof(sql),
+                  "INSERT INTO depth_metrics VALUES(%lld, '%s', '%s', '%s', '%s', %.9g, %.9g, %.9g, %.9g, %.9g, %.9g, %.9g);",
+                  static_cast<long long>(run_id), req.data.c_str(), r.predictor.c_str(), r.split.c_str(),
+                  r.scaling.c_str(), e.abs_rel, e.sq_rel, e.rmse, e.rmse_log, e.a1, e.a2, e.a3);
+    registry.exec(sql);
+  }
+  registry.add_metric(run_id, 0, "observation_mae_uint8", summary.observation_mae);
+  registry.finish_run(run_id, "finished");
+  if (!sample_rows.empty()) {
+    cv::Mat sheet;
+    cv::vconcat(sample_rows, sheet);
+    make_parent_dirs(req.samples_png);
+    if (!cv::imwrite(req.samples_png, sheet)) throw RunError(req.samples_png + ": cannot write samples");
+  }
+  return summary;
+}
+
+std::string format_eval_table(const EvalSummary& s) {
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof(line), "%-9s %-10s %-7s %8s %8s %8s %9s %7s %7s %7s\n", "predictor", "pixels", "scaling",
+                "AbsRel", "SqRel", "RMSE", "RMSE log", "d<1.25", "d<1.25^2", "d<1.25^3");
+  out += line;
+  for (const EvalRow& r : s.rows) {
+    const DepthErrors& e = r.errors;
+    std::snprintf(line, sizeof(line), "%-9s %-10s %-7s %8.4f %8.4f %8.4f %9.4f %7.3f %8.3f %8.3f\n", r.predictor.c_str(),
+                  r.split.c_str(), r.scaling.c_str(), e.abs_rel, e.sq_rel, e.rmse, e.rmse_log, e.a1, e.a2, e.a3);
+    out += line;
+  }
+  std::snprintf(line, sizeof(line), "%lld frames; agent observation (100 x 100 uint8, metric scale) mean abs error %.2f\n",
+                static_cast<long long>(s.frames), s.observation_mae);
+  out += line;
+  return out;
+}
+
+void run_predict(const PredictRequest& req) {
+  auto model = DepthModel::load(req.model, req.device);
+  auto store = open_frame_store(req.data);
+  const int W = model->width(), H = model->height();
+  const size_t pixels = static_cast<size_t>(W) * H;
+  if (fs::exists(req.out)) throw InputError(req.out + ": already exists; remove it first");
+  PartialFile file(req.out);
+  {
+    h5::File out = h5::File::create(file.partial_path());
+    h5::write_attr(out.id(), "format", std::string("dcuprl.depth_predictions"));
+    h5::write_attr(out.id(), "version", int64_t{1});
+    h5::write_attr(out.id(), "model", req.model);
+    h5::write_attr(out.id(), "model_sha256", model->sha256());
+    h5::write_attr(out.id(), "metric_scale", model->scale());
+    h5::write_attr(out.id(), "scale_kind", model->scale_kind());
+    h5::write_attr(out.id(), "source", req.data);
+    int64_t total = 0;
+    for (const auto& s : store->sequences()) total += s.frames;
+    Progress progress("depth_train predict", static_cast<uint64_t>(total), "frames");
+    for (size_t i = 0; i < store->sequences().size(); ++i) {
+      const StoredSequence& s = store->sequences()[i];
+      if (s.width != W || s.height != H) throw InputError(req.data + ": " + s.name + ": frames are not " +
+                                                          std::to_string(W) + " x " + std::to_string(H));
+      std::vector<uint8_t> rgb(pixels * 3 * static_cast<size_t>(s.frames));
+      std::vector<float> depth(pixels * static_cast<size_t>(s.frames));
+      for (int64_t t = 0; t < s.frames; ++t) store->read_rgb(i, t, rgb.data() + static_cast<size_t>(t) * pixels * 3);
+      model->predict(rgb.data(), s.frames, depth.data());
+      h5::Handle g = h5::create_group(out.id(), s.name, req.out);
+      const hsize_t T = static_cast<hsize_t>(s.frames);
+      h5::write_dataset(g.id(), "depth", depth.data(), {T, static_cast<hsize_t>(H), static_cast<hsize_t>(W)},
+                        {{1, static_cast<hsize_t>(H), static_cast<hsize_t>(W)}, 1, true}, req.out);
+      progress.advance(static_cast<uint64_t>(s.frames));
+    }
+    progress.finish();
+    out.close();
+  }
+  file.commit();
+  Registry registry(req.registry_path);
+  const int64_t run_id = registry.start_run("depth_predict", req.out, "{}", false);
+  registry.add_input(run_id, registry.run_of_artifact(req.model), req.model, model->sha256());
+  registry.finish_run(run_id, "finished");
+}
+
+}  // namespace dcuprl

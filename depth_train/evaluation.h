@@ -1,0 +1,42 @@
+// depth_train eval and predict as library calls. eval: the literature's metrics, median-scaled and with the
+// model's stored metric scale, over all valid pixels and over ground truth <= 5 m (the agent's range),
+// beside a constant-depth baseline so the numbers can be read, plus the mean absolute error of the agent's
+// uint8 100 x 100 observation; results go to the registry (depth_metrics) and a table. predict: metric depth
+// for every frame as a depth_predictions v1 HDF5 file.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "depth_train/depth_metrics.h"
+
+namespace dcuprl {
+
+struct EvalRequest {
+  std::string model, data, registry_path = "runs/registry.sqlite", device = "cpu", samples_png;
+  int every = 1;  // evaluate every n-th frame
+};
+
+struct EvalRow {
+  std::string predictor, split, scaling;
+  DepthErrors errors;
+};
+
+struct EvalSummary {
+  std::vector<EvalRow> rows;
+  double observation_mae = 0;  // uint8 units of the 100 x 100 observation, metric scale
+  int64_t frames = 0;
+};
+
+EvalSummary run_eval(const EvalRequest& request);
+std::string format_eval_table(const EvalSummary& summary);
+
+struct PredictRequest {
+  std::string model, data, out, registry_path = "runs/registry.sqlite", device = "cpu";
+};
+void run_predict(const PredictRequest& request);
+
+// The agent's observation of a depth map (DESIGN.md): round(min(d, 5) x 51), NaN and sky 255, resized to
+// 100 x 100 with INTER_AREA.
+std::vector<uint8_t> depth_observation(const float* depth, int width, int height, double far_m, int size = 100);
+
+}  // namespace dcuprl

@@ -1,0 +1,119 @@
+// depth_train: pretrain / finetune the SC-SfMLearner depth network, evaluate it, predict depth.
+#include <ATen/Parallel.h>
+
+#include <cstdio>
+#include <sstream>
+
+#include <opencv2/core.hpp>
+
+#include "core/cli.h"
+#include "core/error.h"
+#include "core/threads.h"
+#include "depth_train/evaluation.h"
+#include "depth_train/trainer.h"
+
+namespace {
+
+std::vector<std::string> split_commas(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+void allow_other_stages(dcuprl::Config& config) {
+  for (const char* section : {"collect", "rl", "evaluate", "pipeline"}) config.allow_subtree(section);
+  config.get<std::string>("profile", "custom");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace dcuprl;
+  CLI::App app("Train, evaluate and run the SC-SfMLearner depth network (DispResNet + PoseResNet).", "depth_train");
+  app.require_subcommand(1);
+  app.fallthrough();  // --config, --registry, ... may follow the subcommand
+  CommonOptions common;
+  add_common_options(app, common);
+
+  TrainRequest train;
+  std::string data, device = "cpu";
+  int64_t iterations = 0;
+  int batch_size = 0;
+  auto add_train = [&](const std::string& name, const std::string& about) {
+    CLI::App* sub = app.add_subcommand(name, about);
+    sub->add_option("--data", data, "sequences files and/or KITTI-layout folders, comma-separated")->required();
+    sub->add_option("--out", train.out, "model file, e.g. runs/quick/depth/" + name + ".pt")->required();
+    sub->add_option("--init", train.init, "start from this model file (finetune: the pretrained model)");
+    sub->add_option("--iterations", iterations, "override depth." + name + ".iterations");
+    sub->add_option("--batch-size", batch_size, "override depth.batch_size");
+    sub->add_option("--seed", train.seed, "seed of initialisation, split, batches and augmentation")->capture_default_str();
+    sub->add_flag("--resume", train.resume, "continue from the checkpoint beside --out");
+    sub->add_option("--device", device, "cpu | cuda | auto")->capture_default_str();
+    return sub;
+  };
+  CLI::App* pretrain = add_train("pretrain", "train from scratch (default data: collect over procedural worlds)");
+  CLI::App* finetune = add_train("finetune", "continue training on the navigation world, then calibrate the metric scale");
+
+  EvalRequest eval;
+  CLI::App* eval_cmd = app.add_subcommand("eval", "depth metrics against ground truth, with a constant-depth baseline");
+  eval_cmd->add_option("--model", eval.model, "model file")->required();
+  eval_cmd->add_option("--data", eval.data, "sequences file with ground-truth depth")->required();
+  eval_cmd->add_option("--samples", eval.samples_png, "write RGB | ground truth | prediction rows to this PNG");
+  eval_cmd->add_option("--every", eval.every, "evaluate every n-th frame")->capture_default_str();
+  eval_cmd->add_option("--device", device, "cpu | cuda | auto")->capture_default_str();
+
+  PredictRequest predict;
+  CLI::App* predict_cmd = app.add_subcommand("predict", "metric depth for every frame (depth_predictions HDF5)");
+  predict_cmd->add_option("--model", predict.model, "model file")->required();
+  predict_cmd->add_option("--data", predict.data, "sequences file or KITTI folder")->required();
+  predict_cmd->add_option("--out", predict.out, "output HDF5 file")->required();
+  predict_cmd->add_option("--device", device, "cpu | cuda | auto")->capture_default_str();
+
+  return run_cli(app, argc, argv, [&] {
+    Config config = load_config(common);
+    allow_other_stages(config);
+    cv::setNumThreads(1);
+    at::set_num_threads(thread_budget());
+    if (*pretrain || *finetune) {
+      const std::string stage = *pretrain ? "pretrain" : "finetune";
+      TrainSettings settings = read_train_settings(config, stage);
+      if (iterations > 0) settings.iterations = iterations;
+      if (batch_size > 0) settings.batch_size = batch_size;
+      config.allow_subtree("depth");  // the other stage's keys
+      config.check_all_keys_known();
+      if (common.print_config) {
+        std::fputs(config.resolved_yaml().c_str(), stdout);
+        return;
+      }
+      train.data = split_commas(data);
+      train.registry_path = common.registry_path;
+      train.device = device;
+      if (device != "cpu") throw InputError("--device " + device + ": training runs on cpu in this build (inference takes cuda)");
+      const TrainSummary s = run_training(settings, train, config.resolved_json());
+      std::printf("%s: %lld iterations, loss %.4f -> %.4f, %.2f it/s, metric scale %.4f\n", s.out.c_str(),
+                  static_cast<long long>(s.iterations), s.first_loss, s.last_loss, s.iterations_per_s, s.scale);
+      return;
+    }
+    config.allow_subtree("depth");
+    config.check_all_keys_known();
+    if (common.print_config) {
+      std::fputs(config.resolved_yaml().c_str(), stdout);
+      return;
+    }
+    if (*eval_cmd) {
+      eval.registry_path = common.registry_path;
+      eval.device = device;
+      const EvalSummary s = run_eval(eval);
+      std::fputs(format_eval_table(s).c_str(), stdout);
+      return;
+    }
+    predict.registry_path = common.registry_path;
+    predict.device = device;
+    run_predict(predict);
+    std::printf("%s: written\n", predict.out.c_str());
+  });
+}

@@ -1,0 +1,267 @@
+#include "depth_train/trainer.h"
+
+#include <ATen/Parallel.h>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.h"
+#include "core/config.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/registry.h"
+#include "core/sha256.h"
+#include "core/signals.h"
+#include "core/threads.h"
+#include "depth_train/depth_metrics.h"
+#include "depth_train/losses.h"
+#include "depth_train/model_file.h"
+#include "depth_train/snippet_dataset.h"
+
+namespace fs = std::filesystem;
+
+namespace dcuprl {
+
+TrainSettings read_train_settings(const Config& c, const std::string& stage) {
+  TrainSettings s;
+  s.stage = stage;
+  const std::string p = "depth." + stage + ".";
+  s.iterations = c.get<int64_t>(p + "iterations", s.iterations);
+  s.learning_rate = c.get<double>(p + "learning_rate", s.learning_rate);
+  s.batch_size = c.get<int>("depth.batch_size", s.batch_size);
+  s.stride = c.get<int>("depth.stride", s.stride);
+  s.scales = c.get<int>("depth.scales", s.scales);
+  s.layers = c.get<int>("depth.layers", s.layers);
+  s.width = c.get<int>("depth.width", s.width);
+  s.height = c.get<int>("depth.height", s.height);
+  s.val_fraction = c.get<double>("depth.val_fraction", s.val_fraction);
+  s.checkpoint_every = c.get<int64_t>("depth.checkpoint_every", s.checkpoint_every);
+  s.log_every = c.get<int64_t>("depth.log_every", s.log_every);
+  s.augment = c.get<bool>("depth.augment", s.augment);
+  s.photometric_weight = c.get<double>("depth.photometric_weight", s.photometric_weight);
+  s.smoothness_weight = c.get<double>("depth.smoothness_weight", s.smoothness_weight);
+  s.geometry_weight = c.get<double>("depth.geometry_weight", s.geometry_weight);
+  s.scale = c.get<std::string>("depth.scale", s.scale);
+  s.fixed_scale = c.get<double>("depth.fixed_scale", s.fixed_scale);
+  s.calibration_frames = c.get<int>("depth.calibration_frames", s.calibration_frames);
+  if (s.layers != 18 && s.layers != 50) throw InputError(c.origin() + ": depth.layers: 18 or 50");
+  if (s.width % 32 != 0 || s.height % 32 != 0) throw InputError(c.origin() + ": depth.width/height: multiples of 32");
+  if (s.scales < 1 || s.scales > 4) throw InputError(c.origin() + ": depth.scales: 1..4");
+  if (s.scale != "gt_median" && s.scale != "none" && s.scale != "fixed") {
+    throw InputError(c.origin() + ": depth.scale: gt_median, none or fixed, found '" + s.scale + "'");
+  }
+  if (s.batch_size < 1 || s.iterations < 1) throw InputError(c.origin() + ": depth.batch_size and iterations must be >= 1");
+  return s;
+}
+
+namespace {
+
+struct Networks {
+  DispResNet disp;
+  PoseResNet pose;
+};
+
+// Predictions for calibration: ground truth and predicted depth (1 / disparity) on evenly spaced frames.
+double calibrate(const SnippetDataset& data, DispResNet& disp, int max_frames, const TrainSettings& s) {
+  std::vector<std::vector<float>> gt, pred;
+  const size_t pixels = static_cast<size_t>(s.width) * s.height;
+  std::vector<std::pair<int, int>> seqs;
+  for (size_t st = 0; st < data.stores().size(); ++st) {
+    for (size_t i = 0; i < data.stores()[st]->sequences().size(); ++i) {
+      if (data.stores()[st]->sequences()[i].has_depth) seqs.push_back({static_cast<int>(st), static_cast<int>(i)});
+    }
+  }
+  if (seqs.empty()) return 1.0;
+  int64_t total = 0;
+  for (auto [st, i] : seqs) total += data.stores()[static_cast<size_t>(st)]->sequences()[static_cast<size_t>(i)].frames;
+  const int64_t every = std::max<int64_t>(1, total / std::max(1, max_frames));
+  torch::NoGradGuard no_grad;
+  disp->eval();
+  std::vector<uint8_t> rgb(pixels * 3);
+  int64_t k = 0;
+  for (auto [st, i] : seqs) {
+    const FrameStore& store = *data.stores()[static_cast<size_t>(st)];
+    for (int64_t t = 0; t < store.sequences()[static_cast<size_t>(i)].frames; ++t, ++k) {
+      if (k % every) continue;
+      store.read_rgb(static_cast<size_t>(i), t, rgb.data());
+      std::vector<float> depth(pixels);
+      store.read_depth(static_cast<size_t>(i), t, depth.data());
+      torch::Tensor x = torch::from_blob(rgb.data(), {1, s.height, s.width, 3}, torch::kByte).permute({0, 3, 1, 2});
+      torch::Tensor d = (1.0 / disp->forward(normalize_images(x.contiguous()))[0]).contiguous();
+      pred.emplace_back(d.data_ptr<float>(), d.data_ptr<float>() + pixels);
+      gt.push_back(std::move(depth));
+    }
+  }
+  disp->train();
+  return calibrate_metric_scale(gt, pred, data.stores().front()->far_m());
+}
+
+void save_checkpoint(const fs::path& dir, Networks& nets, torch::optim::Adam& adam, int64_t iteration) {
+  fs::create_directories(dir);
+  auto save = [&](const std::string& name, auto&& writer) {
+    PartialFile file((dir / name).string(), false);
+    writer(file.partial_path());
+    file.commit();
+  };
+  save("disp.pt", [&](const std::string& p) { torch::save(nets.disp, p); });
+  save("pose.pt", [&](const std::string& p) { torch::save(nets.pose, p); });
+  save("adam.pt", [&](const std::string& p) { torch::save(adam, p); });
+  write_file_atomically((dir / "state.json").string(), nlohmann::json{{"iteration", iteration}}.dump());
+}
+
+}  // namespace
+
+TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const std::string& config_json) {
+  if (req.data.empty()) throw InputError("--data: at least one sequences file or KITTI folder");
+  if (req.out.empty()) throw InputError("--out is required");
+  const fs::path ckpt = req.out + ".ckpt";
+  if (fs::exists(req.out) && !req.resume) throw InputError(req.out + ": already exists; pass --resume to keep it, or remove it");
+  if (fs::exists(ckpt) && !req.resume) {
+    throw InputError(ckpt.string() + ": an interrupted run left a checkpoint here; pass --resume to continue, or remove it");
+  }
+  TrainSummary summary;
+  summary.out = req.out;
+  if (fs::exists(req.out)) {  // --resume of a finished run
+    const DepthModelMeta meta = read_depth_model_meta(req.out);
+    summary.iterations = meta.iterations;
+    summary.scale = meta.scale;
+    spdlog::info("{}: already complete ({} iterations)", req.out, meta.iterations);
+    return summary;
+  }
+  at::set_num_threads(thread_budget());
+  torch::manual_seed(req.seed);
+  const SnippetDataset data(req.data, s.stride, s.width, s.height, s.val_fraction, req.seed);
+  spdlog::info("{} training snippets, {} validation snippets from {} source(s)", data.train().size(), data.val().size(),
+               data.stores().size());
+  Networks nets{DispResNet(s.layers, s.scales), PoseResNet()};
+  if (!req.init.empty()) load_depth_model(req.init, nets.disp, &nets.pose);
+  std::vector<torch::Tensor> params = nets.disp->parameters();
+  for (const auto& p : nets.pose->parameters()) params.push_back(p);
+  torch::optim::Adam adam(params, torch::optim::AdamOptions(s.learning_rate).betas({0.9, 0.999}));
+  int64_t start = 0;
+  if (req.resume && fs::exists(ckpt / "state.json")) {
+    std::ifstream in(ckpt / "state.json");
+    start = nlohmann::json::parse(in).at("iteration").get<int64_t>();
+    torch::load(nets.disp, (ckpt / "disp.pt").string());
+    torch::load(nets.pose, (ckpt / "pose.pt").string());
+    torch::load(adam, (ckpt / "adam.pt").string());
+    spdlog::info("resuming {} at iteration {}", req.out, start);
+  }
+
+  Registry registry(req.registry_path);
+  const int64_t run_id = registry.start_run("depth_" + s.stage, req.out, config_json, req.resume, TORCH_VERSION, "");
+  for (const std::string& d : req.data) {
+    if (fs::is_regular_file(d)) registry.add_input(run_id, registry.run_of_artifact(d), d, sha256_file(d));
+  }
+  // Metrics CSV beside the checkpoint; rows after the checkpoint of a resumed run are dropped.
+  const fs::path csv_path = req.out + ".metrics.csv";
+  {
+    std::vector<std::string> kept;
+    std::ifstream old(csv_path);
+    std::string line;
+    while (std::getline(old, line)) {
+      if (line.rfind("iteration", 0) == 0 || (!line.empty() && std::stoll(line.substr(0, line.find(','))) <= start)) kept.push_back(line);
+    }
+    std::ofstream out(csv_path, std::ios::trunc);
+    if (kept.empty()) kept.push_back("iteration,total,photometric,smoothness,geometry,iterations_per_s");
+    for (const auto& l : kept) out << l << "\n";
+  }
+  std::ofstream csv(csv_path, std::ios::app);
+
+  LossWeights weights;
+  weights.photometric = s.photometric_weight;
+  weights.smoothness = s.smoothness_weight;
+  weights.geometry = s.geometry_weight;
+  nets.disp->train();
+  nets.pose->train();
+  Progress progress("depth_train " + s.stage, static_cast<uint64_t>(s.iterations), "it", static_cast<uint64_t>(start));
+  const auto t0 = std::chrono::steady_clock::now();
+  int64_t it = start;
+  try {
+    for (; it < s.iterations; ++it) {
+      Rng rng(derive_seed(req.seed, "depth.batch", static_cast<uint64_t>(it)));
+      std::vector<SnippetRef> refs;
+      for (int b = 0; b < s.batch_size; ++b) refs.push_back(data.train()[rng.uniform_int(data.train().size())]);
+      const SnippetBatch batch = data.load(refs, s.augment, rng);
+      const torch::Tensor tgt = normalize_images(batch.target);
+      std::vector<torch::Tensor> ref_images;
+      for (const auto& r : batch.references) ref_images.push_back(normalize_images(r));
+      std::vector<torch::Tensor> tgt_depths;
+      for (const auto& d : nets.disp->forward(tgt)) tgt_depths.push_back(1.0 / d);
+      std::vector<std::vector<torch::Tensor>> ref_depths;
+      std::vector<torch::Tensor> poses, poses_inv;
+      for (const auto& ref : ref_images) {
+        std::vector<torch::Tensor> depths;
+        for (const auto& d : nets.disp->forward(ref)) depths.push_back(1.0 / d);
+        ref_depths.push_back(depths);
+        poses.push_back(nets.pose->forward(tgt, ref));
+        poses_inv.push_back(nets.pose->forward(ref, tgt));
+      }
+      const SnippetLoss loss = snippet_loss(tgt, ref_images, tgt_depths, ref_depths, poses, poses_inv, batch.K, weights);
+      const double total = loss.total.item<double>();
+      if (!std::isfinite(total)) {
+        throw RunError("non-finite loss at iteration " + std::to_string(it) + "; the last good checkpoint is in " +
+                       ckpt.string() + " (rerun with --resume, perhaps with a lower learning rate)");
+      }
+      adam.zero_grad();
+      loss.total.backward();
+      adam.step();
+      if (it == start) summary.first_loss = total;
+      summary.last_loss = total;
+      const int64_t done = it + 1;
+      progress.advance(1);
+      if (done % s.log_every == 0 || done == s.iterations) {
+        const double rate = progress.rate_per_s();
+        csv << done << "," << total << "," << loss.photometric.item<double>() << "," << loss.smoothness.item<double>()
+            << "," << loss.geometry.item<double>() << "," << rate << "\n";
+        csv.flush();
+        registry.add_metric(run_id, done, "loss_total", total);
+        registry.add_metric(run_id, done, "loss_photometric", loss.photometric.item<double>());
+        registry.add_metric(run_id, done, "loss_smoothness", loss.smoothness.item<double>());
+        registry.add_metric(run_id, done, "loss_geometry", loss.geometry.item<double>());
+        registry.add_metric(run_id, done, "iterations_per_s", rate);
+      }
+      if (done % s.checkpoint_every == 0 || stop_requested()) save_checkpoint(ckpt, nets, adam, done);
+      throw_if_stop_requested("depth training");
+    }
+    progress.finish();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    summary.iterations = s.iterations;
+    summary.iterations_per_s = seconds > 0 ? static_cast<double>(s.iterations - start) / seconds : 0;
+
+    DepthModelMeta meta;
+    meta.layers = s.layers;
+    meta.width = s.width;
+    meta.height = s.height;
+    meta.iterations = s.iterations;
+    meta.stage = s.stage;
+    meta.config_json = config_json;
+    meta.scale_kind = s.scale;
+    meta.scale = s.scale == "fixed" ? s.fixed_scale : 1.0;
+    if (s.scale == "gt_median") {
+      meta.scale = calibrate(data, nets.disp, s.calibration_frames, s);
+      spdlog::info("metric scale (median of ground truth / prediction): {:.4f}", meta.scale);
+    }
+    summary.scale = meta.scale;
+    save_depth_model(req.out, nets.disp, nets.pose, meta);
+    registry.add_artifact(run_id, {"depth_model", req.out, sha256_file(req.out), static_cast<int64_t>(fs::file_size(req.out))});
+    registry.add_metric(run_id, s.iterations, "metric_scale", meta.scale);
+    registry.finish_run(run_id, "finished");
+    fs::remove_all(ckpt);
+  } catch (const Interrupted&) {
+    registry.finish_run(run_id, "interrupted");
+    throw;
+  } catch (...) {
+    registry.finish_run(run_id, "failed");
+    throw;
+  }
+  return summary;
+}
+
+}  // namespace dcuprl

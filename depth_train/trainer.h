@@ -1,0 +1,51 @@
+// depth_train pretrain / finetune as a library call: SC-SfMLearner training on snippets, checkpoints
+// every N iterations (networks, Adam state, iteration) with --resume, metrics to the registry and a CSV,
+// a stop on NaN/Inf that keeps the last good checkpoint, and at the end the metric scale calibration
+// and the model file.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace dcuprl {
+
+class Config;
+
+struct TrainSettings {
+  std::string stage = "pretrain";  // pretrain | finetune
+  int64_t iterations = 1000;
+  int batch_size = 4;
+  double learning_rate = 1e-4;
+  int stride = 4;        // snippet (t - s, t, t + s)
+  int scales = 1;        // loss scales (the released scripts use 1)
+  int layers = 18;
+  int width = 160, height = 128;
+  double val_fraction = 0.1;
+  int64_t checkpoint_every = 250;
+  int64_t log_every = 10;
+  bool augment = true;
+  double photometric_weight = 1.0, smoothness_weight = 0.1, geometry_weight = 0.5;
+  std::string scale = "gt_median";  // gt_median | none | fixed (finetune's metric scale)
+  double fixed_scale = 1.0;
+  int calibration_frames = 200;
+};
+
+// Keys depth.* (and depth.<stage>.* overriding them).
+TrainSettings read_train_settings(const Config& config, const std::string& stage);
+
+struct TrainRequest {
+  std::vector<std::string> data;
+  std::string out, init, registry_path = "runs/registry.sqlite", device = "cpu";
+  uint64_t seed = 0;
+  bool resume = false;
+};
+
+struct TrainSummary {
+  int64_t iterations = 0;
+  double first_loss = 0, last_loss = 0, iterations_per_s = 0, scale = 1.0;
+  std::string out;
+};
+
+TrainSummary run_training(const TrainSettings& settings, const TrainRequest& request, const std::string& config_json);
+
+}  // namespace dcuprl
