@@ -23,7 +23,10 @@ add_dependencies(collect_cli_tests collect dataset_inspect dataset_export datase
 gtest_discover_tests(collect_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The depth network: warping, losses, networks, learning checks.
-add_executable(depth_tests depth_train/warp_test.cc depth_train/losses_test.cc depth_train/overfit_test.cc)
+add_executable(depth_tests depth_train/warp_test.cc depth_train/losses_test.cc depth_train/overfit_test.cc
+  depth_train/metrics_test.cc depth_train/data_test.cc depth_train/depth_train_cli_test.cc cli_runner.cc)
 target_link_libraries(depth_tests PRIVATE dcuprl_depth GTest::gtest_main)
+target_compile_definitions(depth_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
+add_dependencies(depth_tests collect dataset_export depth_train)
 dcuprl_link_tcmalloc(depth_tests)
 gtest_discover_tests(depth_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300)

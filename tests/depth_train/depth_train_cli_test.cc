@@ -1,0 +1,74 @@
+// The depth_train executable end to end on a tiny collect: train, interrupt, resume, eval, predict.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include "../cli_runner.h"
+#include "core/h5.h"
+#include "core/registry.h"
+
+namespace fs = std::filesystem;
+using namespace dcuprl;
+using namespace dcuprl::testing;
+
+TEST(DepthTrainCli, TrainsResumesAfterSigintEvaluatesAndPredicts) {
+  const std::string dir = fresh_dir("depth_train_cli");
+  const std::string reg = " --registry " + dir + "/registry.sqlite";
+  ASSERT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 12 --seed 4 --out " + dir + "/seq.h5" + reg).exit_code, 0);
+  const std::string train = "pretrain --data " + dir + "/seq.h5 --out " + dir + "/m.pt --iterations 6 --batch-size 1" + reg +
+                            " --set depth.checkpoint_every=2 --set depth.log_every=1 --set depth.calibration_frames=4";
+  const pid_t pid = start_tool("depth_train", train, dir + "/train.log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (std::chrono::steady_clock::now() < deadline && !fs::exists(dir + "/m.pt.ckpt/state.json")) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ::kill(pid, SIGINT);
+  const int code = wait_tool(pid);
+  if (code == 130) {
+    EXPECT_FALSE(fs::exists(dir + "/m.pt"));
+    CommandResult again = run_tool("depth_train", train);
+    EXPECT_EQ(again.exit_code, 2) << again.output;  // the checkpoint is protected
+    CommandResult resumed = run_tool("depth_train", train + " --resume");
+    ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+    EXPECT_NE(resumed.output.find("resuming"), std::string::npos) << resumed.output;
+  } else {
+    ASSERT_EQ(code, 0) << "the run finished before the signal";
+  }
+  ASSERT_TRUE(fs::exists(dir + "/m.pt"));
+  EXPECT_FALSE(fs::exists(dir + "/m.pt.ckpt"));
+  EXPECT_TRUE(fs::exists(dir + "/m.pt.metrics.csv"));
+
+  CommandResult eval = run_tool("depth_train", "eval --model " + dir + "/m.pt --data " + dir + "/seq.h5 --samples " + dir +
+                                                   "/samples.png" + reg);
+  ASSERT_EQ(eval.exit_code, 0) << eval.output;
+  EXPECT_NE(eval.output.find("constant"), std::string::npos) << eval.output;
+  EXPECT_NE(eval.output.find("AbsRel"), std::string::npos) << eval.output;
+  EXPECT_TRUE(fs::exists(dir + "/samples.png"));
+
+  ASSERT_EQ(run_tool("depth_train", "predict --model " + dir + "/m.pt --data " + dir + "/seq.h5 --out " + dir + "/pred.h5" + reg).exit_code, 0);
+  h5::File pred = h5::File::open_read(dir + "/pred.h5");
+  EXPECT_EQ(h5::read_attr_string(pred.id(), "format", "pred"), "dcuprl.depth_predictions");
+  std::vector<hsize_t> dims;
+  h5::Handle g = h5::open_group(pred.id(), "seq_000000", "pred");
+  h5::read_dataset<float>(g.id(), "depth", &dims, "pred");
+  EXPECT_EQ(dims, (std::vector<hsize_t>{12, 128, 160}));
+
+  Registry registry(dir + "/registry.sqlite");
+  ASSERT_EQ(registry.runs("depth_pretrain").size(), 1u);
+  EXPECT_EQ(registry.runs("depth_pretrain")[0].status, "finished");
+  EXPECT_EQ(registry.runs("depth_eval").size(), 1u);
+}
+
+TEST(DepthTrainCli, BadInputExitsTwo) {
+  const std::string dir = fresh_dir("depth_train_bad");
+  CommandResult r = run_tool("depth_train", "pretrain --data " + dir + "/none.h5 --out " + dir + "/m.pt");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("none.h5"), std::string::npos) << r.output;
+  r = run_tool("depth_train", "eval --model " + dir + "/missing.pt --data " + dir + "/none.h5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("missing.pt"), std::string::npos) << r.output;
+  EXPECT_EQ(run_tool("depth_train", "--help").exit_code, 0);
+}
