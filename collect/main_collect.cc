@@ -32,8 +32,11 @@ int main(int argc, char** argv) {
     config.allow_subtree("pipeline");
     config.get<std::string>("profile", "custom");
     const CollectSettings settings = read_collect_settings(config);
-    if (req.sequences == 0) req.sequences = config.get<int64_t>("collect.sequences", 8);
-    if (req.length == 0) req.length = config.get<int64_t>("collect.length", 100);
+    // The command line wins over the profile; both keys are read so that neither is reported unknown.
+    const int64_t config_sequences = config.get<int64_t>("collect.sequences", 8);
+    const int64_t config_length = config.get<int64_t>("collect.length", 100);
+    if (req.sequences == 0) req.sequences = config_sequences;
+    if (req.length == 0) req.length = config_length;
     config.check_all_keys_known();
     if (common.print_config) {
       std::fputs(config.resolved_yaml().c_str(), stdout);
@@ -45,7 +48,8 @@ int main(int argc, char** argv) {
     }
     req.registry_path = common.registry_path;
     cv::setNumThreads(1);
-    const CollectSummary s = run_collect(settings, req, config.resolved_json());
+    // Only what shapes the data identifies it: the collect section (not threads, not other stages).
+    const CollectSummary s = run_collect(settings, req, "{\"collect\":" + config.resolved_json("collect") + "}");
     if (s.already_complete) {
       std::printf("%s: already complete: %lld sequences, %lld frames (sha256 %s)\n", s.out.c_str(),
                   static_cast<long long>(s.sequences), static_cast<long long>(s.frames), s.sha256.c_str());

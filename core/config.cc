@@ -298,6 +298,10 @@ nlohmann::json to_json(const YAML::Node& node) {
 }
 }  // namespace
 
-std::string Config::resolved_json() const { return to_json(nodes_->resolved).dump(); }
+std::string Config::resolved_json(const std::string& subtree) const {
+  if (subtree.empty()) return to_json(nodes_->resolved).dump();
+  const YAML::Node node = find_node(nodes_->resolved, subtree);
+  return node.IsDefined() ? to_json(node).dump() : std::string("{}");
+}
 
 }  // namespace dcuprl

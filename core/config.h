@@ -42,7 +42,8 @@ class Config {
   void check_all_keys_known() const;
 
   std::string resolved_yaml() const;
-  std::string resolved_json() const;
+  // The whole configuration, or one section of it ("collect"): what a stage's outputs record as their identity.
+  std::string resolved_json(const std::string& subtree = "") const;
 
  private:
   struct Nodes;

@@ -14,3 +14,21 @@ collect:
   ou_theta: 0.5            # 1/s, mean reversion of the OU process
   ou_sigma: 0.6            # per sqrt(s)
   avoid_clearance_m: 1.3   # turn away below this clearance (0: pure random flight)
+depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
+  layers: 18               # ResNet18 encoder (50 for ResNet50)
+  width: 160               # network input = the camera's frames
+  height: 128
+  batch_size: 4
+  stride: 4                # snippets (t-4, t, t+4): usable parallax
+  scales: 1                # loss at full resolution only, like the released scripts
+  val_fraction: 0.1        # sequences held out of training
+  checkpoint_every: 100
+  log_every: 10
+  augment: true            # flip + scale-crop, intrinsics adjusted
+  scale: gt_median         # finetune's metric scale: gt_median | none | fixed
+  pretrain:
+    iterations: 400        # quick: far below the paper's scale
+    learning_rate: 1.0e-4
+  finetune:
+    iterations: 800
+    learning_rate: 1.0e-4

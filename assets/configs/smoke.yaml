@@ -4,3 +4,10 @@ threads: 0                 # 0: all cores
 collect:
   sequences: 4
   length: 20
+depth:
+  batch_size: 1
+  checkpoint_every: 2
+  log_every: 1
+  calibration_frames: 8
+  pretrain: {iterations: 2}
+  finetune: {iterations: 2}

@@ -2,3 +2,8 @@ find_package(benchmark REQUIRED)
 add_executable(bench_world bench_world.cc)
 target_link_libraries(bench_world PRIVATE dcuprl_world benchmark::benchmark)
 set_target_properties(bench_world PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+add_executable(bench_depth bench_depth.cc)
+target_link_libraries(bench_depth PRIVATE dcuprl_depth benchmark::benchmark)
+dcuprl_link_tcmalloc(bench_depth)
+set_target_properties(bench_depth PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -1,0 +1,74 @@
+// Depth network throughput at 160 x 128: one SC-SfMLearner training step (batch 4 snippets: 3 DispResNet
+// passes, 4 PoseResNet passes, losses, backward, Adam) and DepthModel inference at batch 1 and 32.
+// Threads: all cores, or DCUPRL_THREADS.
+#include <ATen/Parallel.h>
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "core/threads.h"
+#include "depth_train/depth_model.h"
+#include "depth_train/losses.h"
+#include "depth_train/model_file.h"
+
+using namespace dcuprl;
+
+namespace {
+
+void set_threads() {
+  const char* env = std::getenv("DCUPRL_THREADS");
+  at::set_num_threads(env ? std::atoi(env) : thread_budget());
+}
+
+void BM_TrainStep(benchmark::State& state) {
+  set_threads();
+  torch::manual_seed(0);
+  const int64_t B = state.range(0);
+  DispResNet disp(18, 1);
+  PoseResNet pose;
+  std::vector<torch::Tensor> params = disp->parameters();
+  for (const auto& p : pose->parameters()) params.push_back(p);
+  torch::optim::Adam adam(params, torch::optim::AdamOptions(1e-4));
+  const torch::Tensor tgt = normalize_images(torch::rand({B, 3, 128, 160}));
+  const std::vector<torch::Tensor> refs = {normalize_images(torch::rand({B, 3, 128, 160})),
+                                           normalize_images(torch::rand({B, 3, 128, 160}))};
+  const torch::Tensor K = torch::tensor({80.0f, 0.0f, 80.0f, 0.0f, 80.0f, 64.0f, 0.0f, 0.0f, 1.0f}).view({1, 3, 3}).repeat({B, 1, 1});
+  for (auto _ : state) {
+    std::vector<torch::Tensor> tgt_depth = {1.0 / disp->forward(tgt)[0]};
+    std::vector<std::vector<torch::Tensor>> ref_depths;
+    std::vector<torch::Tensor> poses, poses_inv;
+    for (const auto& r : refs) {
+      ref_depths.push_back({1.0 / disp->forward(r)[0]});
+      poses.push_back(pose->forward(tgt, r));
+      poses_inv.push_back(pose->forward(r, tgt));
+    }
+    SnippetLoss loss = snippet_loss(tgt, refs, tgt_depth, ref_depths, poses, poses_inv, K, LossWeights());
+    adam.zero_grad();
+    loss.total.backward();
+    adam.step();
+  }
+  state.counters["snippets/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TrainStep)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(10);
+
+void BM_Inference(benchmark::State& state) {
+  set_threads();
+  const int64_t B = state.range(0);
+  const std::string path = (std::filesystem::temp_directory_path() / "bench_depth_model.pt").string();
+  {
+    DispResNet disp(18, 1);
+    PoseResNet pose;
+    save_depth_model(path, disp, pose, DepthModelMeta());
+  }
+  auto model = DepthModel::load(path, "cpu", static_cast<int>(B));
+  std::vector<uint8_t> rgb(static_cast<size_t>(B) * 160 * 128 * 3, 100);
+  std::vector<float> depth(static_cast<size_t>(B) * 160 * 128);
+  for (auto _ : state) model->predict(rgb.data(), B, depth.data());
+  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Inference)->Arg(1)->Arg(32)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
+
+}  // namespace
+
+BENCHMARK_MAIN();
