@@ -273,7 +273,7 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
   Registry registry(req.registry_path);
   const int64_t run_id = registry.start_run("collect", req.out, header_config, req.resume);
   const auto started = std::chrono::steady_clock::now();
-  try {
+  registry.record_run(run_id, [&] {
     SequencesHeader header;
     header.camera_K = first_world->camera().K();
     header.image_width = first_world->camera().width;
@@ -349,24 +349,16 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
 
     summary.sequences = end - begin;
     summary.frames = done_frames + new_frames;
-    summary.sha256 = sha256_file(req.out);
+    summary.sha256 = registry.add_file_artifact(run_id, "sequences", req.out);
     // End to end: flying, rendering, compressing, assembling and hashing.
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     summary.seconds = seconds;
     summary.frames_per_s = seconds > 0 ? static_cast<double>(new_frames) / seconds : 0;
-    registry.add_artifact(run_id, {"sequences", req.out, summary.sha256, static_cast<int64_t>(fs::file_size(req.out))});
     registry.add_metric(run_id, 0, "sequences", static_cast<double>(summary.sequences));
     registry.add_metric(run_id, 0, "frames", static_cast<double>(summary.frames));
     registry.add_metric(run_id, 0, "crashed_sequences", static_cast<double>(summary.crashed));
     registry.add_metric(run_id, 0, "frames_per_s", summary.frames_per_s);
-    registry.finish_run(run_id, "finished");
-  } catch (const Interrupted&) {
-    registry.finish_run(run_id, "interrupted");
-    throw;
-  } catch (...) {
-    registry.finish_run(run_id, "failed");
-    throw;
-  }
+  });
   return summary;
 }
 

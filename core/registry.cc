@@ -2,9 +2,12 @@
 
 #include <sqlite3.h>
 
+#include <filesystem>
+
 #include "core/atomic_file.h"
 #include "core/build_info.h"
 #include "core/error.h"
+#include "core/sha256.h"
 
 namespace dcuprl {
 namespace {
@@ -169,6 +172,25 @@ void Registry::add_artifact(int64_t run_id, const ArtifactRecord& a) {
   Statement s(db_, "INSERT OR REPLACE INTO artifacts(run_id, kind, path, sha256, bytes) VALUES(?,?,?,?,?);", path_);
   s.bind(1, run_id).bind(2, a.kind).bind(3, a.path).bind(4, a.sha256).bind(5, a.bytes);
   s.step();
+}
+
+std::string Registry::add_file_artifact(int64_t run_id, const std::string& kind, const std::string& path) {
+  const std::string sha = sha256_file(path);
+  add_artifact(run_id, {kind, path, sha, static_cast<int64_t>(std::filesystem::file_size(path))});
+  return sha;
+}
+
+void Registry::record_run(int64_t run_id, const std::function<void()>& body) {
+  try {
+    body();
+  } catch (const Interrupted&) {
+    finish_run(run_id, "interrupted");
+    throw;
+  } catch (...) {
+    finish_run(run_id, "failed");
+    throw;
+  }
+  finish_run(run_id, "finished");
 }
 
 void Registry::add_input(int64_t run_id, int64_t input_run_id, const std::string& path, const std::string& sha256) {

@@ -3,6 +3,7 @@
 // same row. Not for network filesystems: shards there write their own registries.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,11 @@ class Registry {
 
   void add_metric(int64_t run_id, int64_t step, const std::string& key, double value);
   void add_artifact(int64_t run_id, const ArtifactRecord& artifact);  // replaces same run, kind, path
+  // The artifact record of a file on disk (sha256 and size computed here); returns its sha256.
+  std::string add_file_artifact(int64_t run_id, const std::string& kind, const std::string& path);
+  // Runs body and records how the run ended: finished, interrupted (an Interrupted exception) or failed
+  // (any other exception, rethrown).
+  void record_run(int64_t run_id, const std::function<void()>& body);
   void add_input(int64_t run_id, int64_t input_run_id, const std::string& path, const std::string& sha256);
 
   RunRecord run(int64_t run_id) const;

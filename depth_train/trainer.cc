@@ -182,9 +182,8 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   nets.pose->train();
   Progress progress("depth_train " + s.stage, static_cast<uint64_t>(s.iterations), "it", static_cast<uint64_t>(start));
   const auto t0 = std::chrono::steady_clock::now();
-  int64_t it = start;
-  try {
-    for (; it < s.iterations; ++it) {
+  registry.record_run(run_id, [&] {
+    for (int64_t it = start; it < s.iterations; ++it) {
       Rng rng(derive_seed(req.seed, "depth.batch", static_cast<uint64_t>(it)));
       std::vector<SnippetRef> refs;
       for (int b = 0; b < s.batch_size; ++b) refs.push_back(data.train()[rng.uniform_int(data.train().size())]);
@@ -250,17 +249,10 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
     }
     summary.scale = meta.scale;
     save_depth_model(req.out, nets.disp, nets.pose, meta);
-    registry.add_artifact(run_id, {"depth_model", req.out, sha256_file(req.out), static_cast<int64_t>(fs::file_size(req.out))});
+    registry.add_file_artifact(run_id, "depth_model", req.out);
     registry.add_metric(run_id, s.iterations, "metric_scale", meta.scale);
-    registry.finish_run(run_id, "finished");
     fs::remove_all(ckpt);
-  } catch (const Interrupted&) {
-    registry.finish_run(run_id, "interrupted");
-    throw;
-  } catch (...) {
-    registry.finish_run(run_id, "failed");
-    throw;
-  }
+  });
   return summary;
 }
 

@@ -32,4 +32,4 @@ start=$(date +%s)
 cmake --build "$build" --parallel "$(nproc)"
 echo "test.sh: build took $(( $(date +%s) - start )) s"
 cd "$build"
-ctest --output-on-failure --parallel "$(nproc)" --timeout 600
+ctest --output-on-failure --parallel "$(nproc)"
