@@ -23,6 +23,7 @@
 #include "depth_train/losses.h"
 #include "depth_train/model_file.h"
 #include "depth_train/snippet_dataset.h"
+#include "depth_train/snippet_objective.h"
 
 namespace fs = std::filesystem;
 
@@ -191,18 +192,7 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
       const torch::Tensor tgt = normalize_images(batch.target);
       std::vector<torch::Tensor> ref_images;
       for (const auto& r : batch.references) ref_images.push_back(normalize_images(r));
-      std::vector<torch::Tensor> tgt_depths;
-      for (const auto& d : nets.disp->forward(tgt)) tgt_depths.push_back(1.0 / d);
-      std::vector<std::vector<torch::Tensor>> ref_depths;
-      std::vector<torch::Tensor> poses, poses_inv;
-      for (const auto& ref : ref_images) {
-        std::vector<torch::Tensor> depths;
-        for (const auto& d : nets.disp->forward(ref)) depths.push_back(1.0 / d);
-        ref_depths.push_back(depths);
-        poses.push_back(nets.pose->forward(tgt, ref));
-        poses_inv.push_back(nets.pose->forward(ref, tgt));
-      }
-      const SnippetLoss loss = snippet_loss(tgt, ref_images, tgt_depths, ref_depths, poses, poses_inv, batch.K, weights);
+      const SnippetLoss loss = snippet_objective(nets.disp, nets.pose, tgt, ref_images, batch.K, weights);
       const double total = loss.total.item<double>();
       if (!std::isfinite(total)) {
         throw RunError("non-finite loss at iteration " + std::to_string(it) + "; the last good checkpoint is in " +

@@ -3,21 +3,11 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "../input_error.h"
 
 using namespace dcuprl;
 
-namespace {
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-}  // namespace
+using dcuprl::testing::input_error_of;
 
 TEST(Config, ReadsValuesAndRecordsDefaults) {
   Config c = Config::from_text("collect:\n  length: 50\n  speed_scale: 2.5\n", "quick.yaml");
@@ -31,7 +21,7 @@ TEST(Config, ReadsValuesAndRecordsDefaults) {
 TEST(Config, UnknownKeyNamesKeyPathAndFile) {
   Config c = Config::from_text("collect:\n  length: 50\n  lenght: 60\n", "profiles/quick.yaml");
   c.get<int>("collect.length", 1);
-  const std::string msg = error_of([&] { c.check_all_keys_known(); });
+  const std::string msg = input_error_of([&] { c.check_all_keys_known(); });
   EXPECT_NE(msg.find("profiles/quick.yaml"), std::string::npos) << msg;
   EXPECT_NE(msg.find("collect.lenght"), std::string::npos) << msg;
   EXPECT_NE(msg.find("line 3"), std::string::npos) << msg;
@@ -39,7 +29,7 @@ TEST(Config, UnknownKeyNamesKeyPathAndFile) {
 
 TEST(Config, MistypedValueNamesKeyAndFoundValue) {
   Config c = Config::from_text("collect:\n  length: fifty\n", "q.yaml");
-  const std::string msg = error_of([&] { c.get<int>("collect.length", 1); });
+  const std::string msg = input_error_of([&] { c.get<int>("collect.length", 1); });
   EXPECT_NE(msg.find("q.yaml: collect.length"), std::string::npos) << msg;
   EXPECT_NE(msg.find("'fifty'"), std::string::npos) << msg;
   Config d = Config::from_text("collect:\n  length: 2.5\n", "q.yaml");
@@ -52,7 +42,7 @@ TEST(Config, ListsOfMapsAreCheckedElementByElement) {
   c.get<std::string>("meshes[0].file", "");
   c.get<std::string>("meshes[1].file", "");
   c.get<std::string>("meshes[1].texture", "");
-  const std::string msg = error_of([&] { c.check_all_keys_known(); });
+  const std::string msg = input_error_of([&] { c.check_all_keys_known(); });
   EXPECT_NE(msg.find("meshes[1].textur"), std::string::npos) << msg;
 }
 

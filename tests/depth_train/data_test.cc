@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "../cli_runner.h"
+#include "../input_error.h"
 #include "core/error.h"
 #include "core/sequences_io.h"
 #include "depth_train/depth_model.h"
@@ -30,15 +31,6 @@ const std::string& collected() {
     return out;
   }();
   return path;
-}
-
-std::string input_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace
@@ -75,13 +67,13 @@ TEST(FrameStore, MissingIntrinsicsAreAnErrorNamingTheFile) {
   const std::string dir = fresh_dir("kitti_no_cam");
   ASSERT_EQ(run_tool("dataset_export", collected() + " --out " + dir + " --format kitti").exit_code, 0);
   fs::remove(dir + "/seq_000001/cam.txt");
-  const std::string msg = input_error([&] { open_frame_store(dir); });
+  const std::string msg = input_error_of([&] { open_frame_store(dir); });
   EXPECT_NE(msg.find("seq_000001/cam.txt"), std::string::npos) << msg;
   EXPECT_NE(msg.find("intrinsics"), std::string::npos) << msg;
 }
 
 TEST(SnippetDataset, FramesOfTheWrongSizeAreAnError) {
-  const std::string msg = input_error([&] { SnippetDataset(std::vector<std::string>{collected()}, 4, 128, 96, 0.1, 0); });
+  const std::string msg = input_error_of([&] { SnippetDataset(std::vector<std::string>{collected()}, 4, 128, 96, 0.1, 0); });
   EXPECT_NE(msg.find(collected()), std::string::npos) << msg;
   EXPECT_NE(msg.find("160 x 128"), std::string::npos) << msg;
   EXPECT_NE(msg.find("128 x 96"), std::string::npos) << msg;
@@ -109,7 +101,7 @@ TEST(ModelFile, ACheckpointOfAnotherArchitectureIsAnError) {
   DepthModelMeta meta;
   save_depth_model(dir + "/r18.pt", disp18, pose, meta);
   DispResNet disp50(50, 1);
-  std::string msg = input_error([&] { load_depth_model(dir + "/r18.pt", disp50, nullptr); });
+  std::string msg = input_error_of([&] { load_depth_model(dir + "/r18.pt", disp50, nullptr); });
   EXPECT_NE(msg.find("r18.pt"), std::string::npos) << msg;
   EXPECT_NE(msg.find("ResNet18"), std::string::npos) << msg;
   // A file that claims ResNet18 but holds other shapes is caught tensor by tensor.
@@ -118,10 +110,10 @@ TEST(ModelFile, ACheckpointOfAnotherArchitectureIsAnError) {
   disp18b->encoder->encoder->conv1->weight.set_data(torch::zeros({64, 3, 5, 5}));
   save_depth_model(dir + "/odd.pt", disp18b, pose, meta);
   DispResNet fresh(18, 1);
-  msg = input_error([&] { load_depth_model(dir + "/odd.pt", fresh, nullptr); });
+  msg = input_error_of([&] { load_depth_model(dir + "/odd.pt", fresh, nullptr); });
   EXPECT_NE(msg.find("conv1.weight"), std::string::npos) << msg;
   std::ofstream(dir + "/junk.pt") << "not a model";
-  EXPECT_NE(input_error([&] { read_depth_model_meta(dir + "/junk.pt"); }).find("junk.pt"), std::string::npos);
+  EXPECT_NE(input_error_of([&] { read_depth_model_meta(dir + "/junk.pt"); }).find("junk.pt"), std::string::npos);
 }
 
 TEST(DepthModel, MetricDepthIsScaleOverDisparityAndIndependentOfTheBatch) {

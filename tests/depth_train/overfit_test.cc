@@ -8,7 +8,7 @@
 
 #include "collect/world.h"
 #include "depth_train/depth_networks.h"
-#include "depth_train/losses.h"
+#include "depth_train/snippet_objective.h"
 
 using namespace dcuprl;
 namespace F = torch::nn::functional;
@@ -49,15 +49,7 @@ TEST(DepthLearning, OverfittingOneSnippetCutsTheLoss) {
   double first = 0, last = 0;
   const int iterations = 90;  // ~30 s alone on 2 cores; more under a parallel ctest
   for (int it = 0; it < iterations; ++it) {
-    const std::vector<torch::Tensor> tgt_depth = {1.0 / disp->forward(tgt)[0]};
-    std::vector<std::vector<torch::Tensor>> ref_depths;
-    std::vector<torch::Tensor> poses, poses_inv;
-    for (const auto& ref : refs) {
-      ref_depths.push_back({1.0 / disp->forward(ref)[0]});
-      poses.push_back(pose->forward(tgt, ref));
-      poses_inv.push_back(pose->forward(ref, tgt));
-    }
-    const SnippetLoss loss = snippet_loss(tgt, refs, tgt_depth, ref_depths, poses, poses_inv, K, weights);
+    const SnippetLoss loss = snippet_objective(disp, pose, tgt, refs, K, weights);
     adam.zero_grad();
     loss.total.backward();
     adam.step();

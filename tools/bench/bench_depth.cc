@@ -9,7 +9,7 @@
 
 #include "core/threads.h"
 #include "depth_train/depth_model.h"
-#include "depth_train/losses.h"
+#include "depth_train/snippet_objective.h"
 #include "depth_train/model_file.h"
 
 using namespace dcuprl;
@@ -35,15 +35,7 @@ void BM_TrainStep(benchmark::State& state) {
                                            normalize_images(torch::rand({B, 3, 128, 160}))};
   const torch::Tensor K = torch::tensor({80.0f, 0.0f, 80.0f, 0.0f, 80.0f, 64.0f, 0.0f, 0.0f, 1.0f}).view({1, 3, 3}).repeat({B, 1, 1});
   for (auto _ : state) {
-    std::vector<torch::Tensor> tgt_depth = {1.0 / disp->forward(tgt)[0]};
-    std::vector<std::vector<torch::Tensor>> ref_depths;
-    std::vector<torch::Tensor> poses, poses_inv;
-    for (const auto& r : refs) {
-      ref_depths.push_back({1.0 / disp->forward(r)[0]});
-      poses.push_back(pose->forward(tgt, r));
-      poses_inv.push_back(pose->forward(r, tgt));
-    }
-    SnippetLoss loss = snippet_loss(tgt, refs, tgt_depth, ref_depths, poses, poses_inv, K, LossWeights());
+    SnippetLoss loss = snippet_objective(disp, pose, tgt, refs, K, LossWeights());
     adam.zero_grad();
     loss.total.backward();
     adam.step();

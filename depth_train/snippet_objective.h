@@ -1,0 +1,19 @@
+// The SC-SfMLearner objective of one batch of snippets, networks included: disparities of the target and
+// both references (depth = 1 / disparity, every scale DispResNet returns), PoseResNet in both directions of
+// every pair, then snippet_loss. The trainer, the learning check and the benchmark all call this one.
+#pragma once
+#include <torch/torch.h>
+
+#include <vector>
+
+#include "depth_train/depth_networks.h"
+#include "depth_train/losses.h"
+
+namespace dcuprl {
+
+// Images are the normalised network inputs; K [B,3,3] at full resolution.
+SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::Tensor& target,
+                              const std::vector<torch::Tensor>& references, const torch::Tensor& K,
+                              const LossWeights& weights);
+
+}  // namespace dcuprl
