@@ -12,23 +12,13 @@
 #include "core/h5.h"
 #include "core/progress.h"
 #include "core/registry.h"
+#include "collect/observation.h"
 #include "depth_train/depth_model.h"
 #include "depth_train/frame_store.h"
 
 namespace fs = std::filesystem;
 
 namespace dcuprl {
-
-std::vector<uint8_t> depth_observation(const float* depth, int width, int height, double far_m, int size) {
-  cv::Mat obs(height, width, CV_8U);
-  for (int i = 0; i < height * width; ++i) {
-    const float d = depth[i];
-    obs.data[i] = (!std::isfinite(d) || d >= far_m) ? 255 : static_cast<uint8_t>(std::lround(std::min(d, 5.0f) * 51.0f));
-  }
-  cv::Mat resized;
-  cv::resize(obs, resized, cv::Size(size, size), 0, 0, cv::INTER_AREA);
-  return std::vector<uint8_t>(resized.data, resized.data + size * size);
-}
 
 namespace {
 

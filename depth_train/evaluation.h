@@ -35,8 +35,5 @@ struct PredictRequest {
 };
 void run_predict(const PredictRequest& request);
 
-// The agent's observation of a depth map (DESIGN.md): round(min(d, 5) x 51), NaN and sky 255, resized to
-// 100 x 100 with INTER_AREA.
-std::vector<uint8_t> depth_observation(const float* depth, int width, int height, double far_m, int size = 100);
 
 }  // namespace dcuprl

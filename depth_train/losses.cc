@@ -36,6 +36,13 @@ torch::Tensor smoothness_loss(const torch::Tensor& depth, const torch::Tensor& i
   return grad_x.mean() + grad_y.mean();
 }
 
+torch::Tensor log_depth_l1(const torch::Tensor& depth, const torch::Tensor& gt, double far_m) {
+  const torch::Tensor valid = torch::isfinite(gt) & (gt > 1e-3) & (gt < far_m);
+  const torch::Tensor safe_gt = torch::where(valid, gt, torch::ones_like(gt));
+  const torch::Tensor m = valid.to(depth.scalar_type());
+  return ((depth.log() - safe_gt.log()).abs() * m).sum() / m.sum().clamp_min(1.0);
+}
+
 PairLoss pairwise_loss(const torch::Tensor& tgt_image, const torch::Tensor& ref_image, const torch::Tensor& tgt_depth,
                        const torch::Tensor& ref_depth, const torch::Tensor& pose, const torch::Tensor& K,
                        const LossWeights& w) {
@@ -86,6 +93,7 @@ SnippetLoss snippet_loss(const torch::Tensor& tgt_image, const std::vector<torch
   out.photometric = photometric;
   out.geometry = geometry;
   out.smoothness = smoothness;
+  out.supervision = torch::zeros({}, tgt_image.options());
   out.total = w.photometric * photometric + w.smoothness * smoothness + w.geometry * geometry;
   return out;
 }

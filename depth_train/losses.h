@@ -15,6 +15,9 @@ struct LossWeights {
   // The reference's masked mean returns 0 when the mask holds <= 10,000 values (of 832 x 256 x 3 x 4);
   // we keep its intent with a fraction of the values, so small test images are not silently zeroed.
   double min_mask_fraction = 0.001;
+  // Not in SC-SfMLearner: a ground-truth term for a warm start where labels exist (the simulator renders
+  // them). 0 keeps the paper's purely self-supervised objective.
+  double supervision = 0.0;
 };
 
 // (1 - SSIM) / 2, clamped to [0, 1], over 3x3 windows with reflection padding; [B,C,H,W].
@@ -22,6 +25,8 @@ torch::Tensor ssim_loss_map(const torch::Tensor& x, const torch::Tensor& y);
 // sum(value * mask) / sum(mask), 0 when the mask is (nearly) empty; mask broadcast over channels.
 torch::Tensor mean_on_mask(const torch::Tensor& value, const torch::Tensor& mask, double min_fraction);
 torch::Tensor smoothness_loss(const torch::Tensor& depth, const torch::Tensor& image);
+// mean |log depth - log gt| over pixels with finite ground truth in (1 mm, far_m); [B,1,H,W].
+torch::Tensor log_depth_l1(const torch::Tensor& depth, const torch::Tensor& gt, double far_m);
 
 struct PairLoss {
   torch::Tensor photometric, geometry;
@@ -32,7 +37,7 @@ PairLoss pairwise_loss(const torch::Tensor& tgt_image, const torch::Tensor& ref_
                        const LossWeights& weights);
 
 struct SnippetLoss {
-  torch::Tensor total, photometric, smoothness, geometry;
+  torch::Tensor total, photometric, smoothness, geometry, supervision;
 };
 // A snippet (target, references): depths per scale (full resolution first), poses T_ref<-tgt and their
 // inverses T_tgt<-ref from PoseNet, K at full resolution. Both directions of every pair, every scale

@@ -35,15 +35,21 @@ SnippetDataset::SnippetDataset(const std::vector<std::string>& paths, int stride
   if (train_.empty()) throw InputError("no training snippets: every sequence is shorter than 2 x stride + 1 frames or held out");
 }
 
-SnippetBatch SnippetDataset::load(const std::vector<SnippetRef>& refs, bool augment, Rng& rng) const {
+SnippetBatch SnippetDataset::load(const std::vector<SnippetRef>& refs, bool augment, Rng& rng, bool with_depth) const {
   const int64_t B = static_cast<int64_t>(refs.size()), H = height_, W = width_;
   torch::Tensor frames = torch::empty({3, B, H, W, 3}, torch::kByte);
+  torch::Tensor depth = with_depth ? torch::empty({B, 1, H, W}, torch::kFloat) : torch::Tensor();
   torch::Tensor K = torch::empty({B, 3, 3}, torch::kFloat);
   for (int64_t b = 0; b < B; ++b) {
     const SnippetRef& r = refs[static_cast<size_t>(b)];
     const FrameStore& store = *stores_[static_cast<size_t>(r.store)];
     const int64_t ts[3] = {r.center, r.center - stride_, r.center + stride_};
     for (int k = 0; k < 3; ++k) store.read_rgb(static_cast<size_t>(r.sequence), ts[k], frames[k][b].data_ptr<uint8_t>());
+    if (with_depth) {
+      const StoredSequence& seq = store.sequences()[static_cast<size_t>(r.sequence)];
+      if (!seq.has_depth) throw InputError(store.path() + ": " + seq.name + ": no ground-truth depth (needed by depth.supervision > 0)");
+      store.read_depth(static_cast<size_t>(r.sequence), r.center, depth[b].data_ptr<float>());
+    }
     const auto& Kd = store.sequences()[static_cast<size_t>(r.sequence)].K;
     for (int i = 0; i < 9; ++i) K[b][i / 3][i % 3] = static_cast<float>(Kd[static_cast<size_t>(i)]);
   }
@@ -53,6 +59,7 @@ SnippetBatch SnippetDataset::load(const std::vector<SnippetRef>& refs, bool augm
       torch::Tensor snippet = images.select(1, b);  // [3 frames, 3, H, W]
       if (rng.uniform() < 0.5) {  // flip: u -> W - u, so cx -> W - cx
         snippet = snippet.flip({3});
+        if (with_depth) depth[b].copy_(depth[b].flip({2}));
         K[b][0][2] = static_cast<float>(W) - K[b][0][2].item<float>();
       }
       // Scale by s in [1, 1.15] and crop back to H x W: u -> s u - offset.
@@ -65,6 +72,12 @@ SnippetBatch SnippetDataset::load(const std::vector<SnippetRef>& refs, bool augm
                                                          .mode(torch::kBilinear)
                                                          .align_corners(false));
       images.select(1, b).copy_(scaled.slice(2, oy, oy + H).slice(3, ox, ox + W));
+      if (with_depth) {  // zooming changes the focal length, not the depth; nearest keeps edges and far labels
+        const torch::Tensor zoomed = F::interpolate(depth[b].unsqueeze(0), F::InterpolateFuncOptions()
+                                                                             .size(std::vector<int64_t>{sh, sw})
+                                                                             .mode(torch::kNearest));
+        depth[b].copy_(zoomed[0].slice(1, oy, oy + H).slice(2, ox, ox + W));
+      }
       const double sx = static_cast<double>(sw) / W, sy = static_cast<double>(sh) / H;
       K[b][0][0] = static_cast<float>(K[b][0][0].item<float>() * sx);
       K[b][0][2] = static_cast<float>(K[b][0][2].item<float>() * sx - ox);
@@ -76,6 +89,7 @@ SnippetBatch SnippetDataset::load(const std::vector<SnippetRef>& refs, bool augm
   batch.target = images[0].contiguous();
   batch.references = {images[1].contiguous(), images[2].contiguous()};
   batch.K = K;
+  batch.target_depth = depth;
   return batch;
 }
 

@@ -23,6 +23,7 @@ struct SnippetBatch {
   torch::Tensor target;                   // [B,3,H,W] float 0..1
   std::vector<torch::Tensor> references;  // two of [B,3,H,W]: t - s, t + s
   torch::Tensor K;                        // [B,3,3]
+  torch::Tensor target_depth;             // [B,1,H,W] metres, when asked for (same flip and crop)
 };
 
 class SnippetDataset {
@@ -36,7 +37,8 @@ class SnippetDataset {
   // Validation sequences as (store, sequence) pairs, for evaluation on held-out data.
   std::vector<std::pair<int, int>> val_sequences() const { return val_sequences_; }
 
-  SnippetBatch load(const std::vector<SnippetRef>& refs, bool augment, Rng& rng) const;
+  // with_depth: also the target's ground truth; an InputError when a sequence has none (KITTI folders).
+  SnippetBatch load(const std::vector<SnippetRef>& refs, bool augment, Rng& rng, bool with_depth = false) const;
 
  private:
   std::vector<std::unique_ptr<FrameStore>> stores_;

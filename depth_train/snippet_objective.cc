@@ -4,7 +4,7 @@ namespace dcuprl {
 
 SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::Tensor& target,
                               const std::vector<torch::Tensor>& references, const torch::Tensor& K,
-                              const LossWeights& weights) {
+                              const LossWeights& weights, const torch::Tensor& target_gt, double far_m) {
   auto depths_of = [&](const torch::Tensor& image) {
     std::vector<torch::Tensor> depths;
     for (const auto& d : disp->forward(image)) depths.push_back(1.0 / d);
@@ -18,7 +18,12 @@ SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::T
     poses.push_back(pose->forward(target, ref));
     poses_inv.push_back(pose->forward(ref, target));
   }
-  return snippet_loss(target, references, target_depths, reference_depths, poses, poses_inv, K, weights);
+  SnippetLoss loss = snippet_loss(target, references, target_depths, reference_depths, poses, poses_inv, K, weights);
+  if (weights.supervision > 0 && target_gt.defined()) {
+    loss.supervision = log_depth_l1(target_depths[0], target_gt, far_m);
+    loss.total = loss.total + weights.supervision * loss.supervision;
+  }
+  return loss;
 }
 
 }  // namespace dcuprl

@@ -11,9 +11,10 @@
 
 namespace dcuprl {
 
-// Images are the normalised network inputs; K [B,3,3] at full resolution.
+// Images are the normalised network inputs; K [B,3,3] at full resolution. With weights.supervision > 0,
+// target_gt [B,1,H,W] (metres; far or non-finite = no label) adds weights.supervision * log_depth_l1.
 SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::Tensor& target,
                               const std::vector<torch::Tensor>& references, const torch::Tensor& K,
-                              const LossWeights& weights);
+                              const LossWeights& weights, const torch::Tensor& target_gt = {}, double far_m = 100.0);
 
 }  // namespace dcuprl

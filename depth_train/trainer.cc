@@ -48,6 +48,8 @@ TrainSettings read_train_settings(const Config& c, const std::string& stage) {
   s.photometric_weight = c.get<double>("depth.photometric_weight", s.photometric_weight);
   s.smoothness_weight = c.get<double>("depth.smoothness_weight", s.smoothness_weight);
   s.geometry_weight = c.get<double>("depth.geometry_weight", s.geometry_weight);
+  s.supervision_weight = c.get<double>(p + "supervision", s.supervision_weight);
+  if (s.supervision_weight < 0) throw InputError(c.origin() + ": " + p + "supervision must be >= 0");
   s.scale = c.get<std::string>("depth.scale", s.scale);
   s.fixed_scale = c.get<double>("depth.fixed_scale", s.fixed_scale);
   s.calibration_frames = c.get<int>("depth.calibration_frames", s.calibration_frames);
@@ -170,7 +172,7 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
       if (line.rfind("iteration", 0) == 0 || (!line.empty() && std::stoll(line.substr(0, line.find(','))) <= start)) kept.push_back(line);
     }
     std::ofstream out(csv_path, std::ios::trunc);
-    if (kept.empty()) kept.push_back("iteration,total,photometric,smoothness,geometry,iterations_per_s");
+    if (kept.empty()) kept.push_back("iteration,total,photometric,smoothness,geometry,iterations_per_s,supervision");
     for (const auto& l : kept) out << l << "\n";
   }
   std::ofstream csv(csv_path, std::ios::app);
@@ -179,6 +181,8 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   weights.photometric = s.photometric_weight;
   weights.smoothness = s.smoothness_weight;
   weights.geometry = s.geometry_weight;
+  weights.supervision = s.supervision_weight;
+  if (weights.supervision > 0) spdlog::info("ground-truth depth supervision, weight {} (not in the paper's objective)", weights.supervision);
   nets.disp->train();
   nets.pose->train();
   Progress progress("depth_train " + s.stage, static_cast<uint64_t>(s.iterations), "it", static_cast<uint64_t>(start));
@@ -188,11 +192,12 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
       Rng rng(derive_seed(req.seed, "depth.batch", static_cast<uint64_t>(it)));
       std::vector<SnippetRef> refs;
       for (int b = 0; b < s.batch_size; ++b) refs.push_back(data.train()[rng.uniform_int(data.train().size())]);
-      const SnippetBatch batch = data.load(refs, s.augment, rng);
+      const SnippetBatch batch = data.load(refs, s.augment, rng, weights.supervision > 0);
       const torch::Tensor tgt = normalize_images(batch.target);
       std::vector<torch::Tensor> ref_images;
       for (const auto& r : batch.references) ref_images.push_back(normalize_images(r));
-      const SnippetLoss loss = snippet_objective(nets.disp, nets.pose, tgt, ref_images, batch.K, weights);
+      const SnippetLoss loss = snippet_objective(nets.disp, nets.pose, tgt, ref_images, batch.K, weights,
+                                                 batch.target_depth, data.stores().front()->far_m());
       const double total = loss.total.item<double>();
       if (!std::isfinite(total)) {
         throw RunError("non-finite loss at iteration " + std::to_string(it) + "; the last good checkpoint is in " +
@@ -208,13 +213,14 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
       if (done % s.log_every == 0 || done == s.iterations) {
         const double rate = progress.rate_per_s();
         csv << done << "," << total << "," << loss.photometric.item<double>() << "," << loss.smoothness.item<double>()
-            << "," << loss.geometry.item<double>() << "," << rate << "\n";
+            << "," << loss.geometry.item<double>() << "," << rate << "," << loss.supervision.item<double>() << "\n";
         csv.flush();
         registry.add_metric(run_id, done, "loss_total", total);
         registry.add_metric(run_id, done, "loss_photometric", loss.photometric.item<double>());
         registry.add_metric(run_id, done, "loss_smoothness", loss.smoothness.item<double>());
         registry.add_metric(run_id, done, "loss_geometry", loss.geometry.item<double>());
         registry.add_metric(run_id, done, "iterations_per_s", rate);
+        if (weights.supervision > 0) registry.add_metric(run_id, done, "loss_supervision", loss.supervision.item<double>());
       }
       if (done % s.checkpoint_every == 0 || stop_requested()) save_checkpoint(ckpt, nets, adam, done);
       throw_if_stop_requested("depth training");

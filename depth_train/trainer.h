@@ -25,6 +25,7 @@ struct TrainSettings {
   int64_t log_every = 10;
   bool augment = true;
   double photometric_weight = 1.0, smoothness_weight = 0.1, geometry_weight = 0.5;
+  double supervision_weight = 0.0;  // depth.<stage>.supervision: ground-truth log-depth L1 (not in the paper)
   std::string scale = "gt_median";  // gt_median | none | fixed (finetune's metric scale)
   double fixed_scale = 1.0;
   int calibration_frames = 200;

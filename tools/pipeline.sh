@@ -3,7 +3,7 @@
 # after an interrupt continues where it stopped; rerunning it after it finished only checks the outputs.
 #   tools/pipeline.sh [quick|paper|smoke]   (default quick; outputs in runs/<profile>/)
 # Stages so far: collect (stage1 random-flight sequences, procedural pretraining worlds, a held-out stage1
-# set), depth_train pretrain -> finetune -> eval. Later stages extend this script.
+# set), depth_train pretrain -> finetune -> eval, rl_train depth_cuprl. Later stages extend this script.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -45,6 +45,11 @@ echo "== depth_train eval: held-out stage1 sequences =="
 "$bin/depth_train" eval "${common[@]}" --model "$out/depth/finetune.pt" --data "$out/heldout_sequences.h5" \
   --samples "$out/depth/samples.png" | tee "$out/depth/eval.txt"
 
+echo "== rl_train: depth_cuprl on stage1, on the finetuned model's depth =="
+mkdir -p "$out/rl"
+"$bin/rl_train" "${common[@]}" --method depth_cuprl --world stage1 --depth-model "$out/depth/finetune.pt" --seed "$seed" \
+  --out "$out/rl/depth_cuprl" --resume | tee "$out/rl/depth_cuprl.txt"
+
 # One registry row for the pipeline run itself.
 sqlite3 "$registry" "INSERT INTO runs(stage, name, config_json, git_rev, host, started_at, finished_at, status)
   VALUES('pipeline', '$out', '{\"profile\":\"$profile\",\"seed\":$seed}', '$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)',
@@ -55,5 +60,6 @@ echo "pipeline ($profile) produced:"
 echo "  $out/sequences.h5   $(du -h "$out/sequences.h5" | cut -f1)   (h5ls -r $out/sequences.h5; $bin/dataset_inspect $out/sequences.h5)"
 echo "  $out/depth/finetune.pt        the depth model (metric scale inside); metrics in $out/depth/*.metrics.csv"
 echo "  $out/depth/eval.txt           the depth table above; $out/depth/samples.png: RGB | ground truth | prediction"
+echo "  $out/rl/depth_cuprl/         the agent: checkpoint/ (last), best/, eval.csv (learning curve), episodes.csv"
 echo "  $registry    (sqlite3 $registry 'select id, stage, name, status from runs')"
 echo "Look at frames: $bin/dataset_export $out/sequences.h5 --out $out/frames --max-sequences 2"

@@ -32,3 +32,27 @@ depth:
   finetune:
     iterations: 50000
     learning_rate: 1.0e-4
+rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); env 1 of the paper
+  steps: 100000            # env 1: 100,000 steps (env 2: ~300,000 with replay 140,000)
+  replay_capacity: 35000
+  batch_size: 128          # CURL's code (the paper's table lists 512)
+  init_random_steps: 1000
+  updates_per_step: 1
+  eval_every: 1000         # 10 deterministic episodes every 1000 steps (max return 10.0)
+  eval_episodes: 10
+  max_episode_steps: 1000
+  checkpoint_every: 5000
+  obs_size: 100            # 100 x 100 stacks, random 84 x 84 crops
+  crop: 84
+  discount: 0.99
+  init_temperature: 0.1
+  actor_lr: 1.0e-3
+  critic_lr: 1.0e-3
+  encoder_lr: 1.0e-3
+  alpha_lr: 1.0e-4
+  critic_tau: 0.01
+  encoder_tau: 0.05
+  actor_update_every: 2
+  target_update_every: 2
+  curl_update_every: 1
+  per: {alpha: 0.6, beta_start: 0.4, beta_end: 1.0, beta_samplings: 100000, epsilon: 1.0e-5}

@@ -29,6 +29,20 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
   pretrain:
     iterations: 400        # quick: far below the paper's scale
     learning_rate: 1.0e-4
+    supervision: 1.0       # + ground-truth log-depth L1 (not in the paper; see README, depth_train)
   finetune:
-    iterations: 800
+    iterations: 400
     learning_rate: 1.0e-4
+    supervision: 1.0
+rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: reduced counts, same algorithm
+  steps: 3000              # paper: 100,000
+  replay_capacity: 10000   # paper: 35,000
+  batch_size: 32           # paper code: 128
+  init_random_steps: 500   # CURL: 1000
+  updates_per_step: 1
+  eval_every: 1000         # 10 deterministic episodes, as in the paper
+  eval_episodes: 10
+  max_episode_steps: 250   # paper: 1000 (max return 2.5 instead of 10)
+  checkpoint_every: 1000
+  obs_size: 100
+  crop: 84

@@ -11,3 +11,12 @@ depth:
   calibration_frames: 8
   pretrain: {iterations: 2}
   finetune: {iterations: 2}
+rl:
+  steps: 60
+  batch_size: 8
+  replay_capacity: 200
+  init_random_steps: 20
+  eval_every: 30
+  eval_episodes: 2
+  max_episode_steps: 20
+  checkpoint_every: 30

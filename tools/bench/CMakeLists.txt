@@ -7,3 +7,8 @@ add_executable(bench_depth bench_depth.cc)
 target_link_libraries(bench_depth PRIVATE dcuprl_depth benchmark::benchmark)
 dcuprl_link_tcmalloc(bench_depth)
 set_target_properties(bench_depth PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+add_executable(bench_agent bench_agent.cc)
+target_link_libraries(bench_agent PRIVATE dcuprl_agent benchmark::benchmark)
+dcuprl_link_tcmalloc(bench_agent)
+set_target_properties(bench_agent PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -1,0 +1,226 @@
+#include "rl_train/agent.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "rl_train/crops.h"
+#include "rl_train/networks.h"
+#include "rl_train/sac_losses.h"
+
+namespace fs = std::filesystem;
+
+namespace dcuprl {
+
+struct Agent::Impl {
+  torch::Device device{torch::kCPU};
+  Critic critic{nullptr}, critic_target{nullptr};
+  Actor actor{nullptr};
+  torch::Tensor log_alpha, curl_W;
+  std::unique_ptr<torch::optim::Adam> actor_opt, critic_opt, alpha_opt, curl_opt;
+  std::vector<torch::Tensor> q_params, q_target_params, enc_params, enc_target_params;
+  std::vector<uint8_t> crop_obs, crop_next, crop_pos, crop_act;
+
+  torch::Tensor bytes(const std::vector<uint8_t>& v, int64_t n, int c, int side) const {
+    return torch::from_blob(const_cast<uint8_t*>(v.data()), {n, c, side, side}, torch::kByte).to(device);
+  }
+  torch::Tensor floats(const std::vector<float>& v, int64_t n, int64_t k) const {
+    return torch::from_blob(const_cast<float*>(v.data()), {n, k}, torch::kFloat).to(device);
+  }
+};
+
+namespace {
+std::vector<torch::Tensor> params_of(torch::nn::Module& m) { return m.parameters(); }
+std::vector<torch::Tensor> cat_params(std::vector<torch::Tensor> a, const std::vector<torch::Tensor>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+}  // namespace
+
+Agent::Agent(const AgentOptions& o, uint64_t seed) : opt_(o), impl_(std::make_unique<Impl>()) {
+  if (o.crop > o.obs_size || o.crop < 15) throw InputError("rl.crop must be in [15, obs_size]");
+  Impl& m = *impl_;
+  m.device = torch::Device(o.device == "cuda" ? torch::kCUDA : torch::kCPU);
+  torch::manual_seed(seed);
+  NetworkShape shape;
+  shape.in_channels = o.in_channels;
+  shape.crop = o.crop;
+  shape.feature_dim = o.feature_dim;
+  shape.hidden = o.hidden;
+  // The actor's conv trunk is the critic's (CURL ties them); the target critic has its own copy.
+  ConvTrunk trunk(o.in_channels, o.crop);
+  m.actor = Actor(trunk, shape);
+  m.critic = Critic(trunk, shape);
+  orthogonal_init(*m.actor);
+  orthogonal_init(*m.critic);
+  m.critic_target = Critic(ConvTrunk(o.in_channels, o.crop), shape);
+  copy_parameters(*m.critic, *m.critic_target);
+  m.actor->to(m.device);
+  m.critic->to(m.device);
+  m.critic_target->to(m.device);
+  m.log_alpha = torch::full({}, std::log(o.init_temperature), torch::TensorOptions().device(m.device)).set_requires_grad(true);
+  m.curl_W = torch::rand({o.feature_dim, o.feature_dim}, torch::TensorOptions().device(m.device)).set_requires_grad(true);
+
+  using torch::optim::Adam;
+  using torch::optim::AdamOptions;
+  m.actor_opt = std::make_unique<Adam>(m.actor->own_parameters(), AdamOptions(o.actor_lr).betas({o.actor_beta1, 0.999}));
+  m.critic_opt = std::make_unique<Adam>(m.critic->parameters(), AdamOptions(o.critic_lr).betas({o.critic_beta1, 0.999}));
+  m.alpha_opt = std::make_unique<Adam>(std::vector<torch::Tensor>{m.log_alpha}, AdamOptions(o.alpha_lr).betas({o.alpha_beta1, 0.999}));
+  // One optimizer over W and the critic's encoder, stepped once per CURL update. The reference (CURL's
+  // curl_sac.py) steps both an encoder optimizer and a CPC optimizer that also holds the encoder, so its
+  // encoder takes two Adam steps per CURL loss: a known bug we do not copy.
+  m.curl_opt = std::make_unique<Adam>(cat_params({m.curl_W}, m.critic->encoder->parameters()), AdamOptions(o.encoder_lr));
+  m.q_params = cat_params(params_of(*m.critic->q1), params_of(*m.critic->q2));
+  m.q_target_params = cat_params(params_of(*m.critic_target->q1), params_of(*m.critic_target->q2));
+  m.enc_params = m.critic->encoder->parameters();
+  m.enc_target_params = m.critic_target->encoder->parameters();
+}
+
+Agent::~Agent() = default;
+
+int64_t Agent::parameter_count() const {
+  int64_t n = 0;
+  for (const auto& p : impl_->critic->parameters()) n += p.numel();
+  for (const auto& p : impl_->actor->own_parameters()) n += p.numel();
+  return n + impl_->curl_W.numel() + 1;
+}
+
+void Agent::act(const uint8_t* obs, int64_t n, bool deterministic, float* actions) {
+  Impl& m = *impl_;
+  torch::NoGradGuard no_grad;
+  center_crop(obs, n, opt_.in_channels, opt_.obs_size, opt_.crop, m.crop_act);
+  const ActorOutput out = m.actor->forward(m.bytes(m.crop_act, n, opt_.in_channels, opt_.crop), !deterministic);
+  const torch::Tensor a = (deterministic ? out.mu : out.pi).to(torch::kCPU).contiguous();
+  std::copy(a.data_ptr<float>(), a.data_ptr<float>() + 2 * n, actions);
+}
+
+UpdateStats Agent::update(const ReplayBatch& batch, int64_t step, Rng& rng) {
+  Impl& m = *impl_;
+  const int64_t B = batch.size;
+  const int C = opt_.in_channels, S = opt_.obs_size, c = opt_.crop;
+  random_crop(batch.obs.data(), B, C, S, c, rng, m.crop_obs);        // anchor = the critic's crop
+  random_crop(batch.next_obs.data(), B, C, S, c, rng, m.crop_next);
+  if (opt_.curl) random_crop(batch.obs.data(), B, C, S, c, rng, m.crop_pos);  // an independent crop
+  const torch::Tensor obs = m.bytes(m.crop_obs, B, C, c), next_obs = m.bytes(m.crop_next, B, C, c);
+  const torch::Tensor action = m.floats(batch.action, B, 2), reward = m.floats(batch.reward, B, 1);
+  const torch::Tensor not_done = m.floats(batch.not_done, B, 1), weight = m.floats(batch.weight, B, 1);
+  UpdateStats stats;
+
+  // Critic.
+  torch::Tensor target;
+  {
+    torch::NoGradGuard no_grad;
+    const ActorOutput next = m.actor->forward(next_obs);
+    const auto [tq1, tq2] = m.critic_target->forward(next_obs, next.pi);
+    target = critic_target(reward, not_done, opt_.discount, tq1, tq2, m.log_alpha.exp(), next.log_pi);
+  }
+  const auto [q1, q2] = m.critic->forward(obs, action);
+  const torch::Tensor c_loss = critic_loss(q1, q2, target, weight);
+  m.critic_opt->zero_grad();
+  c_loss.backward();
+  m.critic_opt->step();
+  {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor td = (((q1 - target).abs() + (q2 - target).abs()) / 2).to(torch::kDouble).to(torch::kCPU).contiguous();
+    stats.mean_abs_td.assign(td.data_ptr<double>(), td.data_ptr<double>() + B);
+    stats.q_mean = q1.mean().item<double>();
+  }
+  stats.critic_loss = c_loss.item<double>();
+
+  // One trunk pass on the anchor after the critic step, shared by the actor step (detached; the actor
+  // step does not change the trunk) and the CURL anchor (with gradient): the faithful order, one pass less.
+  torch::Tensor anchor_features;
+  const bool do_actor = step % opt_.actor_update_every == 0;
+  const bool do_curl = opt_.curl && step % opt_.curl_update_every == 0;
+  if (do_curl) {
+    anchor_features = m.critic->encoder->trunk(obs);
+  } else if (do_actor) {
+    torch::NoGradGuard no_grad;
+    anchor_features = m.critic->encoder->trunk(obs);
+  }
+  if (do_actor) {
+    const ActorOutput out = m.actor->from_features(anchor_features);
+    const auto [aq1, aq2] = m.critic->q_of(m.critic->encoder->head(anchor_features.detach()), out.pi);
+    const torch::Tensor a_loss = actor_loss(m.log_alpha.exp(), out.log_pi, aq1, aq2);
+    m.actor_opt->zero_grad();
+    a_loss.backward();
+    m.actor_opt->step();
+    const torch::Tensor t_loss = temperature_loss(m.log_alpha, out.log_pi, -2.0);
+    m.alpha_opt->zero_grad();
+    t_loss.backward();
+    m.alpha_opt->step();
+    stats.actor_loss = a_loss.item<double>();
+    stats.temperature_loss = t_loss.item<double>();
+    stats.actor_updated = true;
+  }
+  if (step % opt_.target_update_every == 0) {
+    polyak_update(m.q_params, m.q_target_params, opt_.critic_tau);
+    polyak_update(m.enc_params, m.enc_target_params, opt_.encoder_tau);
+  }
+  if (do_curl) {
+    torch::Tensor z_pos;
+    {
+      torch::NoGradGuard no_grad;
+      z_pos = m.critic_target->encoder->forward(m.bytes(m.crop_pos, B, C, c));
+    }
+    const torch::Tensor z_anchor = m.critic->encoder->head(anchor_features);
+    const torch::Tensor l = curl_loss(z_anchor, z_pos, m.curl_W);
+    m.curl_opt->zero_grad();
+    l.backward();
+    m.curl_opt->step();
+    stats.curl_loss = l.item<double>();
+    stats.curl_updated = true;
+  }
+  stats.alpha = m.log_alpha.exp().item<double>();
+  return stats;
+}
+
+void Agent::save(const std::string& dir) const {
+  fs::create_directories(dir);
+  const Impl& m = *impl_;
+  auto save = [&](const std::string& name, auto&& writer) {
+    PartialFile file((fs::path(dir) / name).string(), false);
+    writer(file.partial_path());
+    file.commit();
+  };
+  save("actor.pt", [&](const std::string& p) { torch::save(m.actor, p); });
+  save("critic.pt", [&](const std::string& p) { torch::save(m.critic, p); });
+  save("critic_target.pt", [&](const std::string& p) { torch::save(m.critic_target, p); });
+  save("scalars.pt", [&](const std::string& p) { torch::save(std::vector<torch::Tensor>{m.log_alpha, m.curl_W}, p); });
+  save("actor_opt.pt", [&](const std::string& p) { torch::save(*m.actor_opt, p); });
+  save("critic_opt.pt", [&](const std::string& p) { torch::save(*m.critic_opt, p); });
+  save("alpha_opt.pt", [&](const std::string& p) { torch::save(*m.alpha_opt, p); });
+  save("curl_opt.pt", [&](const std::string& p) { torch::save(*m.curl_opt, p); });
+}
+
+void Agent::load(const std::string& dir) {
+  Impl& m = *impl_;
+  auto path = [&](const char* name) {
+    const fs::path p = fs::path(dir) / name;
+    if (!fs::exists(p)) throw InputError(p.string() + ": missing from the agent checkpoint");
+    return p.string();
+  };
+  try {
+    torch::load(m.critic, path("critic.pt"), m.device);
+    torch::load(m.actor, path("actor.pt"), m.device);  // its trunk is the critic's: same values
+    torch::load(m.critic_target, path("critic_target.pt"), m.device);
+    std::vector<torch::Tensor> scalars;
+    torch::load(scalars, path("scalars.pt"), m.device);
+    torch::NoGradGuard no_grad;
+    if (scalars.size() != 2 || !scalars[1].sizes().equals(m.curl_W.sizes())) throw InputError(dir + ": scalars.pt: wrong shapes");
+    m.log_alpha.copy_(scalars[0]);
+    m.curl_W.copy_(scalars[1]);
+  } catch (const c10::Error& e) {
+    throw InputError(dir + ": agent networks do not match this configuration (in_channels, crop, sizes): " +
+                     std::string(e.what_without_backtrace()).substr(0, 300));
+  }
+  torch::load(*m.actor_opt, path("actor_opt.pt"), m.device);
+  torch::load(*m.critic_opt, path("critic_opt.pt"), m.device);
+  torch::load(*m.alpha_opt, path("alpha_opt.pt"), m.device);
+  torch::load(*m.curl_opt, path("curl_opt.pt"), m.device);
+}
+
+}  // namespace dcuprl

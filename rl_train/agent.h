@@ -1,0 +1,57 @@
+// One CURL-SAC agent (Algorithm 1's learner): actor, twin critics with Polyak targets, learned temperature
+// and, when enabled, the CURL contrastive head; act() for batched inference, update() for one step of
+// learning on a replay batch. LibTorch stays out of this header.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/rng.h"
+#include "rl_train/replay_buffer.h"
+
+namespace dcuprl {
+
+struct AgentOptions {
+  int in_channels = 3;  // frames x channels per frame
+  int obs_size = 100;   // stored observation side
+  int crop = 84;        // network input side
+  int feature_dim = 50, hidden = 1024;
+  bool curl = true;
+  double discount = 0.99, init_temperature = 0.1;
+  double actor_lr = 1e-3, critic_lr = 1e-3, encoder_lr = 1e-3, alpha_lr = 1e-4;
+  double actor_beta1 = 0.9, critic_beta1 = 0.9, alpha_beta1 = 0.5;
+  double critic_tau = 0.01, encoder_tau = 0.05;
+  int actor_update_every = 2, target_update_every = 2, curl_update_every = 1;
+  std::string device = "cpu";
+};
+
+struct UpdateStats {
+  double critic_loss = 0, actor_loss = 0, temperature_loss = 0, curl_loss = 0, alpha = 0, q_mean = 0;
+  bool actor_updated = false, curl_updated = false;
+  std::vector<double> mean_abs_td;  // per sample: (|q1 - y| + |q2 - y|) / 2
+};
+
+class Agent {
+ public:
+  // Parameters drawn from torch's generator seeded with `seed`.
+  Agent(const AgentOptions& options, uint64_t seed);
+  ~Agent();
+  const AgentOptions& options() const { return opt_; }
+
+  // obs [n, C, obs_size, obs_size] uint8 (centre-cropped inside) -> actions [n, 2] in [-1, 1].
+  void act(const uint8_t* obs, int64_t n, bool deterministic, float* actions);
+  // One update: crops from rng, sampling noise from torch's generator (seed it per step for resumability).
+  UpdateStats update(const ReplayBatch& batch, int64_t step, Rng& rng);
+
+  void save(const std::string& dir) const;  // networks, optimizers, temperature, CURL W
+  void load(const std::string& dir);
+  int64_t parameter_count() const;
+
+ private:
+  struct Impl;
+  AgentOptions opt_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace dcuprl

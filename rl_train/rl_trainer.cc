@@ -1,0 +1,416 @@
+#include "rl_train/rl_trainer.h"
+
+#include <ATen/Parallel.h>
+#include <spdlog/spdlog.h>
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "collect/vector_env.h"
+#include "collect/world.h"
+#include "core/atomic_file.h"
+#include "core/config.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/registry.h"
+#include "core/rng.h"
+#include "core/signals.h"
+#include "core/threads.h"
+#include "depth_train/depth_model.h"
+#include "rl_train/episode_runner.h"
+#include "rl_train/observation_source.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace dcuprl {
+
+MethodSpec method_spec(const std::string& name) {
+  if (name == "depth_cuprl") return {name, false, true, true};
+  if (name == "curl_depth") return {name, false, true, false};
+  if (name == "curl_rgb") return {name, true, true, false};
+  if (name == "sac_cnn_prio") return {name, false, false, true};
+  throw InputError("--method " + name + ": expected depth_cuprl, curl_depth, curl_rgb or sac_cnn_prio");
+}
+
+RlSettings read_rl_settings(const Config& c, const std::string& method) {
+  RlSettings s;
+  s.method = method_spec(method);
+  s.steps = c.get<int64_t>("rl.steps", s.steps);
+  s.batch_size = c.get<int>("rl.batch_size", s.batch_size);
+  s.init_random_steps = c.get<int64_t>("rl.init_random_steps", s.init_random_steps);
+  s.updates_per_step = c.get<int>("rl.updates_per_step", s.updates_per_step);
+  s.eval_every = c.get<int64_t>("rl.eval_every", s.eval_every);
+  s.eval_episodes = c.get<int>("rl.eval_episodes", s.eval_episodes);
+  s.max_episode_steps = c.get<int64_t>("rl.max_episode_steps", s.max_episode_steps);
+  s.checkpoint_every = c.get<int64_t>("rl.checkpoint_every", s.checkpoint_every);
+  AgentOptions& a = s.agent;
+  a.obs_size = c.get<int>("rl.obs_size", a.obs_size);
+  a.crop = c.get<int>("rl.crop", a.crop);
+  a.feature_dim = c.get<int>("rl.feature_dim", a.feature_dim);
+  a.hidden = c.get<int>("rl.hidden", a.hidden);
+  a.discount = c.get<double>("rl.discount", a.discount);
+  a.init_temperature = c.get<double>("rl.init_temperature", a.init_temperature);
+  a.actor_lr = c.get<double>("rl.actor_lr", a.actor_lr);
+  a.critic_lr = c.get<double>("rl.critic_lr", a.critic_lr);
+  a.encoder_lr = c.get<double>("rl.encoder_lr", a.encoder_lr);
+  a.alpha_lr = c.get<double>("rl.alpha_lr", a.alpha_lr);
+  a.critic_tau = c.get<double>("rl.critic_tau", a.critic_tau);
+  a.encoder_tau = c.get<double>("rl.encoder_tau", a.encoder_tau);
+  a.actor_update_every = c.get<int>("rl.actor_update_every", a.actor_update_every);
+  a.target_update_every = c.get<int>("rl.target_update_every", a.target_update_every);
+  a.curl_update_every = c.get<int>("rl.curl_update_every", a.curl_update_every);
+  a.curl = s.method.curl;
+  ReplayOptions& r = s.replay;
+  r.capacity = c.get<int64_t>("rl.replay_capacity", r.capacity);
+  r.alpha = c.get<double>("rl.per.alpha", r.alpha);
+  r.beta_start = c.get<double>("rl.per.beta_start", r.beta_start);
+  r.beta_end = c.get<double>("rl.per.beta_end", r.beta_end);
+  r.beta_samplings = c.get<int64_t>("rl.per.beta_samplings", r.beta_samplings);
+  r.epsilon = c.get<double>("rl.per.epsilon", r.epsilon);
+  r.prioritized = s.method.prioritized;
+  r.frame_size = a.obs_size;
+  r.frame_channels = s.method.rgb ? 3 : 1;
+  r.stack = s.stack;
+  a.in_channels = s.stack * r.frame_channels;
+  const std::string& o = c.origin();
+  if (s.steps < 1 || s.batch_size < 1 || s.updates_per_step < 0 || s.eval_every < 1 || s.eval_episodes < 1 ||
+      s.checkpoint_every < 1 || s.init_random_steps < 0) {
+    throw InputError(o + ": rl.steps, batch_size, eval_every, eval_episodes, checkpoint_every must be >= 1");
+  }
+  if (a.crop > a.obs_size || a.crop < 15) throw InputError(o + ": rl.crop must be in [15, rl.obs_size]");
+  if (a.actor_update_every < 1 || a.target_update_every < 1 || a.curl_update_every < 1) {
+    throw InputError(o + ": rl.*_update_every must be >= 1");
+  }
+  if (r.capacity < 10) throw InputError(o + ": rl.replay_capacity must be >= 10");
+  return s;
+}
+
+namespace {
+
+struct TrainState {
+  int64_t step = 0, updates = 0, episode = 0;
+  bool episode_open = false;
+  double episode_return = 0;
+  std::vector<float> episode_actions;  // normalised actions of the open episode, to re-fly it on resume
+  std::array<double, 3> pose{};        // x, y, yaw after the last step: checks the re-flown episode
+  double best_eval = -1e300;
+};
+
+json state_json(const TrainState& s) {
+  return json{{"step", s.step},          {"updates", s.updates},
+              {"episode", s.episode},    {"episode_open", s.episode_open},
+              {"episode_return", s.episode_return}, {"episode_actions", s.episode_actions},
+              {"pose", s.pose},          {"best_eval", s.best_eval}};
+}
+
+TrainState state_from(const json& j) {
+  TrainState s;
+  s.step = j.at("step");
+  s.updates = j.at("updates");
+  s.episode = j.at("episode");
+  s.episode_open = j.at("episode_open");
+  s.episode_return = j.at("episode_return");
+  s.episode_actions = j.at("episode_actions").get<std::vector<float>>();
+  s.pose = j.at("pose").get<std::array<double, 3>>();
+  s.best_eval = j.at("best_eval");
+  return s;
+}
+
+// Loss terms averaged between two evaluations.
+struct LossMeans {
+  double critic = 0, actor = 0, temperature = 0, curl = 0, alpha = 0, q = 0;
+  int64_t n = 0, n_actor = 0, n_curl = 0;
+  void add(const UpdateStats& u) {
+    critic += u.critic_loss;
+    q += u.q_mean;
+    alpha = u.alpha;
+    ++n;
+    if (u.actor_updated) actor += u.actor_loss, temperature += u.temperature_loss, ++n_actor;
+    if (u.curl_updated) curl += u.curl_loss, ++n_curl;
+  }
+  static double mean(double sum, int64_t k) { return k ? sum / static_cast<double>(k) : 0.0; }
+};
+
+std::array<double, 3> pose_of(const EnvState& st) { return {st.vehicle.x, st.vehicle.y, st.vehicle.yaw}; }
+
+// Keeps rows whose first column (a step) is <= last_step: a resumed run rewrites what followed.
+void trim_csv(const fs::path& path, const std::string& header, int64_t last_step) {
+  std::vector<std::string> kept{header};
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line == header) continue;
+    if (std::stoll(line.substr(0, line.find(','))) <= last_step) kept.push_back(line);
+  }
+  std::string text;
+  for (const auto& l : kept) text += l + "\n";
+  write_file_atomically(path.string(), text);
+}
+
+}  // namespace
+
+RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::string& config_json) {
+  if (req.out.empty()) throw InputError("--out is required");
+  if (req.depth_source != "model" && req.depth_source != "groundtruth") {
+    throw InputError("--depth-source " + req.depth_source + ": expected model or groundtruth");
+  }
+  const fs::path out = req.out, ckpt = out / "checkpoint", ckpt_new = out / "checkpoint.partial", ckpt_old = out / "checkpoint.old";
+  if (fs::exists(ckpt_old) && !fs::exists(ckpt)) fs::rename(ckpt_old, ckpt);  // a kill between the two renames
+  if (fs::exists(ckpt) && !req.resume) {
+    throw InputError(ckpt.string() + ": a run is already here; pass --resume to continue it, or remove " + out.string());
+  }
+  fs::create_directories(out);
+  fs::remove_all(ckpt_new);
+
+  const FrameKind kind = s.method.rgb ? FrameKind::rgb
+                         : req.depth_source == "groundtruth" ? FrameKind::groundtruth_depth
+                                                             : FrameKind::predicted_depth;
+  std::shared_ptr<const World> world = World::load(req.world);
+  const int64_t max_steps = s.max_episode_steps > 0 ? std::min<int64_t>(s.max_episode_steps, world->spec().max_steps)
+                                                    : world->spec().max_steps;
+  const int threads = thread_budget();
+  at::set_num_threads(threads);
+  const std::string model_path = kind == FrameKind::predicted_depth ? req.depth_model : "";
+  ObservationSource train_obs(kind, model_path, s.agent.obs_size, 1, req.device);
+  ObservationSource eval_obs(kind, model_path, s.agent.obs_size, s.eval_episodes, req.device);
+  VectorEnv env(world, 1, threads), eval_env(world, s.eval_episodes, threads);
+  AgentOptions agent_opt = s.agent;
+  agent_opt.device = req.device;
+  Agent agent(agent_opt, derive_seed(req.seed, "rl.init"));
+  ReplayBuffer replay(s.replay);
+
+  TrainState st;
+  if (req.resume && fs::exists(ckpt / "state.json")) {
+    std::ifstream in(ckpt / "state.json");
+    const json j = json::parse(in);
+    if (j.at("method") != s.method.name || j.at("world") != req.world) {
+      throw InputError(ckpt.string() + ": this checkpoint is of method " + j.at("method").get<std::string>() + " on " +
+                       j.at("world").get<std::string>() + ", not " + s.method.name + " on " + req.world);
+    }
+    st = state_from(j.at("state"));
+    agent.load(ckpt.string());
+    replay.load((ckpt / "replay.h5").string());
+    spdlog::info("resuming {} at step {} ({} updates, replay {} transitions)", out.string(), st.step, st.updates,
+                 replay.transitions());
+  }
+  RlSummary summary;
+  if (st.step >= s.steps) {
+    spdlog::info("{}: already at step {} (>= --steps {})", out.string(), st.step, s.steps);
+    summary.steps = st.step;
+    summary.updates = st.updates;
+    summary.episodes = st.episode;
+    summary.curve = read_learning_curve((out / "eval.csv").string());
+    return summary;
+  }
+  if (st.episode_open) {  // re-fly the open episode: the env is deterministic given its seed and actions
+    env.reset({0}, {derive_seed(req.seed, "rl.train_episode", static_cast<uint64_t>(st.episode))});
+    for (size_t k = 0; k < st.episode_actions.size() / 2; ++k) {
+      env.step({st.episode_actions[2 * k], st.episode_actions[2 * k + 1]});
+    }
+    if (pose_of(env.state(0)) != st.pose) {
+      throw RunError(ckpt.string() + ": re-flying the open episode did not reach the saved pose (different build or world?)");
+    }
+  }
+
+  Registry registry(req.registry_path);
+  const int64_t run_id = registry.start_run("rl_train", out.string(), config_json, req.resume, TORCH_VERSION, "");
+  if (!model_path.empty()) {
+    registry.add_input(run_id, registry.run_of_artifact(model_path), model_path, train_obs.model()->sha256());
+  }
+  const std::string eval_header =
+      "step,eval_mean_return,eval_best_return,eval_successes,eval_episodes,train_mean_return,train_episodes,"
+      "critic_loss,actor_loss,temperature_loss,curl_loss,alpha,q_mean,steps_per_s";
+  const std::string episode_header = "step,episode,return,steps,crashed,path_length_m";
+  trim_csv(out / "eval.csv", eval_header, st.step);
+  trim_csv(out / "episodes.csv", episode_header, st.step);
+  std::ofstream eval_csv(out / "eval.csv", std::ios::app), episode_csv(out / "episodes.csv", std::ios::app);
+
+  auto save_checkpoint = [&] {
+    fs::remove_all(ckpt_new);
+    agent.save(ckpt_new.string());
+    replay.save((ckpt_new / "replay.h5").string());
+    json j{{"format", "dcuprl.rl_checkpoint"}, {"version", 1}, {"method", s.method.name}, {"world", req.world},
+           {"seed", req.seed}, {"depth_source", req.depth_source}, {"state", state_json(st)},
+           {"max_episode_steps", max_steps}, {"obs_size", s.agent.obs_size}, {"crop", s.agent.crop},
+           {"config", json::parse(config_json)}};
+    if (!model_path.empty()) {
+      j["depth_model"] = fs::relative(fs::absolute(model_path), fs::absolute(out)).string();
+      j["depth_model_sha256"] = train_obs.model()->sha256();
+    }
+    write_file_atomically((ckpt_new / "state.json").string(), j.dump(1));
+    if (fs::exists(ckpt)) fs::rename(ckpt, ckpt_old);
+    fs::rename(ckpt_new, ckpt);
+    fs::remove_all(ckpt_old);
+  };
+
+  std::vector<uint64_t> eval_seeds;
+  for (int k = 0; k < s.eval_episodes; ++k) eval_seeds.push_back(derive_seed(req.seed, "rl.eval_episode", static_cast<uint64_t>(k)));
+  std::vector<uint8_t> frame(train_obs.frame_bytes()), obs(replay.stack_bytes());
+  LossMeans losses;
+  double train_return_sum = 0;
+  int train_episodes = 0;
+  Progress progress("rl_train " + s.method.name, static_cast<uint64_t>(s.steps), "steps", static_cast<uint64_t>(st.step));
+  const auto t0 = std::chrono::steady_clock::now();
+
+  registry.record_run(run_id, [&] {
+    while (st.step < s.steps) {
+      if (!st.episode_open) {
+        env.reset({0}, {derive_seed(req.seed, "rl.train_episode", static_cast<uint64_t>(st.episode))});
+        train_obs.observe(env, {0}, frame.data());
+        replay.start_episode(frame.data());
+        st.episode_open = true;
+        st.episode_return = 0;
+        st.episode_actions.clear();
+      }
+      float action[2];
+      if (st.step < s.init_random_steps) {
+        Rng rng(derive_seed(req.seed, "rl.random_action", static_cast<uint64_t>(st.step)));
+        action[0] = static_cast<float>(rng.uniform(-1, 1));
+        action[1] = static_cast<float>(rng.uniform(-1, 1));
+      } else {
+        torch::manual_seed(derive_seed(req.seed, "rl.act", static_cast<uint64_t>(st.step)));
+        replay.latest_stack(obs.data());
+        agent.act(obs.data(), 1, false, action);
+      }
+      env.step({action[0], action[1]});
+      const EnvState& es = env.state(0);
+      const StepResult& r = env.last_step(0);
+      train_obs.observe(env, {0}, frame.data());
+      replay.add_step(action, static_cast<float>(r.reward), r.crashed, frame.data());
+      st.episode_return += r.reward;
+      st.episode_actions.push_back(action[0]);
+      st.episode_actions.push_back(action[1]);
+      st.pose = pose_of(es);
+      ++st.step;
+      const int64_t ep_steps = static_cast<int64_t>(st.episode_actions.size() / 2);
+      if (r.crashed || es.time_limit || ep_steps >= max_steps) {
+        episode_csv << st.step << "," << st.episode << "," << st.episode_return << "," << ep_steps << ","
+                    << (r.crashed ? 1 : 0) << "," << es.path_length_m << "\n";
+        registry.add_metric(run_id, st.step, "train_return", st.episode_return);
+        train_return_sum += st.episode_return;
+        ++train_episodes;
+        ++st.episode;
+        st.episode_open = false;
+      }
+      if (st.step > s.init_random_steps) {
+        for (int u = 0; u < s.updates_per_step; ++u) {
+          torch::manual_seed(derive_seed(req.seed, "rl.update", static_cast<uint64_t>(st.updates)));
+          Rng rng(derive_seed(req.seed, "rl.sample", static_cast<uint64_t>(st.updates)));
+          const ReplayBatch batch = replay.sample(s.batch_size, rng);
+          const UpdateStats stats = agent.update(batch, st.updates, rng);
+          for (double v : {stats.critic_loss, stats.actor_loss, stats.temperature_loss, stats.curl_loss}) {
+            if (!std::isfinite(v)) {
+              throw RunError("non-finite loss at step " + std::to_string(st.step) + " (critic " +
+                             std::to_string(stats.critic_loss) + ", actor " + std::to_string(stats.actor_loss) + ", curl " +
+                             std::to_string(stats.curl_loss) + "); the last good checkpoint is in " + ckpt.string());
+            }
+          }
+          replay.update_priorities(batch.slot, stats.mean_abs_td);
+          losses.add(stats);
+          ++st.updates;
+        }
+      }
+      progress.advance(1);
+      if (st.step % s.eval_every == 0 || st.step == s.steps) {
+        const auto outcomes = run_episodes(eval_env, eval_obs, eval_seeds, max_steps, s.stack,
+                                           [&](const uint8_t* o, int64_t n, float* a) { agent.act(o, n, true, a); });
+        EvalPoint p;
+        p.step = st.step;
+        p.episodes = static_cast<int>(outcomes.size());
+        p.best_return = -1e300;
+        for (const auto& e : outcomes) {
+          p.mean_return += e.episode_return / static_cast<double>(outcomes.size());
+          p.best_return = std::max(p.best_return, e.episode_return);
+          p.successes += e.success ? 1 : 0;
+        }
+        p.train_episodes = train_episodes;
+        p.train_mean_return = train_episodes ? train_return_sum / train_episodes : 0;
+        summary.curve.push_back(p);
+        const double rate = progress.rate_per_s();
+        char row[512];
+        std::snprintf(row, sizeof(row), "%lld,%.4f,%.4f,%d,%d,%.4f,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.3f",
+                      static_cast<long long>(p.step), p.mean_return, p.best_return, p.successes, p.episodes,
+                      p.train_mean_return, p.train_episodes, LossMeans::mean(losses.critic, losses.n),
+                      LossMeans::mean(losses.actor, losses.n_actor), LossMeans::mean(losses.temperature, losses.n_actor),
+                      LossMeans::mean(losses.curl, losses.n_curl), losses.alpha, LossMeans::mean(losses.q, losses.n), rate);
+        eval_csv << row << "\n";
+        eval_csv.flush();
+        episode_csv.flush();
+        const std::pair<const char*, double> metrics[] = {
+            {"eval_mean_return", p.mean_return}, {"eval_best_return", p.best_return},
+            {"eval_successes", p.successes}, {"train_mean_return", p.train_mean_return},
+            {"critic_loss", LossMeans::mean(losses.critic, losses.n)},
+            {"actor_loss", LossMeans::mean(losses.actor, losses.n_actor)},
+            {"temperature_loss", LossMeans::mean(losses.temperature, losses.n_actor)},
+            {"curl_loss", LossMeans::mean(losses.curl, losses.n_curl)}, {"alpha", losses.alpha},
+            {"q_mean", LossMeans::mean(losses.q, losses.n)}, {"steps_per_s", rate}};
+        for (const auto& [key, value] : metrics) registry.add_metric(run_id, p.step, key, value);
+        if (p.mean_return > st.best_eval) {
+          st.best_eval = p.mean_return;
+          agent.save((out / "best").string());
+          write_file_atomically((out / "best" / "step.txt").string(), std::to_string(p.step) + "\n");
+        }
+        losses = LossMeans();
+        train_return_sum = 0;
+        train_episodes = 0;
+      }
+      if (st.step % s.checkpoint_every == 0 || st.step == s.steps || stop_requested()) save_checkpoint();
+      throw_if_stop_requested("rl_train");
+    }
+    progress.finish();
+    registry.add_file_artifact(run_id, "rl_state", (ckpt / "state.json").string());
+  });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  summary.steps = st.step;
+  summary.updates = st.updates;
+  summary.episodes = st.episode;
+  summary.steps_per_s = seconds > 0 ? static_cast<double>(s.steps) / seconds : 0;
+  summary.curve = read_learning_curve((out / "eval.csv").string());  // the whole run, resumed parts included
+  return summary;
+}
+
+std::vector<EvalPoint> read_learning_curve(const std::string& eval_csv) {
+  std::vector<EvalPoint> curve;
+  std::ifstream in(eval_csv);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream row(line);
+    std::string cell;
+    while (std::getline(row, cell, ',')) v.push_back(std::stod(cell));
+    if (v.size() < 7) throw InputError(eval_csv + ": malformed row '" + line + "'");
+    EvalPoint p;
+    p.step = static_cast<int64_t>(v[0]);
+    p.mean_return = v[1];
+    p.best_return = v[2];
+    p.successes = static_cast<int>(v[3]);
+    p.episodes = static_cast<int>(v[4]);
+    p.train_mean_return = v[5];
+    p.train_episodes = static_cast<int>(v[6]);
+    curve.push_back(p);
+  }
+  return curve;
+}
+
+std::string format_learning_curve(const RlSummary& s) {
+  std::ostringstream o;
+  o << "    step  eval mean return  best  successes  train mean return (episodes)\n";
+  for (const EvalPoint& p : s.curve) {
+    char line[200];
+    std::snprintf(line, sizeof(line), "%8lld  %16.3f  %5.2f  %5d/%-3d  %17.3f (%d)\n", static_cast<long long>(p.step),
+                  p.mean_return, p.best_return, p.successes, p.episodes, p.train_mean_return, p.train_episodes);
+    o << line;
+  }
+  return o.str();
+}
+
+}  // namespace dcuprl

@@ -1,0 +1,72 @@
+// rl_train as a library call: Algorithm 1 of the paper. One env acts (stochastic policy after the initial
+// random steps), every step adds a frame to the replay and runs `updates_per_step` agent updates; every
+// eval_every steps a deterministic evaluation of eval_episodes fixed seeds goes to the registry and
+// <out>/eval.csv. Checkpoints (agent, optimizers, replay in HDF5, counters) every checkpoint_every steps,
+// at the end and on SIGINT/SIGTERM; --resume continues bit-exactly (every random draw is derived from
+// (seed, purpose, step), and the open episode is re-flown from its recorded actions).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rl_train/agent.h"
+#include "rl_train/replay_buffer.h"
+
+namespace dcuprl {
+
+class Config;
+
+struct MethodSpec {
+  std::string name;
+  bool rgb = false, curl = true, prioritized = true;
+};
+// depth_cuprl | curl_depth | curl_rgb | sac_cnn_prio; InputError otherwise.
+MethodSpec method_spec(const std::string& name);
+
+struct RlSettings {
+  MethodSpec method;
+  int64_t steps = 100000;
+  int batch_size = 128;
+  int64_t init_random_steps = 1000;
+  int updates_per_step = 1;
+  int64_t eval_every = 1000;
+  int eval_episodes = 10;
+  int64_t max_episode_steps = 0;  // 0: the world's limit
+  int64_t checkpoint_every = 5000;
+  int stack = 3;
+  AgentOptions agent;
+  ReplayOptions replay;
+};
+
+// Keys rl.* of the config (REFERENCE.md defaults); method from --method.
+RlSettings read_rl_settings(const Config& config, const std::string& method);
+
+struct RlRequest {
+  std::string world = "stage1", out, depth_model, depth_source = "model";  // model | groundtruth
+  std::string registry_path = "runs/registry.sqlite", device = "cpu";
+  uint64_t seed = 1;
+  bool resume = false;
+  bool quiet = false;  // no summary table on stdout (tests)
+};
+
+struct EvalPoint {
+  int64_t step = 0;
+  double mean_return = 0, best_return = 0;
+  int successes = 0, episodes = 0;
+  double train_mean_return = 0;
+  int train_episodes = 0;
+};
+
+struct RlSummary {
+  int64_t steps = 0, updates = 0, episodes = 0;
+  double steps_per_s = 0;
+  std::vector<EvalPoint> curve;
+};
+
+RlSummary run_rl_training(const RlSettings& settings, const RlRequest& request, const std::string& config_json);
+// <out>/eval.csv as evaluation points.
+std::vector<EvalPoint> read_learning_curve(const std::string& eval_csv);
+// The learning-curve table rl_train prints at the end.
+std::string format_learning_curve(const RlSummary& summary);
+
+}  // namespace dcuprl

@@ -1,0 +1,178 @@
+// The replay memory: stacks across episode boundaries, wrap-around, IS weights, uniform mode, save/load.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "rl_train/crops.h"
+#include "rl_train/replay_buffer.h"
+
+using namespace dcuprl;
+
+namespace {
+ReplayOptions tiny(int64_t capacity, bool prioritized) {
+  ReplayOptions o;
+  o.capacity = capacity;
+  o.frame_channels = 1;
+  o.frame_size = 2;  // 4 bytes a frame, each filled with the frame's id
+  o.prioritized = prioritized;
+  return o;
+}
+std::vector<uint8_t> frame(uint8_t id) { return std::vector<uint8_t>(4, id); }
+// The frame ids of a stack (first byte of each frame).
+std::vector<int> ids(const std::vector<uint8_t>& stack) { return {stack[0], stack[4], stack[8]}; }
+void step(ReplayBuffer& r, uint8_t id, bool terminal = false, float reward = 0.01f) {
+  const float a[2] = {0.5f, -0.5f};
+  r.add_step(a, reward, terminal, frame(id).data());
+}
+}  // namespace
+
+TEST(Replay, StacksRepeatTheResetFrameAndNeverCrossEpisodes) {
+  ReplayBuffer r(tiny(64, true));
+  r.start_episode(frame(10).data());  // episode A: 10, 11, 12, 13 (crash)
+  step(r, 11);
+  step(r, 12);
+  step(r, 13, true, -1.f);
+  r.start_episode(frame(20).data());  // episode B: 20, 21
+  step(r, 21);
+  std::vector<uint8_t> s(r.stack_bytes());
+  r.stack_at(0, s.data());
+  EXPECT_EQ(ids(s), (std::vector<int>{10, 10, 10}));  // the reference's reset: the first frame three times
+  r.stack_at(1, s.data());
+  EXPECT_EQ(ids(s), (std::vector<int>{10, 10, 11}));
+  r.stack_at(3, s.data());
+  EXPECT_EQ(ids(s), (std::vector<int>{11, 12, 13}));
+  r.stack_at(4, s.data());
+  EXPECT_EQ(ids(s), (std::vector<int>{20, 20, 20}));  // not 12, 13, 20
+  r.stack_at(5, s.data());
+  EXPECT_EQ(ids(s), (std::vector<int>{20, 20, 21}));
+  r.latest_stack(s.data());
+  EXPECT_EQ(ids(s), (std::vector<int>{20, 20, 21}));
+  EXPECT_EQ(r.transitions(), 4);  // 3 in A, 1 in B; episode starts are not transitions
+
+  // Every sampled transition pairs obs (ending at k - 1) with next_obs (ending at k) of one episode.
+  Rng rng(1);
+  for (int k = 0; k < 20; ++k) {
+    const ReplayBatch b = r.sample(4, rng);
+    for (int64_t i = 0; i < b.size; ++i) {
+      const int last_obs = b.obs[static_cast<size_t>(i) * 12 + 8], last_next = b.next_obs[static_cast<size_t>(i) * 12 + 8];
+      EXPECT_EQ(last_next, last_obs + 1);
+      EXPECT_EQ(b.not_done[static_cast<size_t>(i)], last_next == 13 ? 0.f : 1.f);  // only the crash is terminal
+      EXPECT_EQ(b.reward[static_cast<size_t>(i)], last_next == 13 ? -1.f : 0.01f);
+    }
+  }
+}
+
+TEST(Replay, WrapAroundDropsTransitionsWhoseFramesAreGone) {
+  ReplayBuffer r(tiny(8, true));
+  r.start_episode(frame(0).data());
+  for (uint8_t i = 1; i < 20; ++i) step(r, i);  // 20 slots through a ring of 8
+  // Slots 12..19 are in the ring; transition k needs frames k-3 .. k: k = 15..19 remain.
+  EXPECT_EQ(r.transitions(), 5);
+  Rng rng(2);
+  for (int k = 0; k < 50; ++k) {
+    const ReplayBatch b = r.sample(3, rng);
+    for (int64_t i = 0; i < b.size; ++i) {
+      const uint8_t* o = &b.obs[static_cast<size_t>(i) * 12];
+      EXPECT_GE(o[0], 12);  // never a stale frame from an overwritten slot
+      EXPECT_EQ(o[4], o[0] + 1);
+      EXPECT_EQ(o[8], o[4] + 1);
+    }
+  }
+}
+
+TEST(Replay, ImportanceWeightsFollowTheFormula) {
+  // Three transitions with priorities 1, 2, 4 (alpha 1 so the tree holds them as given), beta 0.5:
+  // P = 1/7, 2/7, 4/7; w = (N P)^-beta / max w with N = 3.
+  ReplayOptions o = tiny(16, true);
+  o.alpha = 1.0;
+  o.beta_start = o.beta_end = 0.5;
+  o.epsilon = 1e-9;
+  ReplayBuffer r(o);
+  r.start_episode(frame(0).data());
+  step(r, 1);
+  step(r, 2);
+  step(r, 3);
+  r.update_priorities({1, 2, 3}, {1.0 - 1e-9, 2.0 - 1e-9, 4.0 - 1e-9});
+  Rng rng(5);
+  const ReplayBatch b = r.sample(64, rng);
+  const double w_max = std::pow(3.0 * 1 / 7, -0.5);
+  for (int64_t i = 0; i < b.size; ++i) {
+    const double p = (b.slot[static_cast<size_t>(i)] == 1 ? 1.0 : b.slot[static_cast<size_t>(i)] == 2 ? 2.0 : 4.0) / 7.0;
+    EXPECT_NEAR(b.weight[static_cast<size_t>(i)], std::pow(3.0 * p, -0.5) / w_max, 1e-6);
+  }
+  EXPECT_DOUBLE_EQ(r.max_priority(), 4.0);
+  step(r, 4);  // new transitions enter at the current maximum priority
+  EXPECT_EQ(r.transitions(), 4);
+}
+
+TEST(Replay, BetaAnnealsAndUniformModeHasUnitWeights) {
+  ReplayOptions o = tiny(16, false);
+  o.beta_samplings = 10;
+  ReplayBuffer r(o);
+  r.start_episode(frame(0).data());
+  step(r, 1);
+  step(r, 2);
+  r.update_priorities({1}, {100.0});  // ignored without PER
+  Rng rng(9);
+  EXPECT_DOUBLE_EQ(r.beta(), 0.4);
+  for (int k = 0; k < 5; ++k) {
+    const ReplayBatch b = r.sample(8, rng);
+    for (float w : b.weight) EXPECT_EQ(w, 1.f);
+  }
+  EXPECT_NEAR(r.beta(), 0.7, 1e-12);
+  for (int k = 0; k < 10; ++k) r.sample(1, rng);
+  EXPECT_DOUBLE_EQ(r.beta(), 1.0);
+}
+
+TEST(Replay, SaveAndLoadRestoreEverything) {
+  const std::string path = std::string(DCUPRL_TEST_TMP) + "/replay_roundtrip.h5";
+  std::filesystem::create_directories(DCUPRL_TEST_TMP);
+  ReplayBuffer a(tiny(8, true));
+  a.start_episode(frame(0).data());
+  for (uint8_t i = 1; i < 11; ++i) step(a, i, false, i * 0.1f);
+  a.update_priorities({3, 4}, {0.5, 3.0});
+  a.save(path);
+  ReplayBuffer b(tiny(8, true));
+  b.load(path);
+  EXPECT_EQ(b.written(), a.written());
+  EXPECT_EQ(b.transitions(), a.transitions());
+  EXPECT_DOUBLE_EQ(b.max_priority(), a.max_priority());
+  Rng ra(4), rb(4);
+  const ReplayBatch x = a.sample(6, ra), y = b.sample(6, rb);
+  EXPECT_EQ(x.slot, y.slot);
+  EXPECT_EQ(x.obs, y.obs);
+  EXPECT_EQ(x.weight, y.weight);
+  EXPECT_EQ(x.reward, y.reward);
+  ReplayBuffer other(tiny(16, true));
+  EXPECT_THROW(other.load(path), std::exception);  // capacity differs: named in the message
+}
+
+TEST(Crops, InsideBoundsWithOneBoxPerStack) {
+  // 2 stacks of 3 channels, 10 x 10, pixel value = 10 * row + column (+50 per channel).
+  const int S = 10, C = 3, crop = 6;
+  std::vector<uint8_t> in(2 * C * S * S);
+  for (int b = 0; b < 2; ++b)
+    for (int c = 0; c < C; ++c)
+      for (int y = 0; y < S; ++y)
+        for (int x = 0; x < S; ++x) in[static_cast<size_t>(((b * C + c) * S + y) * S + x)] = static_cast<uint8_t>(c * 50 + y * 10 + x);
+  Rng rng(7);
+  std::vector<uint8_t> out;
+  for (int k = 0; k < 200; ++k) {
+    const auto boxes = random_crop(in.data(), 2, C, S, crop, rng, out);
+    for (int b = 0; b < 2; ++b) {
+      const CropBox& box = boxes[static_cast<size_t>(b)];
+      ASSERT_GE(box.x, 0);
+      ASSERT_LE(box.x, S - crop);
+      ASSERT_GE(box.y, 0);
+      ASSERT_LE(box.y, S - crop);
+      for (int c = 0; c < C; ++c) {  // same box in every channel of the stack
+        const uint8_t top_left = out[static_cast<size_t>((b * C + c) * crop * crop)];
+        EXPECT_EQ(top_left, c * 50 + box.y * 10 + box.x);
+        EXPECT_EQ(out[static_cast<size_t>((b * C + c) * crop * crop + crop * crop - 1)], top_left + (crop - 1) * 11);
+      }
+    }
+  }
+  center_crop(in.data(), 1, C, S, crop, out);
+  EXPECT_EQ(out[0], 2 * 10 + 2);
+}

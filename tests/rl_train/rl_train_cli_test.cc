@@ -1,0 +1,157 @@
+// rl_train end to end: bad input, bit-exact resume, and a bounded learning check against a random policy.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "../cli_runner.h"
+#include "collect/vector_env.h"
+#include "collect/world.h"
+#include "core/rng.h"
+#include "rl_train/agent.h"
+#include "rl_train/episode_runner.h"
+#include "rl_train/observation_source.h"
+#include "rl_train/replay_buffer.h"
+#include "rl_train/rl_trainer.h"
+
+namespace fs = std::filesystem;
+using namespace dcuprl;
+using namespace dcuprl::testing;
+
+namespace {
+
+// A small ground-truth-depth setting: 24 x 24 observations, 20 x 20 crops, short episodes.
+const std::string kTiny =
+    " --depth-source groundtruth --threads 1 --set rl.obs_size=24 --set rl.crop=20 --set rl.hidden=32"
+    " --set rl.batch_size=8 --set rl.init_random_steps=10 --set rl.eval_every=20 --set rl.eval_episodes=2"
+    " --set rl.max_episode_steps=15 --set rl.replay_capacity=100 --set rl.checkpoint_every=1000 --quiet";
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// eval.csv without its last column (steps/s, a timing).
+std::string eval_rows_without_timing(const std::string& path) {
+  std::stringstream in(read_text(path));
+  std::string line, out;
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+AgentOptions tiny_agent() {
+  AgentOptions o;
+  o.in_channels = 3;
+  o.obs_size = 24;
+  o.crop = 20;
+  o.hidden = 32;
+  return o;
+}
+
+}  // namespace
+
+TEST(RlTrainCli, BadInputIsNamed) {
+  const std::string dir = fresh_dir("rl_bad");
+  CommandResult r = run_tool("rl_train", "--out " + dir + "/x --method nope --depth-source groundtruth");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--method nope"), std::string::npos) << r.output;
+  r = run_tool("rl_train", "--out " + dir + "/x");  // no depth model, no ground truth
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--depth-model"), std::string::npos) << r.output;
+  r = run_tool("rl_train", "--out " + dir + "/x --depth-source groundtruth --set rl.crop=200");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("rl.crop"), std::string::npos) << r.output;
+  r = run_tool("rl_train", "--out " + dir + "/x --depth-model " + dir + "/missing.pt");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("missing.pt"), std::string::npos) << r.output;
+}
+
+TEST(RlTrainCli, ResumeContinuesExactly) {
+  const std::string dir = fresh_dir("rl_resume");
+  const std::string reg = " --registry " + dir + "/registry.sqlite";
+  CommandResult straight = run_tool("rl_train", "--out " + dir + "/a --steps 40" + kTiny + reg);
+  ASSERT_EQ(straight.exit_code, 0) << straight.output;
+  CommandResult half = run_tool("rl_train", "--out " + dir + "/b --steps 20" + kTiny + reg);
+  ASSERT_EQ(half.exit_code, 0) << half.output;
+  // Step 20 is inside the second 15-step episode: the resumed run must re-fly it.
+  const auto mid = nlohmann::json::parse(read_text(dir + "/b/checkpoint/state.json"));
+  ASSERT_TRUE(mid.at("state").at("episode_open").get<bool>());
+  CommandResult again = run_tool("rl_train", "--out " + dir + "/b --steps 40" + kTiny + reg);
+  EXPECT_EQ(again.exit_code, 2) << again.output;  // an existing run is protected without --resume
+  CommandResult rest = run_tool("rl_train", "--out " + dir + "/b --steps 40 --resume" + kTiny + reg);
+  ASSERT_EQ(rest.exit_code, 0) << rest.output;
+
+  const auto a = nlohmann::json::parse(read_text(dir + "/a/checkpoint/state.json"));
+  const auto b = nlohmann::json::parse(read_text(dir + "/b/checkpoint/state.json"));
+  EXPECT_EQ(a.at("state"), b.at("state"));
+  EXPECT_EQ(eval_rows_without_timing(dir + "/a/eval.csv"), eval_rows_without_timing(dir + "/b/eval.csv"));
+  EXPECT_EQ(read_text(dir + "/a/episodes.csv"), read_text(dir + "/b/episodes.csv"));
+  // Same networks: identical actions on the same observations; same replay contents and priorities.
+  Agent agent_a(tiny_agent(), 99), agent_b(tiny_agent(), 98);
+  agent_a.load(dir + "/a/checkpoint");
+  agent_b.load(dir + "/b/checkpoint");
+  std::vector<uint8_t> obs(5 * 3 * 24 * 24);
+  Rng rng(3);
+  for (auto& v : obs) v = static_cast<uint8_t>(rng.uniform_int(256));
+  std::vector<float> act_a(10), act_b(10);
+  agent_a.act(obs.data(), 5, true, act_a.data());
+  agent_b.act(obs.data(), 5, true, act_b.data());
+  EXPECT_EQ(act_a, act_b);
+  ReplayOptions ro;
+  ro.capacity = 100;
+  ro.frame_size = 24;
+  ReplayBuffer ra(ro), rb(ro);
+  ra.load(dir + "/a/checkpoint/replay.h5");
+  rb.load(dir + "/b/checkpoint/replay.h5");
+  Rng sa(5), sb(5);
+  const ReplayBatch x = ra.sample(16, sa), y = rb.sample(16, sb);
+  EXPECT_EQ(x.slot, y.slot);
+  EXPECT_EQ(x.obs, y.obs);
+  EXPECT_EQ(x.weight, y.weight);
+}
+
+TEST(RlTrainLearning, TrainedPolicyBeatsRandomActions) {
+  // stage1, ground-truth depth, 32 x 32 observations, 60-step episodes: the random policy crashes often
+  // from the start pose; the trained one must do clearly better on the same 10 evaluation seeds.
+  const std::string dir = fresh_dir("rl_learning");
+  const int64_t max_steps = 60;
+  const std::string args =
+      "--out " + dir + "/run --steps 2100 --seed 3 --depth-source groundtruth --registry " + dir + "/registry.sqlite" +
+      " --set rl.obs_size=32 --set rl.crop=28 --set rl.hidden=128 --set rl.batch_size=64 --set rl.init_random_steps=300"
+      " --set rl.eval_every=300 --set rl.eval_episodes=10 --set rl.max_episode_steps=" + std::to_string(max_steps) +
+      // A lower initial temperature than CURL's 0.1: at +0.01 a step the entropy bonus would otherwise drown
+      // the reward for the first few thousand steps, longer than a test may take.
+      " --set rl.replay_capacity=5000 --set rl.init_temperature=0.01 --quiet";
+  CommandResult r = run_tool("rl_train", args);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto curve = read_learning_curve(dir + "/run/eval.csv");
+  ASSERT_EQ(curve.size(), 7u);
+  const double untrained = curve.front().mean_return;  // step 300: no update yet
+
+  // The random policy (i.i.d. uniform actions) on the rl_train evaluation seeds.
+  auto world = World::load("stage1");
+  VectorEnv env(world, 10, 1);
+  ObservationSource source(FrameKind::groundtruth_depth, "", 32, 10, "cpu");
+  std::vector<uint64_t> seeds;
+  for (int k = 0; k < 10; ++k) seeds.push_back(derive_seed(3, "rl.eval_episode", static_cast<uint64_t>(k)));
+  Rng rng(17);
+  double random_return = 0;
+  for (int rep = 0; rep < 3; ++rep) {
+    for (const auto& e : run_episodes(env, source, seeds, max_steps, 3, [&](const uint8_t*, int64_t n, float* a) {
+           for (int64_t i = 0; i < 2 * n; ++i) a[i] = static_cast<float>(rng.uniform(-1, 1));
+         })) {
+      random_return += e.episode_return / 30.0;
+    }
+  }
+  const double trained = curve.back().mean_return;
+  // A margin of 0.3 return (3 of 10 more episodes without a crash, at -1 each, plus the step rewards) over
+  // both the random policy and the same network before training. Measured: random -0.23, untrained -0.26,
+  // trained 0.60 (10 of 10 episodes reach the limit).
+  EXPECT_GT(trained, random_return + 0.3) << "trained " << trained << ", random " << random_return;
+  EXPECT_GT(trained, untrained + 0.3) << "trained " << trained << ", untrained " << untrained;
+}
