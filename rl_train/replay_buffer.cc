@@ -24,6 +24,18 @@ ReplayBuffer::ReplayBuffer(const ReplayOptions& o)
   episode_start_.assign(c, 0);
 }
 
+size_t ReplayBuffer::bytes_for(const ReplayOptions& o) {
+  const size_t c = static_cast<size_t>(o.capacity);
+  const size_t frame = static_cast<size_t>(o.frame_channels) * static_cast<size_t>(o.frame_size) * static_cast<size_t>(o.frame_size);
+  const size_t per_slot = frame + 2 * sizeof(float) + sizeof(float) + 2 * sizeof(uint8_t) + sizeof(int64_t);
+  return c * per_slot + SumTree::bytes_for(o.capacity);
+}
+
+size_t ReplayBuffer::allocated_bytes() const {
+  return frames_.size() + (action_.size() + reward_.size()) * sizeof(float) + terminal_.size() + first_.size() +
+         episode_start_.size() * sizeof(int64_t) + tree_.allocated_bytes();
+}
+
 double ReplayBuffer::beta() const {
   const double f = std::min(1.0, static_cast<double>(samplings_) / static_cast<double>(opt_.beta_samplings));
   return opt_.beta_start + f * (opt_.beta_end - opt_.beta_start);

@@ -39,6 +39,10 @@ class ReplayBuffer {
  public:
   explicit ReplayBuffer(const ReplayOptions& options);
 
+  // Memory the buffer allocates for these options (frames, per-slot fields, the tree).
+  static size_t bytes_for(const ReplayOptions& options);
+  size_t allocated_bytes() const;
+
   const ReplayOptions& options() const { return opt_; }
   size_t frame_bytes() const { return frame_bytes_; }
   size_t stack_bytes() const { return frame_bytes_ * static_cast<size_t>(opt_.stack); }

@@ -12,6 +12,12 @@ SumTree::SumTree(int64_t capacity) : capacity_(capacity), leaves_(1) {
   nodes_.assign(static_cast<size_t>(2 * leaves_), 0.0);
 }
 
+size_t SumTree::bytes_for(int64_t capacity) {
+  int64_t leaves = 1;
+  while (leaves < capacity) leaves *= 2;
+  return static_cast<size_t>(2 * leaves) * sizeof(double);
+}
+
 void SumTree::set(int64_t index, double priority) {
   if (index < 0 || index >= capacity_) throw std::out_of_range("SumTree index " + std::to_string(index));
   if (!(priority >= 0) || !std::isfinite(priority)) throw std::invalid_argument("SumTree priority must be finite and >= 0");

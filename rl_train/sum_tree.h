@@ -13,6 +13,8 @@ class SumTree {
   explicit SumTree(int64_t capacity);
 
   int64_t capacity() const { return capacity_; }
+  static size_t bytes_for(int64_t capacity);
+  size_t allocated_bytes() const { return nodes_.size() * sizeof(double); }
   void set(int64_t index, double priority);  // priority >= 0 (already raised to alpha)
   double get(int64_t index) const { return nodes_[static_cast<size_t>(leaves_ + index)]; }
   double total() const { return nodes_[1]; }

@@ -92,6 +92,13 @@ TEST(SnippetDataset, SnippetsRespectTheStrideAndAugmentationAdjustsIntrinsics) {
   const float fx = augmented.K[0][0][0].item<float>();
   EXPECT_GE(fx, 80.0f);
   EXPECT_LE(fx, 80.0f * 1.16f);
+  // With ground truth: the target's depth as stored, unaugmented; no depth unless asked for.
+  EXPECT_FALSE(plain.target_depth.defined());
+  const SnippetBatch labelled = data.load({data.train()[0]}, false, rng, true);
+  std::vector<float> stored(160 * 128);
+  const SnippetRef& r = data.train()[0];
+  data.stores()[static_cast<size_t>(r.store)]->read_depth(static_cast<size_t>(r.sequence), r.center, stored.data());
+  EXPECT_TRUE(torch::equal(labelled.target_depth.reshape({-1}), torch::from_blob(stored.data(), {160 * 128})));
 }
 
 TEST(ModelFile, ACheckpointOfAnotherArchitectureIsAnError) {

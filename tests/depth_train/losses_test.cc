@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "depth_train/depth_networks.h"
 
 using namespace dcuprl;
@@ -43,6 +45,14 @@ TEST(Smoothness, ZeroForConstantDepthAndHandComputedForARamp) {
   torch::Tensor edged = torch::zeros({1, 3, 2, 3});
   edged.slice(3, 1).fill_(1.0);
   EXPECT_NEAR(smoothness_loss(depth, edged).item<float>(), 0.5 * (std::exp(-1.0) + 1.0) / 2, 1e-6);
+}
+
+TEST(Supervision, LogDepthL1IgnoresFarAndNonFiniteLabels) {
+  const torch::Tensor depth = torch::tensor({1.f, 2.f, 4.f, 3.f}).reshape({1, 1, 1, 4});
+  const torch::Tensor gt = torch::tensor({1.f, 4.f, 100.f, std::nanf("")}).reshape({1, 1, 1, 4});
+  // Labelled pixels: |log 1 - log 1| = 0 and |log 2 - log 4| = log 2; the far and the NaN pixels carry none.
+  EXPECT_NEAR(log_depth_l1(depth, gt, 100.0).item<float>(), std::log(2.0) / 2, 1e-6);
+  EXPECT_NEAR(log_depth_l1(depth, depth, 100.0).item<float>(), 0.0, 1e-7);
 }
 
 TEST(PairLoss, IdenticalStaticFramesGiveZeroPhotometricAndGeometryLoss) {

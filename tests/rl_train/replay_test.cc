@@ -148,6 +148,15 @@ TEST(Replay, SaveAndLoadRestoreEverything) {
   EXPECT_THROW(other.load(path), std::exception);  // capacity differs: named in the message
 }
 
+TEST(Replay, OneHundredThousandDepthTransitionsFitIn1_2GB) {
+  ReplayOptions o;  // 1 x 100 x 100 depth frames
+  o.capacity = 100000;
+  EXPECT_LE(ReplayBuffer::bytes_for(o), size_t{1200} * 1000 * 1000);
+  EXPECT_GE(ReplayBuffer::bytes_for(o), size_t{100000} * 100 * 100);  // every frame stored once, not 3 x
+  ReplayOptions small = tiny(1000, true);
+  EXPECT_EQ(ReplayBuffer(small).allocated_bytes(), ReplayBuffer::bytes_for(small));
+}
+
 TEST(Crops, InsideBoundsWithOneBoxPerStack) {
   // 2 stacks of 3 channels, 10 x 10, pixel value = 10 * row + column (+50 per channel).
   const int S = 10, C = 3, crop = 6;

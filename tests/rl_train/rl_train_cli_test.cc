@@ -1,7 +1,11 @@
 // rl_train end to end: bad input, bit-exact resume, and a bounded learning check against a random policy.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+
+#include <chrono>
 #include <filesystem>
+#include <thread>
 #include <fstream>
 #include <sstream>
 
@@ -113,6 +117,36 @@ TEST(RlTrainCli, ResumeContinuesExactly) {
   EXPECT_EQ(x.slot, y.slot);
   EXPECT_EQ(x.obs, y.obs);
   EXPECT_EQ(x.weight, y.weight);
+}
+
+TEST(RlTrainCli, SigintCheckpointsAndResumeFinishes) {
+  const std::string dir = fresh_dir("rl_sigint");
+  const std::string args = "--out " + dir + "/run --steps 100000" + kTiny + " --registry " + dir + "/registry.sqlite";
+  const pid_t pid = start_tool("rl_train", args, dir + "/log.txt");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (std::chrono::steady_clock::now() < deadline && read_text(dir + "/run/eval.csv").find("\n40,") == std::string::npos) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ::kill(pid, SIGINT);
+  ASSERT_EQ(wait_tool(pid), 130) << read_text(dir + "/log.txt");
+  const auto state = nlohmann::json::parse(read_text(dir + "/run/checkpoint/state.json"));
+  const int64_t stopped_at = state.at("state").at("step").get<int64_t>();
+  EXPECT_GE(stopped_at, 40);
+  CommandResult rest = run_tool("rl_train", "--out " + dir + "/run --steps " + std::to_string(stopped_at + 5) + " --resume" +
+                                                kTiny + " --registry " + dir + "/registry.sqlite");
+  ASSERT_EQ(rest.exit_code, 0) << rest.output;
+  EXPECT_EQ(nlohmann::json::parse(read_text(dir + "/run/checkpoint/state.json")).at("state").at("step"), stopped_at + 5);
+}
+
+TEST(RlTrainCli, NonFiniteLossStopsAndKeepsTheLastGoodCheckpoint) {
+  const std::string dir = fresh_dir("rl_nan");
+  CommandResult r = run_tool("rl_train", "--out " + dir + "/run --steps 200" + kTiny + " --registry " + dir +
+                                             "/registry.sqlite --set rl.checkpoint_every=10 --set rl.critic_lr=1e30"
+                                             " --set rl.actor_lr=1e30 --set rl.encoder_lr=1e30");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("non-finite loss"), std::string::npos) << r.output;
+  const auto state = nlohmann::json::parse(read_text(dir + "/run/checkpoint/state.json"));
+  EXPECT_GE(state.at("state").at("step").get<int64_t>(), 10);  // written before the first update, intact
 }
 
 TEST(RlTrainLearning, TrainedPolicyBeatsRandomActions) {

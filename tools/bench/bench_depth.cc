@@ -61,6 +61,30 @@ void BM_Inference(benchmark::State& state) {
 }
 BENCHMARK(BM_Inference)->Arg(1)->Arg(32)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
 
+// The options DESIGN.md asks to measure side by side against the >= 100 frames/s target, on the bare
+// network at batch 32: channels-last memory format (oneDNN's preferred layout), and a lower input
+// resolution (128 x 96: what the same network costs on 0.6x the pixels). Arg: 0 plain, 1 channels-last,
+// 2 plain at 128 x 96.
+void BM_InferenceOptions(benchmark::State& state) {
+  set_threads();
+  const int64_t B = 32, option = state.range(0);
+  const int64_t H = option == 2 ? 96 : 128, W = option == 2 ? 128 : 160;
+  DispResNet disp(18, 1);
+  disp->eval();
+  torch::NoGradGuard no_grad;
+  torch::Tensor x = normalize_images(torch::rand({B, 3, H, W}));
+  if (option == 1) {
+    for (auto& p : disp->parameters()) {
+      if (p.dim() == 4) p.set_data(p.contiguous(torch::MemoryFormat::ChannelsLast));
+    }
+    x = x.contiguous(torch::MemoryFormat::ChannelsLast);
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(disp->forward(x)[0].data_ptr<float>());
+  state.SetLabel(option == 0 ? "160x128 NCHW" : option == 1 ? "160x128 channels-last" : "128x96 NCHW");
+  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_InferenceOptions)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
+
 }  // namespace
 
 BENCHMARK_MAIN();
