@@ -35,5 +35,4 @@ struct PredictRequest {
 };
 void run_predict(const PredictRequest& request);
 
-
 }  // namespace dcuprl
