@@ -77,3 +77,35 @@ TEST(InverseWarp, GroundTruthDepthAndPoseAlignSimulatorFrames) {
                                          (r.computed_depth + r.projected_depth)), valid, 0).item<double>();
   EXPECT_LT(depth_gap, 0.01);
 }
+
+TEST(Objective, PrefersTheTrueDepthToAFarConstantUnderRotation) {
+  // A stage1 snippet with the motion of collect's random flight between frames 4 apart (0.4 m forward,
+  // 0.1 m sideways, 0.3 rad of yaw each way). With the true poses, SC-SfMLearner's loss must be lower for the
+  // rendered depth than for a constant far depth (which explains the rotation but not the parallax), or
+  // self-supervised training has no reason to leave the far solution.
+  auto world = World::load("stage1");
+  const VehicleState tgt_state{2.6, -3.6, 2.0, 2.4};
+  const VehicleState prev = integrate(tgt_state, {-0.5, -0.125, -0.375}, 0.8), next = integrate(tgt_state, {0.5, 0.125, 0.375}, 0.8);
+  const RenderedFrame tgt = render(*world, tgt_state), a = render(*world, prev), b = render(*world, next);
+  auto pose_of = [&](const VehicleState& ref, const VehicleState& target) {
+    const auto v = pose_vec_from_transform(world_from_camera(ref).inverse() * world_from_camera(target));
+    return torch::tensor({v[0], v[1], v[2], v[3], v[4], v[5]}, torch::kFloat).view({1, 6});
+  };
+  const std::vector<torch::Tensor> poses = {pose_of(prev, tgt_state), pose_of(next, tgt_state)};
+  const std::vector<torch::Tensor> poses_inv = {pose_of(tgt_state, prev), pose_of(tgt_state, next)};
+  const PinholeCamera& cam = world->camera();
+  const torch::Tensor K = intrinsics(cam.fx, cam.cx, cam.cy);
+  auto norm = [](const torch::Tensor& x) { return (x - 0.45) / 0.225; };
+  auto loss_with = [&](const torch::Tensor& dt, const torch::Tensor& da, const torch::Tensor& db) {
+    return snippet_loss(norm(tgt.rgb), {norm(a.rgb), norm(b.rgb)}, {dt}, {{da}, {db}}, poses, poses_inv, K, LossWeights());
+  };
+  const SnippetLoss truth = loss_with(tgt.depth, a.depth, b.depth);
+  const torch::Tensor far = torch::full_like(tgt.depth, 50.0f);
+  const SnippetLoss constant = loss_with(far, far, far);
+  std::printf("true depth: total %.4f photometric %.4f geometry %.4f smoothness %.4f\n", truth.total.item<float>(),
+              truth.photometric.item<float>(), truth.geometry.item<float>(), truth.smoothness.item<float>());
+  std::printf("far constant: total %.4f photometric %.4f geometry %.4f smoothness %.4f\n", constant.total.item<float>(),
+              constant.photometric.item<float>(), constant.geometry.item<float>(), constant.smoothness.item<float>());
+  EXPECT_LT(truth.photometric.item<float>(), constant.photometric.item<float>());
+  EXPECT_LT(truth.total.item<float>(), constant.total.item<float>());
+}
