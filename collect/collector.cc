@@ -81,7 +81,7 @@ Sequence fly_sequence(const World& world, const CollectSettings& settings, uint6
   s.rgb.reserve(static_cast<size_t>(length) * pixels * 3);
   s.depth.reserve(static_cast<size_t>(length) * pixels);
   EnvState state;
-  reset_env(world, state, seed);
+  reset_env(world, state, seed, length);  // collect's length, not the world's episode limit, ends a sequence
   RandomFlight flight(settings.flight, derive_seed(seed, "flight"));
   s.terminated_by = "length";
   for (int64_t t = 0; t < length; ++t) {
@@ -94,7 +94,6 @@ Sequence fly_sequence(const World& world, const CollectSettings& settings, uint6
     s.action.push_back(static_cast<float>(v.forward_m_s));
     s.action.push_back(static_cast<float>(v.yaw_rate_rad_s));
     if (t + 1 == length) break;
-    state.time_limit = false;  // collect's length, not the world's episode limit, ends a sequence
     if (step_env_velocity(world, state, v).crashed) {
       s.terminated_by = "crash";
       break;

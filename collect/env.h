@@ -18,6 +18,7 @@ struct EnvState {
   VehicleState vehicle;
   uint64_t episode_seed = 0;
   int64_t step = 0;
+  int64_t max_steps = 0;     // the episode's step limit (a time limit); reset sets it
   double clearance_m = 0;   // at the current frame
   int nearest_mesh = -1;
   bool crashed = false;
@@ -38,7 +39,8 @@ struct StepResult {
 };
 
 // Draws a spawn from (episode seed, "spawn") until its clearance is >= spawn.min_clearance_m.
-void reset_env(const World& world, EnvState& state, uint64_t episode_seed);
+// max_steps > 0 replaces the world's episode.max_steps for this episode.
+void reset_env(const World& world, EnvState& state, uint64_t episode_seed, int64_t max_steps = 0);
 // The agent's step: normalised action in [-1, 1]^2 plus actuation noise, mapped to velocities.
 StepResult step_env(const World& world, EnvState& state, double a0, double a1);
 // A step with explicit body velocities and no noise (collect's random flight).

@@ -15,11 +15,11 @@ VectorEnv::VectorEnv(std::shared_ptr<const World> world, int num_envs, int threa
   if (num_envs <= 0) throw InputError("VectorEnv: the number of environments must be positive");
 }
 
-void VectorEnv::reset(const std::vector<int>& envs, const std::vector<uint64_t>& episode_seeds) {
+void VectorEnv::reset(const std::vector<int>& envs, const std::vector<uint64_t>& episode_seeds, int64_t max_steps) {
   if (envs.size() != episode_seeds.size()) throw RunError("VectorEnv::reset: one seed per environment");
   pool_.parallel_for(envs.size(), [&](size_t k, int) {
     const int i = envs[k];
-    reset_env(*world_, states_.at(static_cast<size_t>(i)), episode_seeds[k]);
+    reset_env(*world_, states_.at(static_cast<size_t>(i)), episode_seeds[k], max_steps);
     results_[static_cast<size_t>(i)] = StepResult{0, false, false, states_[static_cast<size_t>(i)].clearance_m};
     world_->render(states_[static_cast<size_t>(i)].vehicle, rgb_.data() + static_cast<size_t>(i) * frame_pixels_ * 3,
                    depth_.data() + static_cast<size_t>(i) * frame_pixels_);

@@ -17,8 +17,8 @@ class VectorEnv {
   int size() const { return static_cast<int>(states_.size()); }
   const World& world() const { return *world_; }
 
-  // Resets the listed instances and renders their first frames.
-  void reset(const std::vector<int>& envs, const std::vector<uint64_t>& episode_seeds);
+  // Resets the listed instances and renders their first frames; max_steps > 0 replaces the world's limit.
+  void reset(const std::vector<int>& envs, const std::vector<uint64_t>& episode_seeds, int64_t max_steps = 0);
   // actions: [N,2] normalised; instances whose episode has ended are left as they are.
   void step(const std::vector<float>& actions);
 

@@ -51,4 +51,10 @@ void make_parent_dirs(const std::string& path) {
   if (ec) throw RunError(parent.string() + ": cannot create directory: " + ec.message());
 }
 
+void write_with(const std::string& path, const std::function<void(const std::string& partial_path)>& write, bool durable) {
+  PartialFile file(path, durable);
+  write(file.partial_path());
+  file.commit();
+}
+
 }  // namespace dcuprl

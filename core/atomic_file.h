@@ -2,6 +2,7 @@
 // A crash leaves at most a `.partial` that the next run removes or overwrites; the final file is never
 // half-written.
 #pragma once
+#include <functional>
 #include <string>
 
 namespace dcuprl {
@@ -26,6 +27,9 @@ class PartialFile {
 };
 
 void write_file_atomically(const std::string& path, const std::string& contents);
+// write(partial_path) produces the file (e.g. torch::save); it appears under `path` only if write returns.
+void write_with(const std::string& path, const std::function<void(const std::string& partial_path)>& write,
+                bool durable = false);
 void make_parent_dirs(const std::string& path);
 
 }  // namespace dcuprl

@@ -14,6 +14,7 @@ struct DepthModel::Impl {
   torch::Device device{torch::kCPU};
   int max_batch = 32;
   std::string sha256, path;
+  torch::Tensor input;  // [max_batch,H,W,3] uint8, reused by every predict() call
 };
 
 DepthModel::DepthModel() : impl_(std::make_unique<Impl>()) {}
@@ -34,6 +35,7 @@ std::unique_ptr<DepthModel> DepthModel::load(const std::string& path, const std:
   m.disp->to(m.device);
   m.disp->eval();
   m.max_batch = std::max(1, max_batch);
+  m.input = torch::zeros({m.max_batch, m.meta.height, m.meta.width, 3}, torch::kByte);
   m.sha256 = sha256_file(path);
   m.path = path;
   return model;
@@ -53,9 +55,11 @@ void DepthModel::predict(const uint8_t* rgb, int64_t n, float* depth) const {
   for (int64_t start = 0; start < n; start += B) {
     const int64_t count = std::min(B, n - start);
     // A fixed batch size (zero-padded): the same frame gives the same bits alone and in a batch.
-    torch::Tensor batch = torch::zeros({B, H, W, 3}, torch::kByte);
-    std::memcpy(batch.data_ptr<uint8_t>(), rgb + start * H * W * 3, static_cast<size_t>(count * H * W * 3));
-    torch::Tensor x = normalize_images(batch.to(m.device).permute({0, 3, 1, 2}).contiguous());
+    const size_t frame_bytes = static_cast<size_t>(H * W * 3);
+    uint8_t* in = m.input.data_ptr<uint8_t>();
+    std::memcpy(in, rgb + start * H * W * 3, static_cast<size_t>(count) * frame_bytes);
+    std::memset(in + static_cast<size_t>(count) * frame_bytes, 0, static_cast<size_t>(B - count) * frame_bytes);
+    torch::Tensor x = normalize_images(m.input.to(m.device).permute({0, 3, 1, 2}).contiguous());
     torch::Tensor disparity = m.disp->forward(x)[0];
     torch::Tensor metric = (m.meta.scale / disparity).slice(0, 0, count).to(torch::kCPU).contiguous();
     std::memcpy(depth + start * H * W, metric.data_ptr<float>(), static_cast<size_t>(count * H * W) * sizeof(float));

@@ -18,6 +18,7 @@
 #include "core/registry.h"
 #include "core/sha256.h"
 #include "core/signals.h"
+#include "core/step_csv.h"
 #include "core/threads.h"
 #include "depth_train/depth_metrics.h"
 #include "depth_train/losses.h"
@@ -107,14 +108,9 @@ double calibrate(const SnippetDataset& data, DispResNet& disp, int max_frames, c
 
 void save_checkpoint(const fs::path& dir, Networks& nets, torch::optim::Adam& adam, int64_t iteration) {
   fs::create_directories(dir);
-  auto save = [&](const std::string& name, auto&& writer) {
-    PartialFile file((dir / name).string(), false);
-    writer(file.partial_path());
-    file.commit();
-  };
-  save("disp.pt", [&](const std::string& p) { torch::save(nets.disp, p); });
-  save("pose.pt", [&](const std::string& p) { torch::save(nets.pose, p); });
-  save("adam.pt", [&](const std::string& p) { torch::save(adam, p); });
+  write_with((dir / "disp.pt").string(), [&](const std::string& p) { torch::save(nets.disp, p); });
+  write_with((dir / "pose.pt").string(), [&](const std::string& p) { torch::save(nets.pose, p); });
+  write_with((dir / "adam.pt").string(), [&](const std::string& p) { torch::save(adam, p); });
   write_file_atomically((dir / "state.json").string(), nlohmann::json{{"iteration", iteration}}.dump());
 }
 
@@ -164,17 +160,7 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   }
   // Metrics CSV beside the checkpoint; rows after the checkpoint of a resumed run are dropped.
   const fs::path csv_path = req.out + ".metrics.csv";
-  {
-    std::vector<std::string> kept;
-    std::ifstream old(csv_path);
-    std::string line;
-    while (std::getline(old, line)) {
-      if (line.rfind("iteration", 0) == 0 || (!line.empty() && std::stoll(line.substr(0, line.find(','))) <= start)) kept.push_back(line);
-    }
-    std::ofstream out(csv_path, std::ios::trunc);
-    if (kept.empty()) kept.push_back("iteration,total,photometric,smoothness,geometry,iterations_per_s,supervision");
-    for (const auto& l : kept) out << l << "\n";
-  }
+  keep_csv_rows_through(csv_path.string(), "iteration,total,photometric,smoothness,geometry,iterations_per_s,supervision", start);
   std::ofstream csv(csv_path, std::ios::app);
 
   LossWeights weights;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
@@ -80,13 +81,6 @@ Agent::Agent(const AgentOptions& o, uint64_t seed) : opt_(o), impl_(std::make_un
 }
 
 Agent::~Agent() = default;
-
-int64_t Agent::parameter_count() const {
-  int64_t n = 0;
-  for (const auto& p : impl_->critic->parameters()) n += p.numel();
-  for (const auto& p : impl_->actor->own_parameters()) n += p.numel();
-  return n + impl_->curl_W.numel() + 1;
-}
 
 void Agent::act(const uint8_t* obs, int64_t n, bool deterministic, float* actions) {
   Impl& m = *impl_;
@@ -181,10 +175,8 @@ UpdateStats Agent::update(const ReplayBatch& batch, int64_t step, Rng& rng) {
 void Agent::save(const std::string& dir) const {
   fs::create_directories(dir);
   const Impl& m = *impl_;
-  auto save = [&](const std::string& name, auto&& writer) {
-    PartialFile file((fs::path(dir) / name).string(), false);
-    writer(file.partial_path());
-    file.commit();
+  auto save = [&](const char* name, const std::function<void(const std::string&)>& writer) {
+    write_with((fs::path(dir) / name).string(), writer);
   };
   save("actor.pt", [&](const std::string& p) { torch::save(m.actor, p); });
   save("critic.pt", [&](const std::string& p) { torch::save(m.critic, p); });

@@ -46,7 +46,6 @@ class Agent {
 
   void save(const std::string& dir) const;  // networks, optimizers, temperature, CURL W
   void load(const std::string& dir);
-  int64_t parameter_count() const;
 
  private:
   struct Impl;

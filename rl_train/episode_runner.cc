@@ -15,7 +15,7 @@ std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource& sour
   if (static_cast<size_t>(env.size()) < n) throw std::logic_error("run_episodes: fewer env instances than seeds");
   std::vector<int> all(n);
   for (size_t i = 0; i < n; ++i) all[i] = static_cast<int>(i);
-  env.reset(all, seeds);
+  env.reset(all, seeds, max_steps);
   std::vector<EpisodeOutcome> out(n);
   std::vector<uint8_t> stacks(n * sb), frames(n * fb), live_obs;
   source.observe(env, all, frames.data());
@@ -47,7 +47,7 @@ std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource& sour
       o.path_length_m = st.path_length_m;
       if (st.crashed) {
         o.crashed = true;
-      } else if (o.steps >= max_steps || st.time_limit) {
+      } else if (st.time_limit) {
         o.success = true;
       } else {
         still.push_back(i);

@@ -22,7 +22,7 @@ struct EpisodeOutcome {
 // obs [n, stack * C, S, S] -> actions [n, 2] in [-1, 1].
 using BatchPolicy = std::function<void(const uint8_t* obs, int64_t n, float* actions)>;
 
-// env.size() >= seeds.size(); episodes end on a crash or after max_steps steps.
+// env.size() >= seeds.size(); episodes end on a crash or after max_steps steps (0: the world's limit).
 std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource& source, const std::vector<uint64_t>& seeds,
                                          int64_t max_steps, int stack, const BatchPolicy& policy);
 

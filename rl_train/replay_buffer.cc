@@ -53,7 +53,7 @@ void ReplayBuffer::set_valid(int64_t k, bool valid, double priority) {
   valid_ += static_cast<int64_t>(valid) - static_cast<int64_t>(was);
 }
 
-int64_t ReplayBuffer::write_slot(const uint8_t* frame) {
+void ReplayBuffer::write_slot(const uint8_t* frame) {
   const int64_t k = written_;
   if (tree_.get(pos(k)) > 0) set_valid(k, false, 0);  // the slot being overwritten
   std::memcpy(frames_.data() + static_cast<size_t>(pos(k)) * frame_bytes_, frame, frame_bytes_);
@@ -62,7 +62,6 @@ int64_t ReplayBuffer::write_slot(const uint8_t* frame) {
   for (int64_t j = oldest(); j < std::min(oldest() + opt_.stack + 1, k); ++j) {
     if (tree_.get(pos(j)) > 0 && !is_valid(j)) set_valid(j, false, 0);
   }
-  return k;
 }
 
 void ReplayBuffer::start_episode(const uint8_t* frame) {

@@ -73,7 +73,7 @@ class ReplayBuffer {
   int64_t oldest() const { return written_ > opt_.capacity ? written_ - opt_.capacity : 0; }
   bool is_valid(int64_t k) const;
   void set_valid(int64_t k, bool valid, double priority);
-  int64_t write_slot(const uint8_t* frame);
+  void write_slot(const uint8_t* frame);
 
   ReplayOptions opt_;
   size_t frame_bytes_;

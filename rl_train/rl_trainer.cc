@@ -22,6 +22,7 @@
 #include "core/registry.h"
 #include "core/rng.h"
 #include "core/signals.h"
+#include "core/step_csv.h"
 #include "core/threads.h"
 #include "depth_train/depth_model.h"
 #include "rl_train/episode_runner.h"
@@ -141,20 +142,6 @@ struct LossMeans {
 
 std::array<double, 3> pose_of(const EnvState& st) { return {st.vehicle.x, st.vehicle.y, st.vehicle.yaw}; }
 
-// Keeps rows whose first column (a step) is <= last_step: a resumed run rewrites what followed.
-void trim_csv(const fs::path& path, const std::string& header, int64_t last_step) {
-  std::vector<std::string> kept{header};
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line == header) continue;
-    if (std::stoll(line.substr(0, line.find(','))) <= last_step) kept.push_back(line);
-  }
-  std::string text;
-  for (const auto& l : kept) text += l + "\n";
-  write_file_atomically(path.string(), text);
-}
-
 }  // namespace
 
 RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::string& config_json) {
@@ -211,7 +198,7 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
     return summary;
   }
   if (st.episode_open) {  // re-fly the open episode: the env is deterministic given its seed and actions
-    env.reset({0}, {derive_seed(req.seed, "rl.train_episode", static_cast<uint64_t>(st.episode))});
+    env.reset({0}, {derive_seed(req.seed, "rl.train_episode", static_cast<uint64_t>(st.episode))}, max_steps);
     for (size_t k = 0; k < st.episode_actions.size() / 2; ++k) {
       env.step({st.episode_actions[2 * k], st.episode_actions[2 * k + 1]});
     }
@@ -229,8 +216,8 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
       "step,eval_mean_return,eval_best_return,eval_successes,eval_episodes,train_mean_return,train_episodes,"
       "critic_loss,actor_loss,temperature_loss,curl_loss,alpha,q_mean,steps_per_s";
   const std::string episode_header = "step,episode,return,steps,crashed,path_length_m";
-  trim_csv(out / "eval.csv", eval_header, st.step);
-  trim_csv(out / "episodes.csv", episode_header, st.step);
+  keep_csv_rows_through((out / "eval.csv").string(), eval_header, st.step);
+  keep_csv_rows_through((out / "episodes.csv").string(), episode_header, st.step);
   std::ofstream eval_csv(out / "eval.csv", std::ios::app), episode_csv(out / "episodes.csv", std::ios::app);
 
   auto save_checkpoint = [&] {
@@ -263,7 +250,7 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
   registry.record_run(run_id, [&] {
     while (st.step < s.steps) {
       if (!st.episode_open) {
-        env.reset({0}, {derive_seed(req.seed, "rl.train_episode", static_cast<uint64_t>(st.episode))});
+        env.reset({0}, {derive_seed(req.seed, "rl.train_episode", static_cast<uint64_t>(st.episode))}, max_steps);
         train_obs.observe(env, {0}, frame.data());
         replay.start_episode(frame.data());
         st.episode_open = true;
@@ -291,7 +278,7 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
       st.pose = pose_of(es);
       ++st.step;
       const int64_t ep_steps = static_cast<int64_t>(st.episode_actions.size() / 2);
-      if (r.crashed || es.time_limit || ep_steps >= max_steps) {
+      if (es.done()) {
         episode_csv << st.step << "," << st.episode << "," << st.episode_return << "," << ep_steps << ","
                     << (r.crashed ? 1 : 0) << "," << es.path_length_m << "\n";
         registry.add_metric(run_id, st.step, "train_return", st.episode_return);

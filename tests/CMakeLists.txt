@@ -4,7 +4,7 @@ include(GoogleTest)
 # Unit tests of the libraries.
 add_executable(core_tests
   core/config_test.cc core/registry_test.cc core/rng_test.cc core/sequences_io_test.cc core/sha256_test.cc
-  core/threads_test.cc)
+  core/step_csv_test.cc core/threads_test.cc)
 target_link_libraries(core_tests PRIVATE dcuprl_core GTest::gtest_main)
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 
@@ -29,13 +29,14 @@ target_link_libraries(depth_tests PRIVATE dcuprl_depth GTest::gtest_main)
 target_compile_definitions(depth_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
 add_dependencies(depth_tests collect dataset_export depth_train)
 dcuprl_link_tcmalloc(depth_tests)
-# The learning check takes ~40 s in Release; the sanitizer build (no tcmalloc, instrumented loops) is ~10x slower.
+# The learning checks take 40-50 s alone in Release and up to 250 s side by side under ctest -j; the
+# sanitizer build (no tcmalloc, instrumented loops) is ~10x slower.
 if(DCUPRL_SANITIZE)
-  set(DCUPRL_DEPTH_TEST_TIMEOUT 1800)
+  set(DCUPRL_LEARNING_TEST_TIMEOUT 3600)
 else()
-  set(DCUPRL_DEPTH_TEST_TIMEOUT 300)
+  set(DCUPRL_LEARNING_TEST_TIMEOUT 600)
 endif()
-gtest_discover_tests(depth_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${DCUPRL_DEPTH_TEST_TIMEOUT})
+gtest_discover_tests(depth_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${DCUPRL_LEARNING_TEST_TIMEOUT})
 
 # The agent: sum tree, replay, losses, crops, updates; rl_train end to end (resume, learning check).
 add_executable(rl_tests rl_train/sum_tree_test.cc rl_train/replay_test.cc rl_train/sac_losses_test.cc
@@ -44,10 +45,4 @@ target_link_libraries(rl_tests PRIVATE dcuprl_agent GTest::gtest_main)
 target_compile_definitions(rl_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
 add_dependencies(rl_tests rl_train)
 dcuprl_link_tcmalloc(rl_tests)
-# The learning check takes ~50 s alone and ~200 s beside the depth learning check under ctest -j.
-if(DCUPRL_SANITIZE)
-  set(DCUPRL_RL_TEST_TIMEOUT 3600)
-else()
-  set(DCUPRL_RL_TEST_TIMEOUT 600)
-endif()
-gtest_discover_tests(rl_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${DCUPRL_RL_TEST_TIMEOUT})
+gtest_discover_tests(rl_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${DCUPRL_LEARNING_TEST_TIMEOUT})
