@@ -16,7 +16,7 @@ void reset_env(const World& world, EnvState& state, uint64_t episode_seed, int64
   Rng spawn_rng(derive_seed(episode_seed, "spawn"));
   state = EnvState();
   state.episode_seed = episode_seed;
-  state.max_steps = max_steps > 0 ? max_steps : spec.max_steps;
+  state.max_steps = max_steps;
   state.actuation_rng = Rng(derive_seed(episode_seed, "actuation"));
   for (int attempt = 0; attempt < 1000; ++attempt) {
     const double r = spec.spawn.position_noise_m * std::sqrt(spawn_rng.uniform());
@@ -88,7 +88,7 @@ StepResult step_env_velocity(const World& world, EnvState& state, const BodyVelo
     const bool new_cell =
         state.visited_cells.insert(coverage_cell(state.vehicle.x, state.vehicle.y, spec.reward.coverage_cell_m)).second;
     if (spec.reward.kind == "coverage" && new_cell) result.reward += spec.reward.coverage_reward;
-    if (state.step >= state.max_steps) {
+    if (state.step >= (state.max_steps > 0 ? state.max_steps : spec.max_steps)) {
       state.time_limit = true;
       result.time_limit = true;
     }

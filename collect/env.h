@@ -18,7 +18,7 @@ struct EnvState {
   VehicleState vehicle;
   uint64_t episode_seed = 0;
   int64_t step = 0;
-  int64_t max_steps = 0;     // the episode's step limit (a time limit); reset sets it
+  int64_t max_steps = 0;     // the episode's step limit (a time limit); 0: the world's episode.max_steps
   double clearance_m = 0;   // at the current frame
   int nearest_mesh = -1;
   bool crashed = false;
