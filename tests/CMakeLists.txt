@@ -30,13 +30,14 @@ target_compile_definitions(depth_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DI
 add_dependencies(depth_tests collect dataset_export depth_train)
 dcuprl_link_tcmalloc(depth_tests)
 # The learning checks take 40-50 s alone in Release and up to 250 s side by side under ctest -j; the
-# sanitizer build (no tcmalloc, instrumented loops) is ~10x slower.
+# sanitizer build (no tcmalloc, instrumented loops) is ~10x slower. The LibTorch tests hold one lock, so two
+# 2-thread torch processes never share the 2 cores (side by side the RL check took 532 s instead of 50).
 if(DCUPRL_SANITIZE)
   set(DCUPRL_LEARNING_TEST_TIMEOUT 3600)
 else()
   set(DCUPRL_LEARNING_TEST_TIMEOUT 600)
 endif()
-gtest_discover_tests(depth_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${DCUPRL_LEARNING_TEST_TIMEOUT})
+gtest_discover_tests(depth_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${DCUPRL_LEARNING_TEST_TIMEOUT} RESOURCE_LOCK torch_cores)
 
 # The agent: sum tree, replay, losses, crops, updates; rl_train end to end (resume, learning check).
 add_executable(rl_tests rl_train/sum_tree_test.cc rl_train/replay_test.cc rl_train/sac_losses_test.cc
@@ -45,4 +46,4 @@ target_link_libraries(rl_tests PRIVATE dcuprl_agent GTest::gtest_main)
 target_compile_definitions(rl_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
 add_dependencies(rl_tests rl_train)
 dcuprl_link_tcmalloc(rl_tests)
-gtest_discover_tests(rl_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${DCUPRL_LEARNING_TEST_TIMEOUT})
+gtest_discover_tests(rl_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${DCUPRL_LEARNING_TEST_TIMEOUT} RESOURCE_LOCK torch_cores)
