@@ -21,7 +21,7 @@ void VectorEnv::reset(const std::vector<int>& envs, const std::vector<uint64_t>&
     const int i = envs[k];
     reset_env(*world_, states_.at(static_cast<size_t>(i)), episode_seeds[k], max_steps);
     results_[static_cast<size_t>(i)] = StepResult{0, false, false, states_[static_cast<size_t>(i)].clearance_m};
-    world_->render(states_[static_cast<size_t>(i)].vehicle, rgb_.data() + static_cast<size_t>(i) * frame_pixels_ * 3,
+    if (rendering_) world_->render(states_[static_cast<size_t>(i)].vehicle, rgb_.data() + static_cast<size_t>(i) * frame_pixels_ * 3,
                    depth_.data() + static_cast<size_t>(i) * frame_pixels_);
   });
 }
@@ -32,7 +32,7 @@ void VectorEnv::step(const std::vector<float>& actions) {
     EnvState& s = states_[i];
     if (s.done()) return;
     results_[i] = step_env(*world_, s, actions[2 * i], actions[2 * i + 1]);
-    world_->render(s.vehicle, rgb_.data() + i * frame_pixels_ * 3, depth_.data() + i * frame_pixels_);
+    if (rendering_) world_->render(s.vehicle, rgb_.data() + i * frame_pixels_ * 3, depth_.data() + i * frame_pixels_);
   });
 }
 

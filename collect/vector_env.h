@@ -19,6 +19,8 @@ class VectorEnv {
 
   // Resets the listed instances and renders their first frames; max_steps > 0 replaces the world's limit.
   void reset(const std::vector<int>& envs, const std::vector<uint64_t>& episode_seeds, int64_t max_steps = 0);
+  // Off: reset and step skip the renderer (policies that ignore observations); frames keep old contents.
+  void set_rendering(bool on) { rendering_ = on; }
   // actions: [N,2] normalised; instances whose episode has ended are left as they are.
   void step(const std::vector<float>& actions);
 
@@ -37,6 +39,7 @@ class VectorEnv {
   std::vector<uint8_t> rgb_;
   std::vector<float> depth_;
   WorkerPool pool_;
+  bool rendering_ = true;
 };
 
 }  // namespace dcuprl

@@ -270,4 +270,17 @@ void copy_object(hid_t src_parent, const std::string& src_name, hid_t dst_parent
   }
 }
 
+void check_format(hid_t root, const std::string& path, const std::string& format, int64_t version,
+                  const std::string& what) {
+  if (!has_attr(root, "format")) {
+    throw InputError(path + ": attribute 'format' is missing: expected format \"" + format + "\" (not " + what + ")");
+  }
+  const std::string found = read_attr_string(root, "format", path);
+  if (found != format) throw InputError(path + ": format is \"" + found + "\", expected \"" + format + "\"");
+  const int64_t v = read_attr_int(root, "version", path);
+  if (v != version) {
+    throw InputError(path + ": " + format + " version is " + std::to_string(v) + ", expected " + std::to_string(version));
+  }
+}
+
 }  // namespace dcuprl::h5

@@ -71,6 +71,11 @@ int64_t read_attr_int(hid_t obj, const std::string& name, const std::string& con
 double read_attr_double(hid_t obj, const std::string& name, const std::string& context);
 std::vector<double> read_attr_doubles(hid_t obj, const std::string& name, const std::string& context);
 
+// Checks the root attributes format and version of a project file; InputError names the file, the expected
+// and the found value ("what": e.g. "a sequences file", for a file without any format).
+void check_format(hid_t root, const std::string& path, const std::string& format, int64_t version,
+                  const std::string& what);
+
 struct WriteOptions {
   std::vector<hsize_t> chunk;  // empty: contiguous
   int deflate_level = 0;       // 0: no compression

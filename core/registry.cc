@@ -51,6 +51,10 @@ class Statement {
     sqlite3_bind_double(stmt_, i, v);
     return *this;
   }
+  void reset() {
+    sqlite3_reset(stmt_);
+    sqlite3_clear_bindings(stmt_);
+  }
   bool step() {
     int rc = sqlite3_step(stmt_);
     if (rc == SQLITE_ROW) return true;
@@ -62,6 +66,8 @@ class Statement {
     return t ? reinterpret_cast<const char*>(t) : "";
   }
   int64_t integer(int col) const { return sqlite3_column_int64(stmt_, col); }
+  double real(int col) const { return sqlite3_column_double(stmt_, col); }
+  int columns() const { return sqlite3_column_count(stmt_); }
 
  private:
   sqlite3_stmt* stmt_ = nullptr;
@@ -126,6 +132,60 @@ void Registry::exec(const std::string& sql) {
     sqlite3_free(err);
     throw RunError(path_ + ": sqlite: " + msg);
   }
+}
+
+std::vector<std::vector<std::string>> Registry::query(const std::string& sql) const {
+  Statement s(db_, sql, path_);
+  std::vector<std::vector<std::string>> rows;
+  while (s.step()) {
+    std::vector<std::string> row;
+    for (int c = 0; c < s.columns(); ++c) row.push_back(s.text(c));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+void Registry::add_episodes(int64_t run_id, const std::vector<EpisodeRow>& rows) {
+  exec("BEGIN IMMEDIATE;");
+  try {
+    Statement del(db_, "DELETE FROM episodes WHERE run_id = ? AND episode = ?;", path_);
+    Statement ins(db_, "INSERT INTO episodes(run_id, episode, seed, success, crashed, steps, return, path_length_m, "
+                       "min_clearance_m) VALUES(?,?,?,?,?,?,?,?,?);", path_);
+    for (const EpisodeRow& r : rows) {
+      del.reset();
+      del.bind(1, run_id).bind(2, r.episode);
+      del.step();
+      ins.reset();
+      ins.bind(1, run_id).bind(2, r.episode).bind(3, r.seed).bind(4, static_cast<int64_t>(r.success))
+          .bind(5, static_cast<int64_t>(r.crashed)).bind(6, r.steps).bind(7, r.episode_return)
+          .bind(8, r.path_length_m).bind(9, r.min_clearance_m);
+      ins.step();
+    }
+    exec("COMMIT;");
+  } catch (...) {
+    exec("ROLLBACK;");
+    throw;
+  }
+}
+
+std::vector<EpisodeRow> Registry::episodes(int64_t run_id) const {
+  Statement s(db_, "SELECT episode, seed, success, crashed, steps, return, path_length_m, min_clearance_m FROM episodes "
+                   "WHERE run_id = ? ORDER BY episode;", path_);
+  s.bind(1, run_id);
+  std::vector<EpisodeRow> rows;
+  while (s.step()) {
+    EpisodeRow r;
+    r.episode = s.integer(0);
+    r.seed = s.integer(1);
+    r.success = s.integer(2) != 0;
+    r.crashed = s.integer(3) != 0;
+    r.steps = s.integer(4);
+    r.episode_return = s.real(5);
+    r.path_length_m = s.real(6);
+    r.min_clearance_m = s.real(7);
+    rows.push_back(r);
+  }
+  return rows;
 }
 
 int Registry::schema_version() const {

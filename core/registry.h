@@ -18,6 +18,12 @@ struct RunRecord {
   std::string stage, name, config_json, git_rev, host, status, started_at, finished_at;
 };
 
+struct EpisodeRow {
+  int64_t episode = 0, seed = 0, steps = 0;
+  bool success = false, crashed = false;
+  double episode_return = 0, path_length_m = 0, min_clearance_m = 0;
+};
+
 struct ArtifactRecord {
   std::string kind, path, sha256;
   int64_t bytes = 0;
@@ -53,7 +59,13 @@ class Registry {
   // The newest run that produced an artifact at this path, or 0.
   int64_t run_of_artifact(const std::string& path) const;
 
+  // Replaces the run's rows of the same episode indices (a resumed evaluation writes a block again).
+  void add_episodes(int64_t run_id, const std::vector<EpisodeRow>& rows);
+  std::vector<EpisodeRow> episodes(int64_t run_id) const;
+
   void exec(const std::string& sql);  // schema work and tests
+  // Read-only SQL for reports: each row's columns as text (NULL as "").
+  std::vector<std::vector<std::string>> query(const std::string& sql) const;
 
  private:
   std::string path_;

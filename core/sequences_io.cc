@@ -78,19 +78,7 @@ struct SequencesReader::Impl {
 SequencesReader::SequencesReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
   impl_->file = h5::File::open_read(path);
   hid_t root = impl_->file.id();
-  if (!h5::has_attr(root, "format")) {
-    throw InputError(path + ": attribute 'format' is missing: expected format \"" + std::string(kSequencesFormat) +
-                     "\" (not a sequences file)");
-  }
-  std::string format = h5::read_attr_string(root, "format", path);
-  if (format != kSequencesFormat) {
-    throw InputError(path + ": format is \"" + format + "\", expected \"" + kSequencesFormat + "\"");
-  }
-  int64_t version = h5::read_attr_int(root, "version", path);
-  if (version != kSequencesVersion) {
-    throw InputError(path + ": " + kSequencesFormat + " version is " + std::to_string(version) + ", expected " +
-                     std::to_string(kSequencesVersion));
-  }
+  h5::check_format(root, path, kSequencesFormat, kSequencesVersion, "a sequences file");
   SequencesHeader& h = impl_->header;
   std::vector<double> K = h5::read_attr_doubles(root, "camera_K", path);
   if (K.size() != 9) throw InputError(path + ": attribute camera_K must hold 9 values");

@@ -121,13 +121,14 @@ EvalSummary run_eval(const EvalRequest& req) {
     registry.exec(sql);
   }
   registry.add_metric(run_id, 0, "observation_mae_uint8", summary.observation_mae);
-  registry.finish_run(run_id, "finished");
   if (!sample_rows.empty()) {
     cv::Mat sheet;
     cv::vconcat(sample_rows, sheet);
     make_parent_dirs(req.samples_png);
     if (!cv::imwrite(req.samples_png, sheet)) throw RunError(req.samples_png + ": cannot write samples");
+    registry.add_file_artifact(run_id, "depth_samples", req.samples_png);  // the report shows it
   }
+  registry.finish_run(run_id, "finished");
   return summary;
 }
 

@@ -1,6 +1,6 @@
 // Deterministic episodes of a batched policy in a vector env: every listed seed runs in its own env instance,
 // all in lockstep, observations stacked per instance (reset fills the stack with the first frame) and the
-// policy called once per step on the whole live batch. Used by rl_train's periodic evaluation.
+// policy called once per step on the whole live batch. Used by rl_train's periodic evaluation and evaluate.
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -17,12 +17,38 @@ struct EpisodeOutcome {
   int64_t steps = 0;
   bool crashed = false, success = false;  // success: the step limit reached without a crash
   double path_length_m = 0, min_clearance_m = 0;
+  double net_displacement_m = 0;  // start to end, in the plane
+  int64_t cells_visited = 0;      // 0.5 m grid cells (the world's coverage grid)
+  int crash_mesh = -1;            // index into World::meshes(), -1 without a crash
+};
+
+// What an episode went through, frame by frame (T = steps): evaluate stores it.
+struct EpisodeTrace {
+  std::vector<double> pose;       // [T+1, 4] x, y, z, yaw at each frame
+  std::vector<float> action;      // [T, 2] normalised, as the policy gave them (noise is the env's)
+  std::vector<float> reward;      // [T]
+  std::vector<float> clearance;   // [T+1] metres, at each frame
+  std::vector<uint8_t> observation;  // [T, frame_bytes] the frames acted on (only when frames are recorded)
+  std::vector<uint8_t> rgb;          // [T, H, W, 3] likewise
 };
 
 // obs [n, stack * C, S, S] -> actions [n, 2] in [-1, 1].
 using BatchPolicy = std::function<void(const uint8_t* obs, int64_t n, float* actions)>;
+// The same with the env instances the rows belong to (policies that need per-episode state, e.g. random).
+using EnvBatchPolicy = std::function<void(const uint8_t* obs, const std::vector<int>& envs, float* actions)>;
 
-// env.size() >= seeds.size(); episodes end on a crash or after max_steps steps (0: the world's limit).
+struct EpisodeRunOptions {
+  int64_t max_steps = 0;  // 0: the world's limit
+  int stack = 3;
+  bool observe = true;    // false: no frames at all (policies that ignore them; obs is then null)
+  std::vector<EpisodeTrace>* traces = nullptr;  // filled, one per seed, when given
+  std::vector<bool> record_frames;              // per seed: also keep observation and RGB frames
+};
+
+// env.size() >= seeds.size(); episodes end on a crash or after max_steps steps. source may be null when
+// options.observe is false.
+std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource* source, const std::vector<uint64_t>& seeds,
+                                         const EpisodeRunOptions& options, const EnvBatchPolicy& policy);
 std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource& source, const std::vector<uint64_t>& seeds,
                                          int64_t max_steps, int stack, const BatchPolicy& policy);
 

@@ -208,7 +208,10 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
   }
 
   Registry registry(req.registry_path);
-  const int64_t run_id = registry.start_run("rl_train", out.string(), config_json, req.resume, TORCH_VERSION, "");
+  json registry_config = json::parse(config_json);  // + what the report groups runs by
+  registry_config["run"] = {{"method", s.method.name}, {"world", req.world}, {"seed", req.seed},
+                            {"depth_source", req.depth_source}, {"depth_model", model_path}};
+  const int64_t run_id = registry.start_run("rl_train", out.string(), registry_config.dump(), req.resume, TORCH_VERSION, "");
   if (!model_path.empty()) {
     registry.add_input(run_id, registry.run_of_artifact(model_path), model_path, train_obs.model()->sha256());
   }

@@ -1,23 +1,43 @@
 #!/usr/bin/env bash
-# The main job: the whole pipeline on the shipped default world. Idempotent and resumable: rerunning it
-# after an interrupt continues where it stopped; rerunning it after it finished only checks the outputs.
+# The main job: the whole pipeline on the shipped worlds. Idempotent and resumable: rerunning it after an
+# interrupt continues where it stopped; rerunning it after it finished only checks the outputs (and writes
+# the report again).
 #   tools/pipeline.sh [quick|paper|smoke]   (default quick; outputs in runs/<profile>/)
-# Stages so far: collect (stage1 random-flight sequences, procedural pretraining worlds, a held-out stage1
-# set), depth_train pretrain -> finetune -> eval, rl_train depth_cuprl. Later stages extend this script.
+# Stages: collect (stage1 random-flight sequences, procedural pretraining worlds, a held-out stage1 set) ->
+# depth_train pretrain -> finetune -> eval -> rl_train (4 methods x stage1, stage2) -> evaluate run (each
+# agent and the random/circle/stationary baselines on its world) -> evaluate report.
+# Environment: DCUPRL_SEED (training seed, default 1), DCUPRL_EVAL_SEED (default 7), DCUPRL_RUNS_DIR (default
+# runs), DCUPRL_BIN_DIR (use these binaries: no setup, no build; the tests use it).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 profile=${1:-quick}
 config=assets/configs/$profile.yaml
 [ -f "$config" ] || { echo "pipeline.sh: no profile '$profile' ($config missing)" >&2; exit 2; }
-out=runs/$profile
-registry=runs/registry.sqlite
+runs=${DCUPRL_RUNS_DIR:-runs}
+out=$runs/$profile
+registry=$runs/registry.sqlite
 seed=${DCUPRL_SEED:-1}
+eval_seed=${DCUPRL_EVAL_SEED:-7}
+worlds=(stage1 stage2)
+methods=(depth_cuprl curl_depth curl_rgb sac_cnn_prio)
+baselines=(random circle stationary)
 
-tools/setup.sh
-bin=$(tools/build.sh)
+if [ -n "${DCUPRL_BIN_DIR:-}" ]; then
+  bin=$DCUPRL_BIN_DIR
+else
+  tools/setup.sh
+  bin=$(tools/build.sh)
+fi
 mkdir -p "$out"
 started=$(date -u +%Y-%m-%dT%H:%M:%SZ)
+timings=$out/timings.csv
+echo "stage,seconds" > "$timings.partial"
+stage_start=$SECONDS
+stage_done() {  # stage_done NAME: the wall time since the previous stage ended
+  echo "$1,$((SECONDS - stage_start))" >> "$timings.partial"
+  stage_start=$SECONDS
+}
 
 case "$profile" in
   smoke) pre_worlds=procedural:100:2; pre_n=2; pre_len=12; held_n=1; held_len=12 ;;
@@ -34,32 +54,63 @@ echo "== collect: pretraining set over $pre_worlds, held-out stage1 set =="
   --out "$out/pretrain_sequences.h5" --resume
 "$bin/collect" "${common[@]}" --world stage1 --seed $((seed + 1000)) --sequences "$held_n" --length "$held_len" \
   --out "$out/heldout_sequences.h5" --resume
+stage_done collect
 
 echo "== depth_train: pretrain on procedural worlds, finetune on stage1 =="
 mkdir -p "$out/depth"
 "$bin/depth_train" pretrain "${common[@]}" --data "$out/pretrain_sequences.h5" --seed "$seed" \
   --out "$out/depth/pretrain.pt" --resume
+stage_done depth_pretrain
 "$bin/depth_train" finetune "${common[@]}" --data "$out/sequences.h5" --init "$out/depth/pretrain.pt" --seed "$seed" \
   --out "$out/depth/finetune.pt" --resume
+stage_done depth_finetune
 echo "== depth_train eval: held-out stage1 sequences =="
 "$bin/depth_train" eval "${common[@]}" --model "$out/depth/finetune.pt" --data "$out/heldout_sequences.h5" \
   --samples "$out/depth/samples.png" | tee "$out/depth/eval.txt"
+stage_done depth_eval
 
-echo "== rl_train: depth_cuprl on stage1, on the finetuned model's depth =="
-mkdir -p "$out/rl"
-"$bin/rl_train" "${common[@]}" --method depth_cuprl --world stage1 --depth-model "$out/depth/finetune.pt" --seed "$seed" \
-  --out "$out/rl/depth_cuprl" --resume | tee "$out/rl/depth_cuprl.txt"
+for world in "${worlds[@]}"; do
+  for method in "${methods[@]}"; do
+    echo "== rl_train: $method on $world (depth from the finetuned model; curl_rgb sees RGB) =="
+    mkdir -p "$out/rl/$world"
+    "$bin/rl_train" "${common[@]}" --method "$method" --world "$world" --depth-model "$out/depth/finetune.pt" \
+      --seed "$seed" --out "$out/rl/$world/$method" --resume | tee "$out/rl/$world/$method.txt"
+    stage_done "rl_train $method $world"
+  done
+done
 
-# One registry row for the pipeline run itself.
+for world in "${worlds[@]}"; do
+  for method in "${methods[@]}"; do
+    echo "== evaluate: $method on $world =="
+    "$bin/evaluate" run "${common[@]}" --agent "$out/rl/$world/$method" --world "$world" --seed "$eval_seed" \
+      --out "$out/eval/$world/$method" --resume
+    stage_done "evaluate $method $world"
+  done
+  for policy in "${baselines[@]}"; do
+    echo "== evaluate: baseline $policy on $world =="
+    "$bin/evaluate" run "${common[@]}" --policy "$policy" --world "$world" --seed "$eval_seed" \
+      --out "$out/eval/$world/$policy" --resume
+  done
+  stage_done "evaluate baselines $world"
+done
+
+# One registry row for the pipeline run itself, then the report (which lists it).
 sqlite3 "$registry" "INSERT INTO runs(stage, name, config_json, git_rev, host, started_at, finished_at, status)
-  VALUES('pipeline', '$out', '{\"profile\":\"$profile\",\"seed\":$seed}', '$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)',
-  '$(hostname)', '$started', '$(date -u +%Y-%m-%dT%H:%M:%SZ)', 'finished');"
+  VALUES('pipeline', '$out', '{\"profile\":\"$profile\",\"run\":{\"seed\":$seed,\"eval_seed\":$eval_seed}}',
+  '$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)', '$(hostname)', '$started', '$(date -u +%Y-%m-%dT%H:%M:%SZ)', 'finished');"
+echo "== evaluate report =="
+"$bin/evaluate" report "${common[@]}" --runs "$out" --out "$out/report"
+stage_done report
+mv "$timings.partial" "$timings"
 
 echo
 echo "pipeline ($profile) produced:"
-echo "  $out/sequences.h5   $(du -h "$out/sequences.h5" | cut -f1)   (h5ls -r $out/sequences.h5; $bin/dataset_inspect $out/sequences.h5)"
-echo "  $out/depth/finetune.pt        the depth model (metric scale inside); metrics in $out/depth/*.metrics.csv"
-echo "  $out/depth/eval.txt           the depth table above; $out/depth/samples.png: RGB | ground truth | prediction"
-echo "  $out/rl/depth_cuprl/         the agent: checkpoint/ (last), best/, eval.csv (learning curve), episodes.csv"
-echo "  $registry    (sqlite3 $registry 'select id, stage, name, status from runs')"
-echo "Look at frames: $bin/dataset_export $out/sequences.h5 --out $out/frames --max-sequences 2"
+echo "  $out/report/index.html   the report: tables, learning curves, trajectory maps, depth quality, every run"
+echo "  $out/report/summary.md   the same tables in Markdown"
+echo "  $out/depth/finetune.pt   the depth model (metric scale inside); $out/depth/eval.txt its metrics"
+echo "  $out/rl/<world>/<method>/   agents: checkpoint/ (last), best/, eval.csv (learning curve), episodes.csv"
+echo "  $out/eval/<world>/<policy>/ episodes.h5 (every episode), summary.json"
+echo "  $timings   wall seconds per stage; $registry (sqlite3 $registry 'select id, stage, name, status from runs')"
+echo "Wall time per stage (s):"
+column -t -s, "$timings" 2>/dev/null || cat "$timings"
+echo "Open the report: xdg-open $out/report/index.html"

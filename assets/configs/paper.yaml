@@ -56,3 +56,9 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); env 1 of t
   target_update_every: 2
   curl_update_every: 1
   per: {alpha: 0.6, beta_start: 0.4, beta_end: 1.0, beta_samplings: 100000, epsilon: 1.0e-5}
+evaluate:                  # evaluate run (DESIGN.md, evaluation)
+  episodes: 1000           # the paper's tables
+  max_episode_steps: 0     # 0: the world's limit (1000 steps)
+  batch: 32                # env instances = fixed network batch
+  block_episodes: 50       # resumable block files
+  frames_episodes: 3       # RGB + observation frames stored for the first 3 episodes

@@ -27,22 +27,28 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
   augment: true            # flip + scale-crop, intrinsics adjusted
   scale: gt_median         # finetune's metric scale: gt_median | none | fixed
   pretrain:
-    iterations: 400        # quick: far below the paper's scale
+    iterations: 300        # quick: far below the paper's scale (200,000)
     learning_rate: 1.0e-4
     supervision: 1.0       # + ground-truth log-depth L1 (not in the paper; see README, depth_train)
   finetune:
-    iterations: 400
+    iterations: 300
     learning_rate: 1.0e-4
     supervision: 1.0
 rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: reduced counts, same algorithm
-  steps: 3000              # paper: 100,000
+  steps: 600               # paper: 100,000 (quick trains 4 methods x 2 worlds: a pipeline check, not learning)
   replay_capacity: 10000   # paper: 35,000
   batch_size: 32           # paper code: 128
-  init_random_steps: 500   # CURL: 1000
+  init_random_steps: 300   # CURL: 1000
   updates_per_step: 1
-  eval_every: 1000         # 10 deterministic episodes, as in the paper
+  eval_every: 300          # 10 deterministic episodes, as in the paper
   eval_episodes: 10
-  max_episode_steps: 250   # paper: 1000 (max return 2.5 instead of 10)
-  checkpoint_every: 1000
+  max_episode_steps: 200   # paper: 1000 (max return 2.0 instead of 10)
+  checkpoint_every: 300
   obs_size: 100
   crop: 84
+evaluate:                  # evaluate run; quick: 50 episodes per method and world (paper: 1000)
+  episodes: 50
+  max_episode_steps: 200   # as in training (paper: 1000)
+  batch: 25                # env instances = fixed network batch
+  block_episodes: 25
+  frames_episodes: 2

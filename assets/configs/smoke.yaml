@@ -20,3 +20,9 @@ rl:
   eval_episodes: 2
   max_episode_steps: 20
   checkpoint_every: 30
+evaluate:
+  episodes: 4
+  max_episode_steps: 20
+  batch: 2
+  block_episodes: 2
+  frames_episodes: 1

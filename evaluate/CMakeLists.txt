@@ -1,0 +1,7 @@
+add_library(dcuprl_eval episodes_file.cc eval_policy.cc evaluator.cc report.cc statistics.cc svg_plot.cc world_outline.cc)
+target_link_libraries(dcuprl_eval PUBLIC dcuprl_agent)
+
+add_executable(evaluate main_evaluate.cc)
+target_link_libraries(evaluate PRIVATE dcuprl_eval opencv_core)
+dcuprl_link_tcmalloc(evaluate)
+set_target_properties(evaluate PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -1,0 +1,66 @@
+// The episodes format (DESIGN.md): HDF5 "dcuprl.episodes" v1, one group /episode_NNNNNN per global episode
+// index with pose [T+1,7] (x y z qw qx qy qz, world from body), action [T,2], reward [T], clearance [T+1]
+// and attrs seed, success, crashed, steps, return, path_length_m, min_clearance_m, net_displacement_m,
+// cells_visited, crash_obstacle; frames (rgb [T,H,W,3], observation [T,C,S,S]) for the first K episodes on
+// request. The root carries what produced them: world, policy, checkpoint, seeds, step limit, config.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rl_train/episode_runner.h"
+
+namespace dcuprl {
+
+constexpr const char* kEpisodesFormat = "dcuprl.episodes";
+constexpr int64_t kEpisodesVersion = 1;
+
+struct EpisodesHeader {
+  std::string world, world_sha256;
+  std::string policy;       // method name (depth_cuprl, ...) or baseline (random, circle, stationary)
+  std::string input;        // predicted depth | ground-truth depth | RGB | none
+  std::string agent;        // agent folder ("" for baselines)
+  std::string checkpoint;   // last | best | STEP, with the step it resolved to
+  std::string config_json;  // evaluation settings and the agent's configuration
+  std::string created_by;   // git revision
+  uint64_t seed = 0;        // evaluation seed
+  int64_t max_steps = 0;    // episode step limit
+  int64_t episodes_total = 0;  // of the whole evaluation (all shards)
+  double dt_s = 0;
+  int image_width = 0, image_height = 0, obs_channels = 0, obs_size = 0;
+};
+
+struct EpisodeRecord {
+  int64_t episode = 0;  // global index
+  EpisodeOutcome outcome;
+  std::string crash_obstacle;  // mesh name, "" without a crash
+  EpisodeTrace trace;
+};
+
+// Written as <path>.partial and renamed.
+void write_episodes(const std::string& path, const EpisodesHeader& header, const std::vector<EpisodeRecord>& episodes);
+
+class EpisodesReader {
+ public:
+  explicit EpisodesReader(const std::string& path);  // InputError for another format or version
+  ~EpisodesReader();
+  const EpisodesHeader& header() const { return header_; }
+  const std::vector<int64_t>& episode_indices() const { return indices_; }
+  // with_trace: pose, action, reward, clearance; with_frames: also rgb and observation when stored.
+  EpisodeRecord read(int64_t episode, bool with_trace, bool with_frames = false) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  EpisodesHeader header_;
+  std::vector<int64_t> indices_;
+};
+
+// Joins episode files (blocks or shards) of one evaluation into `out`, copying groups without re-encoding.
+// The parts must share world, policy, seed and step limit, and hold distinct episodes.
+void join_episodes(const std::vector<std::string>& parts, const std::string& out);
+
+std::string episode_group_name(int64_t episode);
+
+}  // namespace dcuprl

@@ -1,0 +1,200 @@
+#include "evaluate/eval_policy.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "collect/vector_env.h"
+#include "core/config.h"
+#include "core/error.h"
+#include "core/rng.h"
+#include "core/sha256.h"
+#include "rl_train/agent.h"
+#include "rl_train/rl_trainer.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace dcuprl {
+
+namespace {
+
+json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string() + ": cannot be read");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw InputError(path.string() + ": not valid JSON (" + e.what() + ")");
+  }
+}
+
+int64_t read_best_step(const fs::path& best) {
+  std::ifstream in(best / "step.txt");
+  int64_t step = -1;
+  if (!(in >> step)) return -1;
+  return step;
+}
+
+}  // namespace
+
+AgentCheckpoint resolve_agent_checkpoint(const std::string& agent_dir, const std::string& which) {
+  const fs::path dir = agent_dir, state_path = dir / "checkpoint" / "state.json";
+  if (!fs::is_directory(dir)) throw InputError("--agent " + agent_dir + ": no such folder");
+  if (!fs::exists(state_path)) {
+    throw InputError(agent_dir + ": no checkpoint (" + state_path.string() + " is missing); train the agent with rl_train "
+                     "--out " + agent_dir + " first");
+  }
+  const json j = read_json(state_path);
+  AgentCheckpoint c;
+  c.agent_dir = agent_dir;
+  try {
+    if (j.at("format") != "dcuprl.rl_checkpoint" || j.at("version") != 1) {
+      throw InputError(state_path.string() + ": format " + j.at("format").dump() + " version " + j.at("version").dump() +
+                       ", expected \"dcuprl.rl_checkpoint\" version 1");
+    }
+    c.method = j.at("method");
+    c.world = j.at("world");
+    c.depth_source = j.at("depth_source");
+    c.config_json = j.at("config").dump();
+    c.step = j.at("state").at("step");
+    c.max_episode_steps = j.at("max_episode_steps");
+    c.obs_size = j.at("obs_size");
+    c.crop = j.at("crop");
+    if (j.contains("depth_model")) {
+      c.depth_model = (dir / j.at("depth_model").get<std::string>()).lexically_normal().string();
+      c.depth_model_sha256 = j.at("depth_model_sha256");
+    }
+  } catch (const json::exception& e) {
+    throw InputError(state_path.string() + ": missing or malformed field (" + e.what() + ")");
+  }
+  const int64_t best_step = read_best_step(dir / "best");
+  if (which == "last") {
+    c.weights_dir = (dir / "checkpoint").string();
+    c.label = "last (step " + std::to_string(c.step) + ")";
+  } else if (which == "best") {
+    if (best_step < 0) throw InputError(agent_dir + ": no best checkpoint (best/step.txt is missing)");
+    c.weights_dir = (dir / "best").string();
+    c.step = best_step;
+    c.label = "best (step " + std::to_string(best_step) + ")";
+  } else {
+    int64_t step = -1;
+    try {
+      step = std::stoll(which);
+    } catch (const std::exception&) {
+      throw InputError("--checkpoint " + which + ": expected last, best or a step number");
+    }
+    if (step == c.step) {
+      c.weights_dir = (dir / "checkpoint").string();
+    } else if (step == best_step) {
+      c.weights_dir = (dir / "best").string();
+    } else {
+      throw InputError("--checkpoint " + which + ": " + agent_dir + " keeps the last checkpoint (step " + std::to_string(c.step) +
+                       ") and the best (step " + std::to_string(best_step) + ") only");
+    }
+    c.step = step;
+    c.label = "step " + std::to_string(step);
+  }
+  return c;
+}
+
+namespace {
+
+class ConstantPolicy : public EvalPolicy {
+ public:
+  ConstantPolicy(std::string name, float a0, float a1) : name_(std::move(name)), a0_(a0), a1_(a1) {}
+  std::string name() const override { return name_; }
+  std::string input() const override { return "none"; }
+  bool observes() const override { return false; }
+  void act(const VectorEnv&, const uint8_t*, const std::vector<int>& envs, float* actions) override {
+    for (size_t k = 0; k < envs.size(); ++k) actions[2 * k] = a0_, actions[2 * k + 1] = a1_;
+  }
+
+ private:
+  std::string name_;
+  float a0_, a1_;
+};
+
+class RandomPolicy : public EvalPolicy {
+ public:
+  std::string name() const override { return "random"; }
+  std::string input() const override { return "none"; }
+  bool observes() const override { return false; }
+  void act(const VectorEnv& env, const uint8_t*, const std::vector<int>& envs, float* actions) override {
+    for (size_t k = 0; k < envs.size(); ++k) {
+      const EnvState& st = env.state(envs[k]);
+      Rng rng(derive_seed(st.episode_seed, "evaluate.random_action", static_cast<uint64_t>(st.step)));
+      actions[2 * k] = static_cast<float>(rng.uniform(-1, 1));
+      actions[2 * k + 1] = static_cast<float>(rng.uniform(-1, 1));
+    }
+  }
+};
+
+class AgentPolicy : public EvalPolicy {
+ public:
+  AgentPolicy(const AgentCheckpoint& c, const std::string& depth_source, int batch, const std::string& device)
+      : batch_(batch) {
+    RlSettings s = read_rl_settings(Config::from_text(c.config_json, c.agent_dir + "/checkpoint/state.json"), c.method);
+    method_ = s.method;
+    kind_ = s.method.rgb ? FrameKind::rgb
+            : depth_source == "groundtruth" ? FrameKind::groundtruth_depth
+                                            : FrameKind::predicted_depth;
+    AgentOptions opt = s.agent;
+    opt.obs_size = c.obs_size;
+    opt.crop = c.crop;
+    opt.device = device;
+    stack_ = s.stack;
+    agent_ = std::make_unique<Agent>(opt, 0);
+    agent_->load(c.weights_dir);
+    obs_bytes_ = static_cast<size_t>(opt.in_channels) * static_cast<size_t>(opt.obs_size) * static_cast<size_t>(opt.obs_size);
+    padded_.assign(static_cast<size_t>(batch_) * obs_bytes_, 0);
+    padded_actions_.resize(static_cast<size_t>(batch_) * 2);
+    obs_size_ = opt.obs_size;
+  }
+  std::string name() const override { return method_.name; }
+  std::string input() const override {
+    switch (kind_) {
+      case FrameKind::predicted_depth: return "predicted depth";
+      case FrameKind::groundtruth_depth: return "ground-truth depth";
+      case FrameKind::rgb: return "RGB";
+    }
+    return "?";
+  }
+  bool observes() const override { return true; }
+  FrameKind frame_kind() const override { return kind_; }
+  int obs_size() const override { return obs_size_; }
+  int stack() const override { return stack_; }
+  void act(const VectorEnv&, const uint8_t* obs, const std::vector<int>& envs, float* actions) override {
+    if (static_cast<int>(envs.size()) > batch_) throw std::logic_error("AgentPolicy: more envs than the batch");
+    std::copy(obs, obs + envs.size() * obs_bytes_, padded_.begin());
+    std::fill(padded_.begin() + static_cast<std::ptrdiff_t>(envs.size() * obs_bytes_), padded_.end(), 0);
+    agent_->act(padded_.data(), batch_, true, padded_actions_.data());
+    std::copy(padded_actions_.begin(), padded_actions_.begin() + static_cast<std::ptrdiff_t>(2 * envs.size()), actions);
+  }
+
+ private:
+  int batch_, stack_ = 3, obs_size_ = 0;
+  MethodSpec method_;
+  FrameKind kind_ = FrameKind::predicted_depth;
+  std::unique_ptr<Agent> agent_;
+  size_t obs_bytes_ = 0;
+  std::vector<uint8_t> padded_;
+  std::vector<float> padded_actions_;
+};
+
+}  // namespace
+
+std::unique_ptr<EvalPolicy> make_baseline_policy(const std::string& name) {
+  if (name == "random") return std::make_unique<RandomPolicy>();
+  if (name == "circle") return std::make_unique<ConstantPolicy>("circle", 1.f, 1.f);
+  if (name == "stationary") return std::make_unique<ConstantPolicy>("stationary", -1.f, 0.f);
+  throw InputError("--policy " + name + ": expected random, circle or stationary");
+}
+
+std::unique_ptr<EvalPolicy> make_agent_policy(const AgentCheckpoint& c, const std::string& depth_source, int batch,
+                                              const std::string& device) {
+  return std::make_unique<AgentPolicy>(c, depth_source, batch, device);
+}
+
+}  // namespace dcuprl

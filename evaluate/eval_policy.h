@@ -1,0 +1,50 @@
+// The policies evaluate runs: a trained agent from its rl_train folder (checkpoint last | best | STEP, with
+// the depth model it was trained on, checked by sha256), or a baseline that needs no training: random
+// (i.i.d. uniform actions from the episode's seed), circle (a = (+1, +1)) and stationary (a = (-1, 0)).
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rl_train/episode_runner.h"
+#include "rl_train/observation_source.h"
+
+namespace dcuprl {
+
+class VectorEnv;
+
+// What an rl_train folder's checkpoint says about the agent (checkpoint/state.json).
+struct AgentCheckpoint {
+  std::string agent_dir, weights_dir;  // weights_dir: checkpoint/ or best/
+  std::string label;                   // e.g. "last (step 3000)"
+  std::string method, world, depth_source, config_json;
+  std::string depth_model, depth_model_sha256;  // path resolved against the agent folder
+  int64_t step = 0, max_episode_steps = 0;
+  int obs_size = 0, crop = 0;
+};
+
+// which: last | best | STEP. InputError naming the folder or file for a missing or unusable checkpoint.
+AgentCheckpoint resolve_agent_checkpoint(const std::string& agent_dir, const std::string& which);
+
+class EvalPolicy {
+ public:
+  virtual ~EvalPolicy() = default;
+  virtual std::string name() const = 0;   // method or baseline name
+  virtual std::string input() const = 0;  // predicted depth | ground-truth depth | RGB | none
+  virtual bool observes() const = 0;
+  virtual FrameKind frame_kind() const { return FrameKind::groundtruth_depth; }
+  virtual int obs_size() const { return 0; }
+  virtual int stack() const { return 3; }
+  // obs [envs.size(), stack * C, S, S] (null when !observes()) -> actions [envs.size(), 2].
+  virtual void act(const VectorEnv& env, const uint8_t* obs, const std::vector<int>& envs, float* actions) = 0;
+};
+
+// random | circle | stationary; InputError otherwise.
+std::unique_ptr<EvalPolicy> make_baseline_policy(const std::string& name);
+// The agent's deterministic (mean) action, always run at batch `batch` (padded) so that an episode's
+// actions do not depend on how many others run beside it.
+std::unique_ptr<EvalPolicy> make_agent_policy(const AgentCheckpoint& checkpoint, const std::string& depth_source,
+                                              int batch, const std::string& device);
+
+}  // namespace dcuprl

@@ -1,0 +1,386 @@
+#include "evaluate/evaluator.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "collect/collector.h"
+#include "collect/vector_env.h"
+#include "collect/world.h"
+#include "core/atomic_file.h"
+#include "core/build_info.h"
+#include "core/config.h"
+#include "core/error.h"
+#include "core/progress.h"
+#include "core/registry.h"
+#include "core/rng.h"
+#include "core/sha256.h"
+#include "core/signals.h"
+#include "core/threads.h"
+#include "evaluate/episodes_file.h"
+#include "evaluate/eval_policy.h"
+#include "rl_train/observation_source.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace dcuprl {
+
+EvaluationSettings read_evaluation_settings(const Config& c) {
+  EvaluationSettings s;
+  s.batch = c.get<int>("evaluate.batch", s.batch);
+  s.block_episodes = c.get<int>("evaluate.block_episodes", s.block_episodes);
+  s.max_episode_steps = c.get<int64_t>("evaluate.max_episode_steps", s.max_episode_steps);
+  s.frames_episodes = c.get<int>("evaluate.frames_episodes", s.frames_episodes);
+  s.episodes = c.get<int64_t>("evaluate.episodes", s.episodes);
+  if (s.batch < 1) throw InputError(c.origin() + ": evaluate.batch must be >= 1");
+  if (s.block_episodes < 1) throw InputError(c.origin() + ": evaluate.block_episodes must be >= 1");
+  if (s.max_episode_steps < 0) throw InputError(c.origin() + ": evaluate.max_episode_steps must be >= 0");
+  if (s.frames_episodes < 0) throw InputError(c.origin() + ": evaluate.frames_episodes must be >= 0");
+  if (s.episodes < 1) throw InputError(c.origin() + ": evaluate.episodes must be >= 1");
+  return s;
+}
+
+uint64_t evaluation_episode_seed(uint64_t eval_seed, int64_t episode) {
+  return derive_seed(eval_seed, "evaluate.episode", static_cast<uint64_t>(episode));
+}
+
+namespace {
+
+std::string block_path(const fs::path& out, int64_t block) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "block_%04lld.h5", static_cast<long long>(block));
+  return (out / "episodes.h5.d" / name).string();
+}
+
+bool same_evaluation(const EpisodesHeader& a, const EpisodesHeader& b) {
+  return a.world == b.world && a.world_sha256 == b.world_sha256 && a.policy == b.policy && a.agent == b.agent &&
+         a.checkpoint == b.checkpoint && a.seed == b.seed && a.max_steps == b.max_steps && a.input == b.input;
+}
+
+// The stored outcomes of a complete file holding exactly episodes [begin, end) of this evaluation, or
+// false. A file of another evaluation is an error: mixing them would corrupt the result.
+bool read_complete(const std::string& path, const EpisodesHeader& expected, int64_t begin, int64_t end,
+                   std::vector<EpisodeRecord>* records) {
+  if (!fs::exists(path)) return false;
+  std::unique_ptr<EpisodesReader> reader;
+  try {
+    reader = std::make_unique<EpisodesReader>(path);
+  } catch (const Error& e) {
+    spdlog::warn("{}: unreadable, running its episodes again ({})", path, e.what());
+    return false;
+  }
+  if (!same_evaluation(reader->header(), expected)) {
+    throw InputError(path + ": written by another evaluation (policy " + reader->header().policy + ", world " +
+                     reader->header().world + ", seed " + std::to_string(reader->header().seed) + ", checkpoint " +
+                     reader->header().checkpoint + "); remove it or choose another --out");
+  }
+  std::vector<int64_t> want;
+  for (int64_t k = begin; k < end; ++k) want.push_back(k);
+  if (reader->episode_indices() != want) return false;
+  for (int64_t k = begin; k < end; ++k) records->push_back(reader->read(k, false));
+  return true;
+}
+
+EpisodeRow row_of(const EpisodeRecord& r) {
+  const EpisodeOutcome& o = r.outcome;
+  return {r.episode, static_cast<int64_t>(o.seed), o.steps, o.success, o.crashed, o.episode_return, o.path_length_m,
+          o.min_clearance_m};
+}
+
+json stats_json(const EvalStats& s) {
+  return json{{"episodes", s.episodes},
+              {"successes", s.successes},
+              {"crashes", s.crashes},
+              {"moving_successes", s.moving_successes},
+              {"success_rate", s.success_rate},
+              {"crash_rate", s.crash_rate},
+              {"success_ci95", {s.success_ci.lo, s.success_ci.hi}},
+              {"mean_return", s.mean_return},
+              {"mean_steps", s.mean_steps},
+              {"mean_path_m", s.mean_path_m},
+              {"mean_speed_m_s", s.mean_speed_m_s},
+              {"mean_net_displacement_m", s.mean_net_displacement_m},
+              {"mean_cells_visited", s.mean_cells},
+              {"hovering", s.hovering}};
+}
+
+std::vector<EpisodeOutcome> outcomes_of(const std::vector<EpisodeRecord>& records) {
+  std::vector<EpisodeOutcome> out;
+  for (const EpisodeRecord& r : records) out.push_back(r.outcome);
+  return out;
+}
+
+void write_summary(const fs::path& out, const EvaluationSummary& s, const EpisodesHeader& h) {
+  json j{{"format", "dcuprl.eval_summary"}, {"version", 1}, {"policy", s.policy}, {"input", s.input},
+         {"world", s.world}, {"agent", h.agent}, {"checkpoint", h.checkpoint}, {"seed", h.seed},
+         {"max_steps", h.max_steps}, {"episodes", {s.first_episode, s.end_episode}}, {"stats", stats_json(s.stats)},
+         {"seconds", s.seconds}, {"agent_steps_per_s", s.steps_per_s}, {"created_by", h.created_by}};
+  write_file_atomically((out / "summary.json").string(), j.dump(1) + "\n");
+}
+
+void record_results(Registry& registry, int64_t run_id, const EvaluationSummary& s, const fs::path& out) {
+  const EvalStats& st = s.stats;
+  const std::pair<const char*, double> metrics[] = {
+      {"success_rate", st.success_rate}, {"crash_rate", st.crash_rate}, {"success_ci95_lo", st.success_ci.lo},
+      {"success_ci95_hi", st.success_ci.hi}, {"mean_return", st.mean_return}, {"mean_path_m", st.mean_path_m},
+      {"mean_speed_m_s", st.mean_speed_m_s}, {"agent_steps_per_s", s.steps_per_s}};
+  for (const auto& [key, value] : metrics) registry.add_metric(run_id, st.episodes, key, value);
+  registry.add_file_artifact(run_id, "episodes", (out / "episodes.h5").string());
+  registry.add_file_artifact(run_id, "eval_summary", (out / "summary.json").string());
+}
+
+}  // namespace
+
+EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRequest& req, const std::string& config_json) {
+  if (req.out.empty()) throw InputError("--out is required");
+  if (req.agent.empty() == req.policy.empty()) throw InputError("give exactly one of --agent DIR and --policy NAME");
+  if (req.episodes < 1) throw InputError("--episodes must be >= 1");
+  if (req.episode >= req.episodes) {
+    throw InputError("--episode " + std::to_string(req.episode) + ": the evaluation has episodes 0.." +
+                     std::to_string(req.episodes - 1));
+  }
+  std::shared_ptr<const World> world = World::load(req.world);
+  std::unique_ptr<EvalPolicy> policy;
+  EpisodesHeader h;
+  std::string depth_model;
+  AgentCheckpoint ckpt;
+  if (!req.agent.empty()) {
+    ckpt = resolve_agent_checkpoint(req.agent, req.checkpoint);
+    const std::string source = req.depth_source.empty() ? ckpt.depth_source : req.depth_source;
+    if (source != "model" && source != "groundtruth") throw InputError("--depth-source " + source + ": expected model or groundtruth");
+    policy = make_agent_policy(ckpt, source, s.batch, req.device);
+    if (policy->frame_kind() == FrameKind::predicted_depth) {
+      depth_model = ckpt.depth_model;
+      if (depth_model.empty()) {
+        throw InputError(req.agent + ": trained on ground-truth depth; pass --depth-source groundtruth or retrain on a model");
+      }
+      if (!fs::exists(depth_model)) {
+        throw InputError(req.agent + "/checkpoint/state.json: depth_model " + depth_model + " does not exist");
+      }
+      const std::string sha = sha256_file(depth_model);
+      if (sha != ckpt.depth_model_sha256) {
+        throw InputError(depth_model + ": sha256 " + sha.substr(0, 12) + " does not match the depth model the agent was trained "
+                         "on (depth_model_sha256 " + ckpt.depth_model_sha256.substr(0, 12) + " in " + req.agent +
+                         "/checkpoint/state.json)");
+      }
+    }
+    h.agent = req.agent;
+    h.checkpoint = ckpt.label;
+  } else {
+    policy = make_baseline_policy(req.policy);
+  }
+  const int64_t world_max = world->spec().max_steps;
+  h.max_steps = s.max_episode_steps > 0 ? std::min(s.max_episode_steps, world_max) : world_max;
+  h.world = req.world;
+  h.world_sha256 = world->sha256();
+  h.policy = policy->name();
+  h.input = policy->input();
+  json registry_config = json::parse(config_json.empty() ? "{}" : config_json);  // + what the report groups by
+  registry_config["run"] = {{"policy", h.policy}, {"input", h.input}, {"world", req.world}, {"agent", req.agent},
+                            {"checkpoint", h.checkpoint}, {"seed", req.seed}, {"episodes", req.episodes},
+                            {"max_steps", h.max_steps}, {"batch", s.batch},
+                            {"shard", std::to_string(req.shard_index) + "/" + std::to_string(req.shard_count)}};
+  h.config_json = registry_config.dump();
+  h.created_by = git_revision();
+  h.seed = req.seed;
+  h.episodes_total = req.episodes;
+  h.dt_s = world->spec().vehicle.dt_s;
+  h.image_width = world->camera().width;
+  h.image_height = world->camera().height;
+  h.obs_size = policy->obs_size();
+  h.obs_channels = policy->frame_kind() == FrameKind::rgb ? 3 * policy->stack() : policy->stack();
+
+  const int threads = thread_budget();
+  std::unique_ptr<ObservationSource> source;
+  if (policy->observes()) {
+    source = std::make_unique<ObservationSource>(policy->frame_kind(), depth_model, policy->obs_size(), s.batch, req.device);
+  }
+  VectorEnv env(world, s.batch, threads);
+  auto run_wave = [&](int64_t begin, int64_t end, int frames_below) {
+    std::vector<uint64_t> seeds;
+    EpisodeRunOptions opt;
+    std::vector<EpisodeTrace> traces;
+    opt.max_steps = h.max_steps;
+    opt.stack = policy->stack();
+    opt.observe = policy->observes();
+    opt.traces = &traces;
+    for (int64_t k = begin; k < end; ++k) {
+      seeds.push_back(evaluation_episode_seed(req.seed, k));
+      opt.record_frames.push_back(k < frames_below);
+    }
+    const auto outcomes = run_episodes(env, source.get(), seeds, opt,
+                                       [&](const uint8_t* obs, const std::vector<int>& envs, float* a) {
+                                         policy->act(env, obs, envs, a);
+                                       });
+    std::vector<EpisodeRecord> records(outcomes.size());
+    for (size_t i = 0; i < outcomes.size(); ++i) {
+      records[i].episode = begin + static_cast<int64_t>(i);
+      records[i].outcome = outcomes[i];
+      if (outcomes[i].crash_mesh >= 0) records[i].crash_obstacle = world->meshes().at(static_cast<size_t>(outcomes[i].crash_mesh)).name;
+      records[i].trace = std::move(traces[i]);
+    }
+    return records;
+  };
+
+  const fs::path out = req.out;
+  EvaluationSummary summary;
+  summary.out = req.out;
+  summary.policy = h.policy;
+  summary.input = h.input;
+  summary.world = req.world;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto seconds_since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+
+  if (req.episode >= 0) {  // one episode alone, frames included: the replay of an episode of a large evaluation
+    std::vector<EpisodeRecord> records = run_wave(req.episode, req.episode + 1, static_cast<int>(req.episode + 1));
+    const std::string path = (out / ("episode_" + std::to_string(req.episode) + ".h5")).string();
+    write_episodes(path, h, records);
+    summary.stats = summarize(outcomes_of(records), h.dt_s);
+    summary.first_episode = req.episode;
+    summary.end_episode = req.episode + 1;
+    summary.seconds = seconds_since();
+    summary.steps_per_s = static_cast<double>(summary.stats.steps) / std::max(1e-9, summary.seconds);
+    spdlog::info("episode {} (seed {}): {} after {} steps, return {:.3f}, path {:.2f} m -> {}", req.episode,
+                 records[0].outcome.seed, records[0].outcome.crashed ? "crash" : "success", records[0].outcome.steps,
+                 records[0].outcome.episode_return, records[0].outcome.path_length_m, path);
+    return summary;
+  }
+
+  const auto [begin, end] = shard_range(req.episodes, req.shard_index, req.shard_count);
+  summary.first_episode = begin;
+  summary.end_episode = end;
+  const std::string episodes_path = (out / "episodes.h5").string();
+  std::vector<EpisodeRecord> done_records;
+  if (!req.resume && (fs::exists(episodes_path) || fs::exists(out / "episodes.h5.d"))) {
+    throw InputError(req.out + ": an evaluation is already here; pass --resume to continue or check it, or remove " + req.out);
+  }
+  fs::create_directories(out);
+  Registry registry(req.registry_path);
+  const int64_t run_id = registry.start_run("evaluate", req.out, h.config_json, req.resume, "", "");
+  summary.run_id = run_id;
+  if (!req.agent.empty()) {
+    const std::string state = req.agent + "/checkpoint/state.json";
+    registry.add_input(run_id, registry.run_of_artifact(state), state, sha256_file(state));
+    if (!depth_model.empty()) registry.add_input(run_id, registry.run_of_artifact(depth_model), depth_model, ckpt.depth_model_sha256);
+  }
+  if (read_complete(episodes_path, h, begin, end, &done_records)) {
+    registry.record_run(run_id, [&] {
+      registry.add_episodes(run_id, [&] {
+        std::vector<EpisodeRow> rows;
+        for (const auto& r : done_records) rows.push_back(row_of(r));
+        return rows;
+      }());
+      summary.stats = summarize(outcomes_of(done_records), h.dt_s);
+      summary.already_complete = true;
+      write_summary(out, summary, h);
+      record_results(registry, run_id, summary, out);
+    });
+    return summary;
+  }
+
+  registry.record_run(run_id, [&] {
+    const int64_t B = s.block_episodes;
+    std::vector<std::string> block_files;
+    std::vector<EpisodeRecord> all;
+    int64_t steps_run = 0;
+    Progress progress("evaluate " + h.policy + " on " + req.world, static_cast<uint64_t>(end - begin), "episodes");
+    for (int64_t b = begin / B; b * B < end; ++b) {
+      const int64_t lo = std::max(begin, b * B), hi = std::min(end, (b + 1) * B);
+      const std::string path = block_path(out, b);
+      block_files.push_back(path);
+      std::vector<EpisodeRecord> block;
+      if (!read_complete(path, h, lo, hi, &block)) {
+        block.clear();
+        for (int64_t w = lo; w < hi; w += s.batch) {
+          std::vector<EpisodeRecord> wave = run_wave(w, std::min(hi, w + s.batch), s.frames_episodes);
+          for (auto& r : wave) {
+            steps_run += r.outcome.steps;
+            block.push_back(std::move(r));
+          }
+          progress.advance(static_cast<uint64_t>(std::min(hi, w + s.batch) - w));
+          throw_if_stop_requested("evaluate");
+        }
+        write_episodes(path, h, block);
+        for (auto& r : block) r.trace = EpisodeTrace();
+      } else {
+        progress.advance(static_cast<uint64_t>(hi - lo));
+      }
+      std::vector<EpisodeRow> rows;
+      for (const auto& r : block) rows.push_back(row_of(r));
+      registry.add_episodes(run_id, rows);
+      for (auto& r : block) all.push_back(std::move(r));
+    }
+    progress.finish();
+    join_episodes(block_files, episodes_path);
+    summary.stats = summarize(outcomes_of(all), h.dt_s);
+    summary.seconds = seconds_since();
+    summary.steps_per_s = static_cast<double>(steps_run) / std::max(1e-9, summary.seconds);
+    write_summary(out, summary, h);
+    record_results(registry, run_id, summary, out);
+    fs::remove_all(out / "episodes.h5.d");
+  });
+  return summary;
+}
+
+EvaluationSummary merge_evaluations(const std::vector<std::string>& shard_dirs, const std::string& out,
+                              const std::string& registry_path) {
+  if (shard_dirs.empty()) throw InputError("merge: no shard folders given");
+  std::vector<std::string> parts;
+  for (const std::string& d : shard_dirs) {
+    const std::string p = (fs::path(d) / "episodes.h5").string();
+    if (!fs::exists(p)) throw InputError(d + ": no episodes.h5 (an unfinished shard?)");
+    parts.push_back(p);
+  }
+  const fs::path dir = out;
+  fs::create_directories(dir);
+  const std::string joined = (dir / "episodes.h5").string();
+  join_episodes(parts, joined);
+  EpisodesReader reader(joined);
+  const EpisodesHeader& h = reader.header();
+  std::vector<EpisodeRecord> records;
+  for (int64_t k : reader.episode_indices()) records.push_back(reader.read(k, false));
+  EvaluationSummary summary;
+  summary.out = out;
+  summary.policy = h.policy;
+  summary.input = h.input;
+  summary.world = h.world;
+  summary.first_episode = reader.episode_indices().front();
+  summary.end_episode = reader.episode_indices().back() + 1;
+  if (static_cast<int64_t>(records.size()) != h.episodes_total) {
+    spdlog::warn("{}: {} of the evaluation's {} episodes are present", joined, records.size(), h.episodes_total);
+  }
+  Registry registry(registry_path);
+  summary.run_id = registry.start_run("evaluate", out, h.config_json, false, "", "");
+  registry.record_run(summary.run_id, [&] {
+    for (const std::string& p : parts) registry.add_input(summary.run_id, registry.run_of_artifact(p), p, sha256_file(p));
+    std::vector<EpisodeRow> rows;
+    for (const auto& r : records) rows.push_back(row_of(r));
+    registry.add_episodes(summary.run_id, rows);
+    summary.stats = summarize(outcomes_of(records), h.dt_s);
+    write_summary(dir, summary, h);
+    record_results(registry, summary.run_id, summary, dir);
+  });
+  return summary;
+}
+
+std::string format_evaluation_summary(const EvaluationSummary& s) {
+  const EvalStats& t = s.stats;
+  char line[512];
+  std::snprintf(line, sizeof(line),
+                "%s (%s) on %s, episodes %lld..%lld: success %lld/%lld = %.1f%% [%.1f, %.1f] (Wilson 95%%), crash %lld, "
+                "moving success %lld, mean path %.2f m, mean speed %.3f m/s%s, %.1f agent steps/s\n",
+                s.policy.c_str(), s.input.c_str(), s.world.c_str(), static_cast<long long>(s.first_episode),
+                static_cast<long long>(s.end_episode - 1), static_cast<long long>(t.successes),
+                static_cast<long long>(t.episodes), 100 * t.success_rate, 100 * t.success_ci.lo, 100 * t.success_ci.hi,
+                static_cast<long long>(t.crashes), static_cast<long long>(t.moving_successes), t.mean_path_m,
+                t.mean_speed_m_s, t.hovering ? " (hovering)" : "", s.steps_per_s);
+  return line;
+}
+
+}  // namespace dcuprl

@@ -1,0 +1,85 @@
+// evaluate: run deterministic episodes of a trained agent or a baseline and store every one (run), join
+// shards (merge), and write the report of a runs folder (report).
+#include <ATen/Parallel.h>
+
+#include <cstdio>
+
+#include <opencv2/core.hpp>
+
+#include "core/cli.h"
+#include "core/error.h"
+#include "core/threads.h"
+#include "evaluate/evaluator.h"
+#include "evaluate/report.h"
+
+int main(int argc, char** argv) {
+  using namespace dcuprl;
+  CLI::App app("Evaluate agents and baselines over many stored episodes, and write reports.", "evaluate");
+  app.require_subcommand(1);
+  app.fallthrough();
+  CommonOptions common;
+  add_common_options(app, common);
+
+  EvaluationRequest req;
+  std::string shard = "0/1";
+  int64_t episodes = 0;
+  CLI::App* run = app.add_subcommand("run", "N deterministic episodes of an agent (--agent) or a baseline (--policy)");
+  run->add_option("--agent", req.agent, "rl_train output folder (its checkpoint/ and best/)");
+  run->add_option("--policy", req.policy, "baseline instead of an agent: random | circle | stationary");
+  run->add_option("--world", req.world, "shipped world name, world folder or procedural:SEED")->capture_default_str();
+  run->add_option("--episodes", episodes, "episodes in all shards together (default evaluate.episodes)");
+  run->add_option("--seed", req.seed, "evaluation seed; episode k's seed derives from (seed, k)")->capture_default_str();
+  run->add_option("--out", req.out, "output folder, e.g. runs/quick/eval/stage2/depth_cuprl")->required();
+  run->add_option("--episode", req.episode, "run only this episode, alone, with frames, to <out>/episode_K.h5");
+  run->add_option("--shard", shard, "i/n: run the i-th of n contiguous episode ranges (0-based)")->capture_default_str();
+  run->add_flag("--resume", req.resume, "continue an interrupted evaluation in --out (complete blocks are kept)");
+  run->add_option("--checkpoint", req.checkpoint, "last | best | STEP")->capture_default_str();
+  run->add_option("--depth-source", req.depth_source, "model | groundtruth (default: as the agent was trained)");
+  run->add_option("--device", req.device, "cpu | cuda")->capture_default_str();
+
+  std::vector<std::string> shards;
+  std::string merge_out;
+  CLI::App* merge = app.add_subcommand("merge", "join the shard folders of one evaluation");
+  merge->add_option("shards", shards, "shard output folders")->required();
+  merge->add_option("--out", merge_out, "merged output folder")->required();
+
+  ReportRequest report;
+  CLI::App* report_cmd = app.add_subcommand("report", "report/index.html and summary.md of a runs folder");
+  report_cmd->add_option("--runs", report.runs_dir, "runs folder, e.g. runs/quick")->required();
+  report_cmd->add_option("--out", report.out, "report folder, e.g. runs/quick/report")->required();
+  report_cmd->add_option("--map-episodes", report.map_episodes, "trajectories per map")->capture_default_str();
+
+  return run_cli(app, argc, argv, [&] {
+    Config config = load_config(common);
+    for (const char* section : {"collect", "depth", "rl", "pipeline"}) config.allow_subtree(section);
+    config.get<std::string>("profile", "custom");
+    config.get<int>("threads", 0);
+    const EvaluationSettings settings = read_evaluation_settings(config);
+    config.check_all_keys_known();
+    if (common.print_config) {
+      std::fputs(config.resolved_yaml().c_str(), stdout);
+      return;
+    }
+    cv::setNumThreads(1);
+    at::set_num_threads(thread_budget());
+    if (*run) {
+      if (req.device != "cpu" && req.device != "cuda") throw InputError("--device " + req.device + ": expected cpu or cuda");
+      if (std::sscanf(shard.c_str(), "%d/%d", &req.shard_index, &req.shard_count) != 2) {
+        throw InputError("--shard " + shard + ": expected i/n");
+      }
+      req.episodes = episodes > 0 ? episodes : settings.episodes;
+      req.registry_path = common.registry_path;
+      const EvaluationSummary s = run_evaluation(settings, req, config.resolved_json());
+      std::printf("%s: %s", s.out.c_str(), format_evaluation_summary(s).c_str());
+    } else if (*merge) {
+      const EvaluationSummary s = merge_evaluations(shards, merge_out, common.registry_path);
+      std::printf("%s: %s", s.out.c_str(), format_evaluation_summary(s).c_str());
+    } else {
+      report.registry_path = common.registry_path;
+      const ReportResult r = write_report(report);
+      std::printf("report: %s (%d evaluations, %zu files)\n        %s\n", r.index_html.c_str(), r.evaluations, r.files.size(),
+                  r.summary_md.c_str());
+      for (const auto& p : r.problems) std::printf("problem: %s\n", p.c_str());
+    }
+  });
+}

@@ -1,0 +1,27 @@
+// `evaluate report`: from the run registry and the episode files alone (nothing is simulated again), the
+// report of one runs folder: report/index.html (self-contained apart from the image files beside it) and
+// report/summary.md with the paper's tables (success and crash counts, Wilson 95% intervals, path length,
+// speed; baselines included), learning curves, top-down trajectory maps with every crash point, the
+// depth-quality table with sample frames, and every run that fed it (status, config, revision, seed, time).
+// Runs that failed or did not finish are listed at the top, never left out silently.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace dcuprl {
+
+struct ReportRequest {
+  std::string runs_dir, out, registry_path = "runs/registry.sqlite";
+  int map_episodes = 20;  // trajectories drawn per map (every crash point is drawn)
+};
+
+struct ReportResult {
+  std::string index_html, summary_md;
+  std::vector<std::string> files;     // everything written, report files included
+  std::vector<std::string> problems;  // runs that failed or did not finish, missing files
+  int evaluations = 0;
+};
+
+ReportResult write_report(const ReportRequest& request);
+
+}  // namespace dcuprl

@@ -1,0 +1,144 @@
+#include "evaluate/svg_plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+namespace dcuprl {
+
+std::string xml_escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+namespace {
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.2f", v);
+  return b;
+}
+
+std::string tick_label(double v) {
+  char b[32];
+  const double a = std::fabs(v);
+  std::snprintf(b, sizeof(b), a >= 1000 ? "%.0f" : a >= 10 ? "%.0f" : a >= 1 ? "%.1f" : "%.2f", v);
+  return b;
+}
+
+// About five round ticks over [lo, hi].
+std::vector<double> ticks(double lo, double hi) {
+  const double span = hi - lo, raw = span / 5, mag = std::pow(10, std::floor(std::log10(raw)));
+  const double step = raw / mag < 1.5 ? mag : raw / mag < 3.5 ? 2 * mag : raw / mag < 7.5 ? 5 * mag : 10 * mag;
+  std::vector<double> t;
+  for (double v = std::ceil(lo / step) * step; v <= hi + 1e-9 * span; v += step) t.push_back(std::fabs(v) < 1e-12 ? 0 : v);
+  return t;
+}
+
+}  // namespace
+
+std::string line_plot_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
+                          const std::vector<PlotSeries>& series) {
+  const double W = 640, H = 360, L = 64, R = 170, T = 34, B = 48, pw = W - L - R, ph = H - T - B;
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const PlotSeries& s : series) {
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      x0 = std::min(x0, s.x[i]), x1 = std::max(x1, s.x[i]), y0 = std::min(y0, s.y[i]), y1 = std::max(y1, s.y[i]);
+    }
+  }
+  if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+  if (x1 - x0 < 1e-12) x1 = x0 + 1;
+  if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
+  const double pad = 0.05 * (y1 - y0);
+  y0 -= pad, y1 += pad;
+  auto X = [&](double x) { return L + (x - x0) / (x1 - x0) * pw; };
+  auto Y = [&](double y) { return T + ph - (y - y0) / (y1 - y0) * ph; };
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << " "
+    << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  o << "<text x=\"" << L << "\" y=\"20\" font-size=\"14\">" << xml_escape(title) << "</text>\n";
+  for (double v : ticks(x0, x1)) {
+    o << "<line x1=\"" << num(X(v)) << "\" y1=\"" << T << "\" x2=\"" << num(X(v)) << "\" y2=\"" << T + ph
+      << "\" stroke=\"#e5e5e5\"/><text x=\"" << num(X(v)) << "\" y=\"" << T + ph + 16 << "\" text-anchor=\"middle\">"
+      << tick_label(v) << "</text>\n";
+  }
+  for (double v : ticks(y0, y1)) {
+    o << "<line x1=\"" << L << "\" y1=\"" << num(Y(v)) << "\" x2=\"" << L + pw << "\" y2=\"" << num(Y(v))
+      << "\" stroke=\"#e5e5e5\"/><text x=\"" << L - 6 << "\" y=\"" << num(Y(v) + 4) << "\" text-anchor=\"end\">"
+      << tick_label(v) << "</text>\n";
+  }
+  o << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << pw << "\" height=\"" << ph
+    << "\" fill=\"none\" stroke=\"#444\"/>\n";
+  o << "<text x=\"" << L + pw / 2 << "\" y=\"" << H - 10 << "\" text-anchor=\"middle\">" << xml_escape(x_label) << "</text>\n";
+  o << "<text transform=\"translate(16," << T + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">" << xml_escape(y_label)
+    << "</text>\n";
+  for (size_t k = 0; k < series.size(); ++k) {
+    const PlotSeries& s = series[k];
+    std::string pts;
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) pts += num(X(s.x[i])) + "," + num(Y(s.y[i])) + " ";
+    }
+    o << "<polyline fill=\"none\" stroke=\"" << s.color << "\" stroke-width=\"1.6\"" << (s.dashed ? " stroke-dasharray=\"5,3\"" : "")
+      << " points=\"" << pts << "\"/>\n";
+    if (s.markers) {
+      for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+        o << "<circle cx=\"" << num(X(s.x[i])) << "\" cy=\"" << num(Y(s.y[i])) << "\" r=\"3\" fill=\"" << s.color << "\"/>\n";
+      }
+    }
+    const double ly = T + 12 + 18 * static_cast<double>(k);
+    o << "<line x1=\"" << L + pw + 10 << "\" y1=\"" << ly << "\" x2=\"" << L + pw + 34 << "\" y2=\"" << ly << "\" stroke=\""
+      << s.color << "\" stroke-width=\"2\"" << (s.dashed ? " stroke-dasharray=\"5,3\"" : "") << "/><text x=\"" << L + pw + 40
+      << "\" y=\"" << ly + 4 << "\">" << xml_escape(s.label) << "</text>\n";
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
+std::string map_svg(const MapFigure& f) {
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  auto grow = [&](double x, double y) { x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y); };
+  for (const auto& w : f.walls) grow(w[0], w[1]), grow(w[2], w[3]);
+  for (const auto& p : f.paths)
+    for (const auto& q : p.points) grow(q[0], q[1]);
+  if (!std::isfinite(x0)) x0 = -1, x1 = 1, y0 = -1, y1 = 1;
+  const double m = 0.3, span = std::max(x1 - x0, y1 - y0) + 2 * m, S = 440, scale = S / span;
+  const double cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
+  auto X = [&](double x) { return 10 + (x - cx + span / 2) * scale; };
+  auto Y = [&](double y) { return 40 + (cy + span / 2 - y) * scale; };  // +y up
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << S + 20 << "\" height=\"" << S + 74 << "\" viewBox=\"0 0 "
+    << S + 20 << " " << S + 74 << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  o << "<text x=\"10\" y=\"20\" font-size=\"14\">" << xml_escape(f.title) << "</text>\n";
+  for (const auto& w : f.walls) {
+    o << "<line x1=\"" << num(X(w[0])) << "\" y1=\"" << num(Y(w[1])) << "\" x2=\"" << num(X(w[2])) << "\" y2=\"" << num(Y(w[3]))
+      << "\" stroke=\"#222\" stroke-width=\"1.5\"/>\n";
+  }
+  for (const auto& p : f.paths) {
+    std::string pts;
+    for (const auto& q : p.points) pts += num(X(q[0])) + "," + num(Y(q[1])) + " ";
+    o << "<polyline fill=\"none\" stroke=\"" << p.color << "\" stroke-opacity=\"0.7\" stroke-width=\"1.2\" points=\"" << pts << "\"/>\n";
+  }
+  for (const auto& s : f.starts) o << "<circle cx=\"" << num(X(s[0])) << "\" cy=\"" << num(Y(s[1])) << "\" r=\"2\" fill=\"#1f77b4\"/>\n";
+  for (const auto& c : f.crashes) {
+    const double a = X(c[0]), b = Y(c[1]);
+    o << "<path d=\"M" << num(a - 4) << "," << num(b - 4) << " L" << num(a + 4) << "," << num(b + 4) << " M" << num(a - 4) << ","
+      << num(b + 4) << " L" << num(a + 4) << "," << num(b - 4) << "\" stroke=\"#d62728\" stroke-width=\"2\"/>\n";
+  }
+  o << "<text x=\"10\" y=\"" << S + 52 << "\">black: obstacles at flight altitude; green: success; orange: crashed</text>\n"
+    << "<text x=\"10\" y=\"" << S + 66 << "\">red x: every crash point; blue dot: start; 1 m = " << num(scale) << " px</text>\n</svg>\n";
+  return o.str();
+}
+
+}  // namespace dcuprl
