@@ -256,7 +256,7 @@ ReportResult write_report(const ReportRequest& req) {
     for (size_t k = 0; k < list.size(); ++k) {
       const Run* r = list[k];
       const std::string id = std::to_string(r->rec.id), method = r->field("method");
-      PlotSeries train{method + " train (MA 10)", kColors[k % 8], {}, {}, false, false};
+      PlotSeries train{method + " train", kColors[k % 8], {}, {}, false, false};
       PlotSeries eval{method + " eval", kColors[k % 8], {}, {}, true, true};
       std::vector<double> returns;
       for (const auto& row : registry.query("SELECT step, value FROM metrics WHERE run_id = " + id +
@@ -279,8 +279,7 @@ ReportResult write_report(const ReportRequest& req) {
     }
     const std::string base = "curves_" + safe_name(world);
     write_text(out / (base + ".svg"),
-               line_plot_svg("Return during training on " + world + " (solid: training episodes, moving average of 10; "
-                             "dashed: deterministic evaluation)", "environment step", "episode return", series),
+               line_plot_svg("Return during training on " + world, "environment step", "episode return", series),
                result);
     write_text(out / (base + ".csv"), csv, result);
     curve_files.push_back({world, base + ".svg"});
@@ -406,9 +405,12 @@ ReportResult write_report(const ReportRequest& req) {
     m << "## Learning curves\n\n";
     for (const auto& [world, svg] : curve_files) {
       const std::string csv = svg.substr(0, svg.size() - 4) + ".csv";
-      h << "<p><img src=\"" << svg << "\" alt=\"learning curves on " << xml_escape(world) << "\"/><br/>CSV: <a href=\"" << csv
-        << "\">" << csv << "</a></p>\n";
-      m << "![learning curves on " << world << "](" << svg << ") (CSV: " << csv << ")\n\n";
+      h << "<p><img src=\"" << svg << "\" alt=\"learning curves on " << xml_escape(world) << "\"/><br/>Solid: return of the "
+        << "training episodes (stochastic policy; moving average of 10 episodes, plotted at the step each ended); dashed with "
+        << "dots: mean return of the periodic deterministic evaluation (10 fixed seeds). CSV: <a href=\"" << csv << "\">" << csv
+        << "</a></p>\n";
+      m << "![learning curves on " << world << "](" << svg << ")\n\nSolid: training episodes (moving average of 10); dashed: "
+           "periodic deterministic evaluation. CSV: " << csv << "\n\n";
     }
   }
   h << "<h2>Trajectory maps</h2>\n";

@@ -47,3 +47,19 @@ target_compile_definitions(rl_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/
 add_dependencies(rl_tests rl_train)
 dcuprl_link_tcmalloc(rl_tests)
 gtest_discover_tests(rl_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${DCUPRL_LEARNING_TEST_TIMEOUT} RESOURCE_LOCK torch_cores)
+
+# evaluate: statistics, the episodes format; evaluate and the whole pipeline end to end (smoke profile).
+add_executable(eval_unit_tests evaluate/statistics_test.cc evaluate/episodes_file_test.cc cli_runner.cc)
+target_link_libraries(eval_unit_tests PRIVATE dcuprl_eval GTest::gtest_main)
+target_compile_definitions(eval_unit_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
+gtest_discover_tests(eval_unit_tests DISCOVERY_TIMEOUT 120)
+
+add_executable(evaluate_tests evaluate/evaluate_cli_test.cc cli_runner.cc)
+target_link_libraries(evaluate_tests PRIVATE dcuprl_eval GTest::gtest_main)
+target_compile_definitions(evaluate_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp" DCUPRL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(evaluate_tests collect dataset_inspect depth_train rl_train evaluate)
+dcuprl_link_tcmalloc(evaluate_tests)
+# One process runs the smoke pipeline for all its tests (gtest_discover_tests would run it per test).
+add_test(NAME evaluate_tests COMMAND evaluate_tests)
+set_tests_properties(evaluate_tests PROPERTIES TIMEOUT ${DCUPRL_LEARNING_TEST_TIMEOUT} RESOURCE_LOCK torch_cores)

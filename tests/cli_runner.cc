@@ -18,7 +18,11 @@ int decode_status(int status) {
 }  // namespace
 
 CommandResult run_tool(const std::string& program, const std::string& args) {
-  const std::string cmd = std::string(DCUPRL_BIN_DIR) + "/" + program + " " + args + " 2>&1";
+  return run_command(std::string(DCUPRL_BIN_DIR) + "/" + program + " " + args);
+}
+
+CommandResult run_command(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   CommandResult result;
   FILE* pipe = ::popen(cmd.c_str(), "r");
   if (!pipe) return result;

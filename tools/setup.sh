@@ -9,7 +9,7 @@ packages=(
   libfcl-dev libassimp-dev libembree-dev
   libopencv-dev libeigen3-dev
   libhdf5-dev hdf5-tools
-  libsqlite3-dev sqlite3
+  libsqlite3-dev sqlite3 libxml2-utils
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev
   libopenblas0-openmp libtcmalloc-minimal4

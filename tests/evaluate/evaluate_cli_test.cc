@@ -1,0 +1,221 @@
+// evaluate and the whole pipeline end to end: tools/pipeline.sh smoke once (every stage at tiny sizes), then
+// the report's completeness, episode replay alone vs in a batch, shards, resume, and bad input.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "../cli_runner.h"
+#include "core/h5.h"
+#include "core/registry.h"
+#include "evaluate/episodes_file.h"
+
+namespace fs = std::filesystem;
+using namespace dcuprl;
+using namespace dcuprl::testing;
+
+namespace {
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// One smoke pipeline for the whole suite (about two minutes in Release).
+class Pipeline : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    runs_ = fresh_dir("pipeline_smoke");
+    result_ = new CommandResult(run_command("DCUPRL_BIN_DIR=" + std::string(DCUPRL_BIN_DIR) + " DCUPRL_RUNS_DIR=" + runs_ +
+                                            " " + std::string(DCUPRL_SOURCE_DIR) + "/tools/pipeline.sh smoke"));
+  }
+  static void TearDownTestSuite() { delete result_; }
+  static std::string out() { return runs_ + "/smoke"; }
+  static std::string registry() { return runs_ + "/registry.sqlite"; }
+  void SetUp() override { ASSERT_EQ(result_->exit_code, 0) << result_->output; }
+  static std::string runs_;
+  static CommandResult* result_;
+};
+std::string Pipeline::runs_;
+CommandResult* Pipeline::result_ = nullptr;
+
+void expect_same_trajectory(const EpisodeRecord& a, const EpisodeRecord& b) {
+  EXPECT_EQ(a.outcome.seed, b.outcome.seed);
+  EXPECT_EQ(a.outcome.steps, b.outcome.steps);
+  EXPECT_EQ(a.outcome.crashed, b.outcome.crashed);
+  EXPECT_EQ(a.outcome.episode_return, b.outcome.episode_return);
+  EXPECT_EQ(a.trace.pose, b.trace.pose);  // bit for bit
+  EXPECT_EQ(a.trace.action, b.trace.action);
+}
+
+}  // namespace
+
+TEST_F(Pipeline, ReportHasEveryRowAndImageAndParses) {
+  const std::string report = out() + "/report";
+  const std::string html = read_text(report + "/index.html"), md = read_text(report + "/summary.md");
+  ASSERT_FALSE(html.empty());
+  ASSERT_FALSE(md.empty());
+  const CommandResult parse = run_command("xmllint --noout " + report + "/index.html " + report + "/*.svg");
+  EXPECT_EQ(parse.exit_code, 0) << parse.output;
+  // Every evaluation in the registry is a row of its world's table: 4 methods + 3 baselines on 2 worlds.
+  Registry reg(registry());
+  int evaluations = 0;
+  for (const RunRecord& r : reg.runs("evaluate")) {
+    ++evaluations;
+    const std::string world = fs::path(r.name).parent_path().filename().string(), policy = fs::path(r.name).filename().string();
+    const size_t table = md.find("## Results on " + world);
+    ASSERT_NE(table, std::string::npos) << world;
+    EXPECT_NE(md.find("| " + policy + " |", table), std::string::npos) << policy << " on " << world;
+    EXPECT_NE(html.find("<td>" + policy + "</td>"), std::string::npos) << policy;
+  }
+  EXPECT_EQ(evaluations, 14);
+  EXPECT_NE(md.find("Profile: smoke"), std::string::npos);
+  EXPECT_NE(md.find("## Depth quality"), std::string::npos);
+  EXPECT_NE(md.find("constant"), std::string::npos);  // the depth table's baseline rows
+  // Every file the HTML refers to is there.
+  const std::regex ref("(src|href)=\"([^\"]+)\"");
+  int refs = 0;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), ref); it != std::sregex_iterator(); ++it, ++refs) {
+    EXPECT_TRUE(fs::exists(report + "/" + (*it)[2].str())) << (*it)[2].str();
+  }
+  EXPECT_GE(refs, 14 + 2 + 1);  // maps, curves, depth samples
+  EXPECT_TRUE(fs::exists(out() + "/timings.csv"));
+  EXPECT_EQ(html.find("class=\"problem\""), std::string::npos) << "a clean pipeline reported a problem";
+}
+
+TEST_F(Pipeline, EpisodeAloneEqualsEpisodeInABatch) {
+  const std::string dir = fresh_dir("eval_alone");
+  for (const std::string& who : {"--agent " + out() + "/rl/stage1/depth_cuprl", std::string("--policy random")}) {
+    const std::string name = who.find("random") != std::string::npos ? "random" : "depth_cuprl";
+    const CommandResult r = run_tool("evaluate", "run " + who + " --config " + std::string(DCUPRL_SOURCE_DIR) +
+                                                     "/assets/configs/smoke.yaml --world stage1 --seed 7 --episode 3 --out " +
+                                                     dir + "/" + name + " --registry " + dir + "/registry.sqlite");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const EpisodeRecord alone = EpisodesReader(dir + "/" + name + "/episode_3.h5").read(3, true, true);
+    const EpisodeRecord batch = EpisodesReader(out() + "/eval/stage1/" + name + "/episodes.h5").read(3, true);
+    expect_same_trajectory(alone, batch);
+    if (name == "depth_cuprl") {
+      EXPECT_FALSE(alone.trace.rgb.empty()) << "--episode stores the frames";
+    }
+  }
+}
+
+TEST_F(Pipeline, BadInputIsNamed) {
+  const std::string dir = fresh_dir("eval_bad");
+  const std::string reg = " --registry " + dir + "/registry.sqlite";
+  // An agent folder without a checkpoint.
+  fs::create_directories(dir + "/empty_agent");
+  CommandResult r = run_tool("evaluate", "run --agent " + dir + "/empty_agent --out " + dir + "/o1" + reg);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("empty_agent: no checkpoint"), std::string::npos) << r.output;
+  // A depth model other than the one the agent was trained on.
+  fs::copy(out() + "/rl/stage1/depth_cuprl", dir + "/agent", fs::copy_options::recursive);
+  std::string state = read_text(dir + "/agent/checkpoint/state.json");
+  const std::regex model_field("\"depth_model\": *\"[^\"]*\"");
+  state = std::regex_replace(state, model_field, "\"depth_model\": \"" + fs::absolute(out() + "/depth/pretrain.pt").string() + "\"");
+  std::ofstream(dir + "/agent/checkpoint/state.json") << state;
+  r = run_tool("evaluate", "run --agent " + dir + "/agent --out " + dir + "/o2" + reg);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("pretrain.pt: sha256"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("does not match"), std::string::npos) << r.output;
+  // An episodes file of another version.
+  fs::create_directories(dir + "/shard");
+  fs::copy_file(out() + "/eval/stage1/circle/episodes.h5", dir + "/shard/episodes.h5");
+  hid_t f = H5Fopen((dir + "/shard/episodes.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  H5Adelete(f, "version");
+  h5::write_attr(f, "version", int64_t{3});
+  H5Fclose(f);
+  r = run_tool("evaluate", "merge " + dir + "/shard --out " + dir + "/merged" + reg);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("shard/episodes.h5: dcuprl.episodes version is 3, expected 1"), std::string::npos) << r.output;
+  // Both or neither of --agent and --policy; an unknown baseline.
+  r = run_tool("evaluate", "run --out " + dir + "/o3" + reg);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("exactly one of --agent"), std::string::npos) << r.output;
+  r = run_tool("evaluate", "run --policy spin --out " + dir + "/o4" + reg);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--policy spin"), std::string::npos) << r.output;
+}
+
+TEST_F(Pipeline, ReportNamesAFailedRun) {
+  const std::string dir = fresh_dir("report_failed");
+  fs::copy_file(registry(), dir + "/registry.sqlite");
+  {
+    Registry reg(dir + "/registry.sqlite");
+    const int64_t id = reg.start_run("rl_train", out() + "/rl/stage1/broken", "{}", false);
+    reg.finish_run(id, "failed");
+  }
+  const CommandResult r =
+      run_tool("evaluate", "report --runs " + out() + " --out " + dir + "/report --registry " + dir + "/registry.sqlite");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("problem: rl_train run"), std::string::npos) << r.output;
+  const std::string md = read_text(dir + "/report/summary.md"), html = read_text(dir + "/report/index.html");
+  EXPECT_NE(md.find("rl/stage1/broken) is failed"), std::string::npos) << md.substr(0, 2000);
+  EXPECT_NE(html.find("class=\"problem\""), std::string::npos);
+}
+
+TEST(EvaluateCli, ShardsMergeToTheUnshardedEpisodes) {
+  const std::string dir = fresh_dir("eval_shards");
+  const std::string common = " --policy random --world stage1 --episodes 7 --seed 3 --set evaluate.max_episode_steps=40"
+                             " --set evaluate.block_episodes=2 --set evaluate.batch=3 --registry " + dir + "/registry.sqlite";
+  ASSERT_EQ(run_tool("evaluate", "run" + common + " --out " + dir + "/all").exit_code, 0);
+  ASSERT_EQ(run_tool("evaluate", "run" + common + " --shard 0/2 --out " + dir + "/s0").exit_code, 0);
+  ASSERT_EQ(run_tool("evaluate", "run" + common + " --shard 1/2 --out " + dir + "/s1").exit_code, 0);
+  const CommandResult m = run_tool("evaluate", "merge " + dir + "/s0 " + dir + "/s1 --out " + dir + "/merged --registry " + dir +
+                                                   "/registry.sqlite");
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  EpisodesReader all(dir + "/all/episodes.h5"), merged(dir + "/merged/episodes.h5");
+  ASSERT_EQ(all.episode_indices(), merged.episode_indices());
+  ASSERT_EQ(all.episode_indices().size(), 7u);
+  for (int64_t k : all.episode_indices()) expect_same_trajectory(all.read(k, true), merged.read(k, true));
+  Registry reg(dir + "/registry.sqlite");
+  for (const RunRecord& r : reg.runs("evaluate")) {
+    if (r.name == dir + "/merged") {
+      EXPECT_EQ(reg.episodes(r.id).size(), 7u);
+    }
+  }
+}
+
+TEST(EvaluateCli, InterruptedEvaluationResumes) {
+  const std::string dir = fresh_dir("eval_resume");
+  const std::string common = " --policy random --world stage1 --episodes 1500 --seed 5 --set evaluate.max_episode_steps=200"
+                             " --set evaluate.block_episodes=50 --set evaluate.batch=25 --registry " + dir + "/registry.sqlite";
+  const pid_t pid = start_tool("evaluate", "run" + common + " --out " + dir + "/run", dir + "/log.txt");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(dir + "/run/episodes.h5.d/block_0001.h5") && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ::kill(pid, SIGINT);
+  const int code = wait_tool(pid);
+  if (code == 0) GTEST_SKIP() << "finished before the interrupt arrived";
+  ASSERT_EQ(code, 130) << read_text(dir + "/log.txt");
+  EXPECT_FALSE(fs::exists(dir + "/run/episodes.h5"));
+  {
+    Registry reg(dir + "/registry.sqlite");
+    EXPECT_EQ(reg.runs("evaluate").back().status, "interrupted");
+  }
+  const CommandResult again = run_tool("evaluate", "run" + common + " --out " + dir + "/run");
+  EXPECT_EQ(again.exit_code, 2) << "an unfinished evaluation without --resume must be refused: " << again.output;
+  const CommandResult resumed = run_tool("evaluate", "run" + common + " --out " + dir + "/run --resume");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  ASSERT_EQ(run_tool("evaluate", "run" + common + " --out " + dir + "/straight").exit_code, 0);
+  EpisodesReader a(dir + "/run/episodes.h5"), b(dir + "/straight/episodes.h5");
+  ASSERT_EQ(a.episode_indices().size(), 1500u);
+  ASSERT_EQ(a.episode_indices(), b.episode_indices());
+  for (int64_t k : {int64_t{0}, int64_t{77}, int64_t{1499}}) expect_same_trajectory(a.read(k, true), b.read(k, true));
+  Registry reg(dir + "/registry.sqlite");
+  const std::vector<RunRecord> runs = reg.runs("evaluate");
+  ASSERT_EQ(runs.size(), 2u);  // the resumed run continued its own row
+  EXPECT_EQ(reg.episodes(runs[0].id).size(), 1500u);
+  EXPECT_EQ(runs[0].status, "finished");
+}
