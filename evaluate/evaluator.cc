@@ -124,15 +124,16 @@ void write_summary(const fs::path& out, const EvaluationSummary& s, const Episod
   write_file_atomically((out / "summary.json").string(), j.dump(1) + "\n");
 }
 
-void record_results(Registry& registry, int64_t run_id, const EvaluationSummary& s, const fs::path& out) {
+void record_results(Registry& registry, int64_t run_id, const EvaluationSummary& s, const fs::path& out, bool with_metrics = true) {
+  registry.add_file_artifact(run_id, "episodes", (out / "episodes.h5").string());
+  registry.add_file_artifact(run_id, "eval_summary", (out / "summary.json").string());
+  if (!with_metrics) return;  // a rerun of a complete evaluation: they are there already
   const EvalStats& st = s.stats;
   const std::pair<const char*, double> metrics[] = {
       {"success_rate", st.success_rate}, {"crash_rate", st.crash_rate}, {"success_ci95_lo", st.success_ci.lo},
       {"success_ci95_hi", st.success_ci.hi}, {"mean_return", st.mean_return}, {"mean_path_m", st.mean_path_m},
       {"mean_speed_m_s", st.mean_speed_m_s}, {"agent_steps_per_s", s.steps_per_s}};
   for (const auto& [key, value] : metrics) registry.add_metric(run_id, st.episodes, key, value);
-  registry.add_file_artifact(run_id, "episodes", (out / "episodes.h5").string());
-  registry.add_file_artifact(run_id, "eval_summary", (out / "summary.json").string());
 }
 
 }  // namespace
@@ -278,8 +279,8 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
       }());
       summary.stats = summarize(outcomes_of(done_records), h.dt_s);
       summary.already_complete = true;
-      write_summary(out, summary, h);
-      record_results(registry, run_id, summary, out);
+      if (!fs::exists(out / "summary.json")) write_summary(out, summary, h);  // killed between the two writes
+      record_results(registry, run_id, summary, out, false);
     });
     return summary;
   }

@@ -331,11 +331,15 @@ ReportResult write_report(const ReportRequest& req) {
         << "evaluation noise only, not the spread between training seeds.";
 
   // Per-world result tables.
+  std::map<std::string, std::string> agent_seed;  // rl_train folder -> training seed
+  for (const auto& [key, run] : newest) {
+    if (key.first == "rl_train") agent_seed[fs::weakly_canonical(fs::absolute(key.second)).string()] = run->field("seed");
+  }
   std::map<std::string, Table> tables;
   for (const Evaluation& e : evals) {
     Table& t = tables[e.world];
     if (t.header.empty()) {
-      t.header = {"method", "input", "checkpoint", "episodes", "success", "crash", "success rate % [Wilson 95%]", "moving success",
+      t.header = {"method", "input", "training seed", "checkpoint", "episodes", "success", "crash", "success rate % [Wilson 95%]", "moving success",
                   "mean path m", "mean speed m/s", "net displacement m", "cells visited", "note"};
     }
     const EvalStats& s = e.stats;
@@ -343,7 +347,10 @@ ReportResult write_report(const ReportRequest& req) {
     if (s.hovering) note += std::string(note.empty() ? "" : "; ") + "hovering (mean speed < 0.05 m/s)";
     if (e.run->rec.status != "finished") note += std::string(note.empty() ? "" : "; ") + "run " + e.run->rec.status;
     if (e.records.empty()) note += std::string(note.empty() ? "" : "; ") + "no episodes";
-    t.rows.push_back({e.policy, e.input, e.checkpoint.empty() ? "-" : e.checkpoint, std::to_string(s.episodes),
+    const std::string agent = e.run->field("agent");
+    const auto seed = agent.empty() ? agent_seed.end() : agent_seed.find(fs::weakly_canonical(fs::absolute(agent)).string());
+    t.rows.push_back({e.policy, e.input, seed == agent_seed.end() ? "-" : seed->second, e.checkpoint.empty() ? "-" : e.checkpoint,
+                      std::to_string(s.episodes),
                       std::to_string(s.successes), std::to_string(s.crashes),
                       pct(s.success_rate) + " [" + pct(s.success_ci.lo) + ", " + pct(s.success_ci.hi) + "]",
                       std::to_string(s.moving_successes), fmt("%.2f", s.mean_path_m), fmt("%.3f", s.mean_speed_m_s),

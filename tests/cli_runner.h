@@ -16,6 +16,7 @@ CommandResult run_command(const std::string& command);  // a shell command line
 // Starts bin/<program> in the background (output to log_path); returns its pid.
 pid_t start_tool(const std::string& program, const std::string& args, const std::string& log_path);
 int wait_tool(pid_t pid);  // exit code, or 128 + signal
-std::string fresh_dir(const std::string& name);  // empty folder under the build's test_tmp
+std::string fresh_dir(const std::string& name);
+std::string read_text(const std::string& path);  // a whole file, "" when missing  // empty folder under the build's test_tmp
 
 }  // namespace dcuprl::testing

@@ -6,8 +6,9 @@
 # Stages: collect (stage1 random-flight sequences, procedural pretraining worlds, a held-out stage1 set) ->
 # depth_train pretrain -> finetune -> eval -> rl_train (4 methods x stage1, stage2) -> evaluate run (each
 # agent and the random/circle/stationary baselines on its world) -> evaluate report.
-# Environment: DCUPRL_SEED (training seed, default 1), DCUPRL_EVAL_SEED (default 7), DCUPRL_RUNS_DIR (default
-# runs), DCUPRL_BIN_DIR (use these binaries: no setup, no build; the tests use it).
+# Environment: DCUPRL_SEEDS (training seeds; default "1", paper "1 2 3"; agents of seeds after the first get
+# a _seed<N> suffix), DCUPRL_EVAL_SEED (default 7), DCUPRL_RUNS_DIR (default runs), DCUPRL_BIN_DIR (use these
+# binaries: no setup, no build; the tests use it).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -17,7 +18,9 @@ config=assets/configs/$profile.yaml
 runs=${DCUPRL_RUNS_DIR:-runs}
 out=$runs/$profile
 registry=$runs/registry.sqlite
-seed=${DCUPRL_SEED:-1}
+if [ "$profile" = paper ]; then seeds=(${DCUPRL_SEEDS:-1 2 3}); else seeds=(${DCUPRL_SEEDS:-1}); fi
+seed=${seeds[0]}  # data and depth network
+agent_name() { [ "$2" = "$seed" ] && echo "$1" || echo "$1_seed$2"; }  # agent_name METHOD SEED
 eval_seed=${DCUPRL_EVAL_SEED:-7}
 worlds=(stage1 stage2)
 methods=(depth_cuprl curl_depth curl_rgb sac_cnn_prio)
@@ -70,21 +73,27 @@ echo "== depth_train eval: held-out stage1 sequences =="
 stage_done depth_eval
 
 for world in "${worlds[@]}"; do
-  for method in "${methods[@]}"; do
-    echo "== rl_train: $method on $world (depth from the finetuned model; curl_rgb sees RGB) =="
-    mkdir -p "$out/rl/$world"
-    "$bin/rl_train" "${common[@]}" --method "$method" --world "$world" --depth-model "$out/depth/finetune.pt" \
-      --seed "$seed" --out "$out/rl/$world/$method" --resume | tee "$out/rl/$world/$method.txt"
-    stage_done "rl_train $method $world"
+  for s in "${seeds[@]}"; do
+    for method in "${methods[@]}"; do
+      name=$(agent_name "$method" "$s")
+      echo "== rl_train: $method on $world, seed $s (depth from the finetuned model; curl_rgb sees RGB) =="
+      mkdir -p "$out/rl/$world"
+      "$bin/rl_train" "${common[@]}" --method "$method" --world "$world" --depth-model "$out/depth/finetune.pt" \
+        --seed "$s" --out "$out/rl/$world/$name" --resume | tee "$out/rl/$world/$name.txt"
+      stage_done "rl_train $name $world"
+    done
   done
 done
 
 for world in "${worlds[@]}"; do
-  for method in "${methods[@]}"; do
-    echo "== evaluate: $method on $world =="
-    "$bin/evaluate" run "${common[@]}" --agent "$out/rl/$world/$method" --world "$world" --seed "$eval_seed" \
-      --out "$out/eval/$world/$method" --resume
-    stage_done "evaluate $method $world"
+  for s in "${seeds[@]}"; do
+    for method in "${methods[@]}"; do
+      name=$(agent_name "$method" "$s")
+      echo "== evaluate: $name on $world =="
+      "$bin/evaluate" run "${common[@]}" --agent "$out/rl/$world/$name" --world "$world" --seed "$eval_seed" \
+        --out "$out/eval/$world/$name" --resume
+      stage_done "evaluate $name $world"
+    done
   done
   for policy in "${baselines[@]}"; do
     echo "== evaluate: baseline $policy on $world =="
@@ -96,7 +105,7 @@ done
 
 # One registry row for the pipeline run itself, then the report (which lists it).
 sqlite3 "$registry" "INSERT INTO runs(stage, name, config_json, git_rev, host, started_at, finished_at, status)
-  VALUES('pipeline', '$out', '{\"profile\":\"$profile\",\"run\":{\"seed\":$seed,\"eval_seed\":$eval_seed}}',
+  VALUES('pipeline', '$out', '{\"profile\":\"$profile\",\"run\":{\"seeds\":\"${seeds[*]}\",\"eval_seed\":$eval_seed}}',
   '$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)', '$(hostname)', '$started', '$(date -u +%Y-%m-%dT%H:%M:%SZ)', 'finished');"
 echo "== evaluate report =="
 "$bin/evaluate" report "${common[@]}" --runs "$out" --out "$out/report"

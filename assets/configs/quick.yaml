@@ -40,14 +40,15 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: red
   batch_size: 32           # paper code: 128
   init_random_steps: 300   # CURL: 1000
   updates_per_step: 1
-  eval_every: 300          # 10 deterministic episodes, as in the paper
+  eval_every: 600          # 10 deterministic episodes, as in the paper; quick: once, at the end (they cost
+                           # as much as the training steps)
   eval_episodes: 10
   max_episode_steps: 200   # paper: 1000 (max return 2.0 instead of 10)
   checkpoint_every: 300
   obs_size: 100
   crop: 84
-evaluate:                  # evaluate run; quick: 50 episodes per method and world (paper: 1000)
-  episodes: 50
+evaluate:                  # evaluate run; quick: 25 episodes per method and world (paper: 1000)
+  episodes: 25
   max_episode_steps: 200   # as in training (paper: 1000)
   batch: 25                # env instances = fixed network batch
   block_episodes: 25

@@ -23,13 +23,6 @@ using namespace dcuprl::testing;
 
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // One smoke pipeline for the whole suite (about two minutes in Release).
 class Pipeline : public ::testing::Test {
  protected:

@@ -33,13 +33,6 @@ const std::string kTiny =
     " --set rl.batch_size=8 --set rl.init_random_steps=10 --set rl.eval_every=20 --set rl.eval_episodes=2"
     " --set rl.max_episode_steps=15 --set rl.replay_capacity=100 --set rl.checkpoint_every=1000 --quiet";
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // eval.csv without its last column (steps/s, a timing).
 std::string eval_rows_without_timing(const std::string& path) {
   std::stringstream in(read_text(path));

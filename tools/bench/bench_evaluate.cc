@@ -1,0 +1,100 @@
+// evaluate's episode loop on 2 cores: agent steps/s of the vector env + observations + the agent's
+// deterministic actor, per batch size (env instances = fixed network batch), for each input: predicted
+// depth (DepthModel, untrained weights: the same cost), ground-truth depth, RGB, and the random baseline
+// (no observations, no rendering). Episodes are 20 steps on stage1, so nearly all run to the limit and
+// the batch stays full. Threads: all cores, or DCUPRL_THREADS.
+#include <ATen/Parallel.h>
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "collect/vector_env.h"
+#include "collect/world.h"
+#include "core/rng.h"
+#include "core/sha256.h"
+#include "core/threads.h"
+#include "depth_train/depth_networks.h"
+#include "depth_train/model_file.h"
+#include "evaluate/eval_policy.h"
+#include "rl_train/agent.h"
+#include "rl_train/observation_source.h"
+
+namespace fs = std::filesystem;
+using namespace dcuprl;
+
+namespace {
+
+int threads() {
+  const char* env = std::getenv("DCUPRL_THREADS");
+  return env ? std::atoi(env) : thread_budget();
+}
+
+// An untrained agent folder as rl_train leaves it (checkpoint/ + state.json), and its depth model.
+std::string make_agent(const std::string& method) {
+  const fs::path dir = fs::temp_directory_path() / ("bench_evaluate_" + method);
+  const fs::path model = fs::temp_directory_path() / "bench_evaluate_depth.pt";
+  if (!fs::exists(model)) {
+    DispResNet disp(18, 1);
+    PoseResNet pose;
+    save_depth_model(model.string(), disp, pose, DepthModelMeta());
+  }
+  fs::remove_all(dir);
+  AgentOptions opt;
+  opt.in_channels = method == "curl_rgb" ? 9 : 3;
+  Agent(opt, 1).save((dir / "checkpoint").string());
+  const nlohmann::json state{{"format", "dcuprl.rl_checkpoint"}, {"version", 1}, {"method", method},
+                             {"world", "stage1"}, {"depth_source", "model"}, {"config", nlohmann::json::object()},
+                             {"state", {{"step", 0}}}, {"max_episode_steps", 20}, {"obs_size", 100}, {"crop", 84},
+                             {"depth_model", model.string()}, {"depth_model_sha256", sha256_file(model.string())}};
+  std::ofstream(dir / "checkpoint" / "state.json") << state.dump();
+  return dir.string();
+}
+
+// Arg 0: batch; Arg 1: 0 predicted depth, 1 ground-truth depth, 2 RGB, 3 random baseline.
+void BM_EvaluationSteps(benchmark::State& state) {
+  at::set_num_threads(threads());
+  const int batch = static_cast<int>(state.range(0)), input = static_cast<int>(state.range(1));
+  std::unique_ptr<EvalPolicy> policy;
+  std::string depth_model;
+  if (input == 3) {
+    policy = make_baseline_policy("random");
+  } else {
+    const AgentCheckpoint c = resolve_agent_checkpoint(make_agent(input == 2 ? "curl_rgb" : "depth_cuprl"), "last");
+    policy = make_agent_policy(c, input == 1 ? "groundtruth" : "model", batch, "cpu");
+    depth_model = c.depth_model;
+  }
+  auto world = World::load("stage1");
+  VectorEnv env(world, batch, threads());
+  std::unique_ptr<ObservationSource> source;
+  if (policy->observes()) source = std::make_unique<ObservationSource>(policy->frame_kind(), depth_model, 100, batch, "cpu");
+  EpisodeRunOptions opt;
+  opt.max_steps = 20;
+  opt.observe = policy->observes();
+  int64_t steps = 0, round = 0;
+  for (auto _ : state) {
+    std::vector<uint64_t> seeds;
+    for (int i = 0; i < batch; ++i) seeds.push_back(derive_seed(9, "bench", static_cast<uint64_t>(round * batch + i)));
+    ++round;
+    for (const auto& o : run_episodes(env, source.get(), seeds, opt, [&](const uint8_t* obs, const std::vector<int>& envs, float* a) {
+           policy->act(env, obs, envs, a);
+         })) {
+      steps += o.steps;
+    }
+  }
+  state.counters["agent_steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_EvaluationSteps)
+    ->ArgsProduct({{1, 8, 16, 32}, {0, 1, 2}})
+    ->Args({32, 3})
+    ->ArgNames({"batch", "input"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(5);
+
+}  // namespace
+
+BENCHMARK_MAIN();
