@@ -36,4 +36,15 @@ void VectorEnv::step(const std::vector<float>& actions) {
   });
 }
 
+void VectorEnv::step(const std::vector<float>& actions, const std::vector<int>& envs) {
+  if (actions.size() != states_.size() * 2) throw RunError("VectorEnv::step: expected [N,2] actions");
+  pool_.parallel_for(envs.size(), [&](size_t k, int) {
+    const size_t i = static_cast<size_t>(envs[k]);
+    EnvState& s = states_.at(i);
+    if (s.done()) return;
+    results_[i] = step_env(*world_, s, actions[2 * i], actions[2 * i + 1]);
+    if (rendering_) world_->render(s.vehicle, rgb_.data() + i * frame_pixels_ * 3, depth_.data() + i * frame_pixels_);
+  });
+}
+
 }  // namespace dcuprl

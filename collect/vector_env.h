@@ -23,6 +23,8 @@ class VectorEnv {
   void set_rendering(bool on) { rendering_ = on; }
   // actions: [N,2] normalised; instances whose episode has ended are left as they are.
   void step(const std::vector<float>& actions);
+  // Steps only the listed instances (actions [N,2] indexed by instance); the others are left as they are.
+  void step(const std::vector<float>& actions, const std::vector<int>& envs);
 
   const EnvState& state(int i) const { return states_[static_cast<size_t>(i)]; }
   const StepResult& last_step(int i) const { return results_[static_cast<size_t>(i)]; }

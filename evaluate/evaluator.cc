@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -203,30 +204,23 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
     source = std::make_unique<ObservationSource>(policy->frame_kind(), depth_model, policy->obs_size(), s.batch, req.device);
   }
   VectorEnv env(world, s.batch, threads);
-  auto run_wave = [&](int64_t begin, int64_t end, int frames_below) {
-    std::vector<uint64_t> seeds;
-    EpisodeRunOptions opt;
-    std::vector<EpisodeTrace> traces;
-    opt.max_steps = h.max_steps;
-    opt.stack = policy->stack();
-    opt.observe = policy->observes();
-    opt.traces = &traces;
-    for (int64_t k = begin; k < end; ++k) {
-      seeds.push_back(evaluation_episode_seed(req.seed, k));
-      opt.record_frames.push_back(k < frames_below);
-    }
-    const auto outcomes = run_episodes(env, source.get(), seeds, opt,
-                                       [&](const uint8_t* obs, const std::vector<int>& envs, float* a) {
-                                         policy->act(env, obs, envs, a);
-                                       });
-    std::vector<EpisodeRecord> records(outcomes.size());
-    for (size_t i = 0; i < outcomes.size(); ++i) {
-      records[i].episode = begin + static_cast<int64_t>(i);
-      records[i].outcome = outcomes[i];
-      if (outcomes[i].crash_mesh >= 0) records[i].crash_obstacle = world->meshes().at(static_cast<size_t>(outcomes[i].crash_mesh)).name;
-      records[i].trace = std::move(traces[i]);
-    }
-    return records;
+  EpisodeRunOptions base_options;
+  base_options.max_steps = h.max_steps;
+  base_options.stack = policy->stack();
+  base_options.observe = policy->observes();
+  base_options.record_traces = true;
+  auto run = [&](const std::vector<uint64_t>& seeds, const EpisodeRunOptions& opt) {
+    run_episodes(env, source.get(), seeds, opt, [&](const uint8_t* obs, const std::vector<int>& envs, float* a) {
+      policy->act(env, obs, envs, a);
+    });
+  };
+  auto to_record = [&](int64_t k, const EpisodeOutcome& o, EpisodeTrace& trace) {
+    EpisodeRecord r;
+    r.episode = k;
+    r.outcome = o;
+    if (o.crash_mesh >= 0) r.crash_obstacle = world->meshes().at(static_cast<size_t>(o.crash_mesh)).name;
+    r.trace = std::move(trace);
+    return r;
   };
 
   const fs::path out = req.out;
@@ -239,7 +233,11 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
   auto seconds_since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
 
   if (req.episode >= 0) {  // one episode alone, frames included: the replay of an episode of a large evaluation
-    std::vector<EpisodeRecord> records = run_wave(req.episode, req.episode + 1, static_cast<int>(req.episode + 1));
+    std::vector<EpisodeRecord> records;
+    EpisodeRunOptions opt = base_options;
+    opt.record_frames = {true};
+    opt.on_done = [&](size_t, const EpisodeOutcome& o, EpisodeTrace& trace) { records.push_back(to_record(req.episode, o, trace)); };
+    run({evaluation_episode_seed(req.seed, req.episode)}, opt);
     const std::string path = (out / ("episode_" + std::to_string(req.episode) + ".h5")).string();
     write_episodes(path, h, records);
     summary.stats = summarize(outcomes_of(records), h.dt_s);
@@ -286,37 +284,63 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
   }
 
   registry.record_run(run_id, [&] {
+    // Blocks already on disk are kept; the rest run as one stream of episodes over the env instances, each
+    // block written as soon as its last episode ends.
+    struct OpenBlock {
+      int64_t lo = 0;
+      std::string path;
+      std::vector<EpisodeRecord> records;
+      size_t done = 0;
+    };
     const int64_t B = s.block_episodes;
     std::vector<std::string> block_files;
+    std::map<int64_t, OpenBlock> open;
     std::vector<EpisodeRecord> all;
-    int64_t steps_run = 0;
-    Progress progress("evaluate " + h.policy + " on " + req.world, static_cast<uint64_t>(end - begin), "episodes");
+    std::vector<int64_t> todo;
+    auto commit = [&](std::vector<EpisodeRecord>& block) {
+      std::vector<EpisodeRow> rows;
+      for (auto& r : block) {
+        rows.push_back(row_of(r));
+        r.trace = EpisodeTrace();
+        all.push_back(std::move(r));
+      }
+      registry.add_episodes(run_id, rows);
+    };
     for (int64_t b = begin / B; b * B < end; ++b) {
       const int64_t lo = std::max(begin, b * B), hi = std::min(end, (b + 1) * B);
       const std::string path = block_path(out, b);
       block_files.push_back(path);
       std::vector<EpisodeRecord> block;
-      if (!read_complete(path, h, lo, hi, &block)) {
-        block.clear();
-        for (int64_t w = lo; w < hi; w += s.batch) {
-          std::vector<EpisodeRecord> wave = run_wave(w, std::min(hi, w + s.batch), s.frames_episodes);
-          for (auto& r : wave) {
-            steps_run += r.outcome.steps;
-            block.push_back(std::move(r));
-          }
-          progress.advance(static_cast<uint64_t>(std::min(hi, w + s.batch) - w));
-          throw_if_stop_requested("evaluate");
-        }
-        write_episodes(path, h, block);
-        for (auto& r : block) r.trace = EpisodeTrace();
-      } else {
-        progress.advance(static_cast<uint64_t>(hi - lo));
+      if (read_complete(path, h, lo, hi, &block)) {
+        commit(block);
+        continue;
       }
-      std::vector<EpisodeRow> rows;
-      for (const auto& r : block) rows.push_back(row_of(r));
-      registry.add_episodes(run_id, rows);
-      for (auto& r : block) all.push_back(std::move(r));
+      open[b] = OpenBlock{lo, path, std::vector<EpisodeRecord>(static_cast<size_t>(hi - lo)), 0};
+      for (int64_t k = lo; k < hi; ++k) todo.push_back(k);
     }
+    Progress progress("evaluate " + h.policy + " on " + req.world, static_cast<uint64_t>(end - begin), "episodes",
+                      static_cast<uint64_t>(all.size()));
+    int64_t steps_run = 0;
+    std::vector<uint64_t> seeds;
+    EpisodeRunOptions opt = base_options;
+    for (int64_t k : todo) {
+      seeds.push_back(evaluation_episode_seed(req.seed, k));
+      opt.record_frames.push_back(k < s.frames_episodes);
+    }
+    opt.on_done = [&](size_t i, const EpisodeOutcome& o, EpisodeTrace& trace) {
+      const int64_t k = todo[i];
+      OpenBlock& block = open.at(k / B);
+      block.records[static_cast<size_t>(k - block.lo)] = to_record(k, o, trace);
+      steps_run += o.steps;
+      progress.advance(1);
+      if (++block.done < block.records.size()) return;
+      write_episodes(block.path, h, block.records);
+      commit(block.records);
+      open.erase(k / B);
+    };
+    opt.stop = [] { return stop_requested(); };
+    run(seeds, opt);
+    throw_if_stop_requested("evaluate");
     progress.finish();
     join_episodes(block_files, episodes_path);
     summary.stats = summarize(outcomes_of(all), h.dt_s);

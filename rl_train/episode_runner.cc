@@ -28,81 +28,107 @@ void record_frame(const VectorEnv& env, int i, const uint8_t* frame, size_t fram
 
 std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource* source, const std::vector<uint64_t>& seeds,
                                          const EpisodeRunOptions& opt, const EnvBatchPolicy& policy) {
-  const size_t n = seeds.size();
-  if (static_cast<size_t>(env.size()) < n) throw std::logic_error("run_episodes: fewer env instances than seeds");
+  const size_t n = seeds.size(), slots = std::min(n, static_cast<size_t>(env.size()));
   if (opt.observe && !source) throw std::logic_error("run_episodes: observing needs an observation source");
   const size_t fb = opt.observe ? source->frame_bytes() : 0, sb = fb * static_cast<size_t>(opt.stack);
+  const bool tracing = opt.record_traces || opt.traces;
   auto frames_of = [&](size_t i) { return i < opt.record_frames.size() && opt.record_frames[i]; };
-  std::vector<int> all(n);
-  for (size_t i = 0; i < n; ++i) all[i] = static_cast<int>(i);
   env.set_rendering(opt.observe || std::any_of(opt.record_frames.begin(), opt.record_frames.end(), [](bool b) { return b; }));
-  env.reset(all, seeds, opt.max_steps);
   if (opt.traces) opt.traces->assign(n, EpisodeTrace());
+  std::vector<EpisodeTrace> traces(tracing ? n : 0);
   std::vector<EpisodeOutcome> out(n);
-  std::vector<uint8_t> stacks(n * sb), frames(n * fb), live_obs;
-  if (opt.observe) source->observe(env, all, frames.data());
   std::vector<std::array<double, 2>> start(n);
-  for (size_t i = 0; i < n; ++i) {
-    const EnvState& st = env.state(static_cast<int>(i));
-    out[i].seed = seeds[i];
-    out[i].min_clearance_m = st.clearance_m;
-    start[i] = {st.vehicle.x, st.vehicle.y};
-    for (int s = 0; s < opt.stack; ++s) std::memcpy(stacks.data() + i * sb + static_cast<size_t>(s) * fb, frames.data() + i * fb, fb);
-    if (opt.traces) record_frame(env, static_cast<int>(i), opt.observe ? frames.data() + i * fb : nullptr, fb, frames_of(i), (*opt.traces)[i]);
-  }
-  std::vector<int> live = all;
+  std::vector<size_t> episode_of(static_cast<size_t>(env.size()), 0);  // instance -> index into seeds
+  std::vector<uint8_t> stacks(static_cast<size_t>(env.size()) * sb), frames, live_obs;
   std::vector<float> actions(static_cast<size_t>(env.size()) * 2, 0.f), live_actions;
+  size_t next = 0;
+
+  // Starts the next seeds on `fresh` instances and observes them and the continuing `still` ones in one
+  // batch; returns the instances now live.
+  auto observe = [&](const std::vector<int>& still, const std::vector<int>& fresh) {
+    if (!fresh.empty()) {
+      std::vector<uint64_t> s;
+      for (int slot : fresh) {
+        episode_of[static_cast<size_t>(slot)] = next;
+        s.push_back(seeds[next++]);
+      }
+      env.reset(fresh, s, opt.max_steps);
+    }
+    std::vector<int> all = still;
+    all.insert(all.end(), fresh.begin(), fresh.end());
+    frames.resize(all.size() * fb);
+    if (opt.observe) source->observe(env, all, frames.data());
+    for (size_t k = 0; k < all.size(); ++k) {
+      const int slot = all[k];
+      const size_t e = episode_of[static_cast<size_t>(slot)];
+      uint8_t* st = stacks.data() + static_cast<size_t>(slot) * sb;
+      const uint8_t* frame = frames.data() + k * fb;
+      if (k < still.size()) {
+        std::memmove(st, st + fb, sb - fb);  // oldest out, newest in
+        std::memcpy(st + sb - fb, frame, fb);
+      } else {
+        const EnvState& s = env.state(slot);
+        out[e].seed = seeds[e];
+        out[e].min_clearance_m = s.clearance_m;
+        start[e] = {s.vehicle.x, s.vehicle.y};
+        for (int j = 0; j < opt.stack; ++j) std::memcpy(st + static_cast<size_t>(j) * fb, frame, fb);
+      }
+      if (tracing) record_frame(env, slot, opt.observe ? frame : nullptr, fb, frames_of(e), traces[e]);
+    }
+    std::sort(all.begin(), all.end());
+    return all;
+  };
+
+  std::vector<int> first(slots);
+  for (size_t i = 0; i < slots; ++i) first[i] = static_cast<int>(i);
+  std::vector<int> live = observe({}, first);
   while (!live.empty()) {
+    if (opt.stop && opt.stop()) break;
     live_obs.resize(live.size() * sb);
     for (size_t k = 0; k < live.size(); ++k) std::memcpy(live_obs.data() + k * sb, stacks.data() + static_cast<size_t>(live[k]) * sb, sb);
     live_actions.resize(live.size() * 2);
     policy(opt.observe ? live_obs.data() : nullptr, live, live_actions.data());
-    std::fill(actions.begin(), actions.end(), 0.f);
     for (size_t k = 0; k < live.size(); ++k) {
       actions[2 * static_cast<size_t>(live[k])] = live_actions[2 * k];
       actions[2 * static_cast<size_t>(live[k]) + 1] = live_actions[2 * k + 1];
     }
-    env.step(actions);
-    std::vector<int> still;
+    env.step(actions, live);
+    std::vector<int> still, fresh;
     for (size_t k = 0; k < live.size(); ++k) {
-      const int i = live[k];
-      const EnvState& st = env.state(i);
-      const StepResult& r = env.last_step(i);
-      EpisodeOutcome& o = out[static_cast<size_t>(i)];
+      const int slot = live[k];
+      const size_t e = episode_of[static_cast<size_t>(slot)];
+      const EnvState& st = env.state(slot);
+      const StepResult& r = env.last_step(slot);
+      EpisodeOutcome& o = out[e];
       o.episode_return += r.reward;
       o.steps += 1;
       o.min_clearance_m = std::min(o.min_clearance_m, r.clearance_m);
       o.path_length_m = st.path_length_m;
-      if (opt.traces) {
-        EpisodeTrace& t = (*opt.traces)[static_cast<size_t>(i)];
-        t.action.insert(t.action.end(), {live_actions[2 * k], live_actions[2 * k + 1]});
-        t.reward.push_back(static_cast<float>(r.reward));
+      if (tracing) {
+        traces[e].action.insert(traces[e].action.end(), {live_actions[2 * k], live_actions[2 * k + 1]});
+        traces[e].reward.push_back(static_cast<float>(r.reward));
       }
-      if (st.done()) {
-        o.crashed = st.crashed;
-        o.success = !st.crashed;
-        o.crash_mesh = st.crashed ? st.crash_mesh : -1;
-        o.net_displacement_m = std::hypot(st.vehicle.x - start[static_cast<size_t>(i)][0], st.vehicle.y - start[static_cast<size_t>(i)][1]);
-        o.cells_visited = static_cast<int64_t>(st.visited_cells.size());
-        // The last frame is recorded without its observation (the agent never sees it).
-        if (opt.traces) record_frame(env, i, nullptr, fb, false, (*opt.traces)[static_cast<size_t>(i)]);
-      } else {
-        still.push_back(i);
+      if (!st.done()) {
+        still.push_back(slot);
+        continue;
       }
+      o.crashed = st.crashed;
+      o.success = !st.crashed;
+      o.crash_mesh = st.crashed ? st.crash_mesh : -1;
+      o.net_displacement_m = std::hypot(st.vehicle.x - start[e][0], st.vehicle.y - start[e][1]);
+      o.cells_visited = static_cast<int64_t>(st.visited_cells.size());
+      if (tracing) {
+        record_frame(env, slot, nullptr, fb, false, traces[e]);  // the last frame: the agent never sees it
+        if (opt.on_done) opt.on_done(e, o, traces[e]);
+        if (opt.traces) (*opt.traces)[e] = std::move(traces[e]);
+        traces[e] = EpisodeTrace();
+      } else if (opt.on_done) {
+        EpisodeTrace none;
+        opt.on_done(e, o, none);
+      }
+      if (next + fresh.size() < n) fresh.push_back(slot);  // next advances when they start
     }
-    live = still;
-    if (live.empty()) break;
-    frames.resize(live.size() * fb);
-    if (opt.observe) source->observe(env, live, frames.data());
-    for (size_t k = 0; k < live.size(); ++k) {
-      uint8_t* st = stacks.data() + static_cast<size_t>(live[k]) * sb;
-      std::memmove(st, st + fb, sb - fb);  // oldest out, newest in
-      std::memcpy(st + sb - fb, frames.data() + k * fb, fb);
-      if (opt.traces) {
-        record_frame(env, live[k], opt.observe ? frames.data() + k * fb : nullptr, fb, frames_of(static_cast<size_t>(live[k])),
-                     (*opt.traces)[static_cast<size_t>(live[k])]);
-      }
-    }
+    live = observe(still, fresh);
   }
   env.set_rendering(true);
   return out;

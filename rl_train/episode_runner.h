@@ -41,12 +41,17 @@ struct EpisodeRunOptions {
   int64_t max_steps = 0;  // 0: the world's limit
   int stack = 3;
   bool observe = true;    // false: no frames at all (policies that ignore them; obs is then null)
-  std::vector<EpisodeTrace>* traces = nullptr;  // filled, one per seed, when given
+  bool record_traces = false;                   // pass traces to on_done
+  std::vector<EpisodeTrace>* traces = nullptr;  // filled, one per seed, when given (implies record_traces)
   std::vector<bool> record_frames;              // per seed: also keep observation and RGB frames
+  // Called as each episode ends (i: its index in seeds), in the order they end.
+  std::function<void(size_t i, const EpisodeOutcome& outcome, EpisodeTrace& trace)> on_done;
+  std::function<bool()> stop;  // polled every step: true returns early, unfinished episodes left out
 };
 
-// env.size() >= seeds.size(); episodes end on a crash or after max_steps steps. source may be null when
-// options.observe is false.
+// Any number of seeds over env.size() instances: an instance whose episode ends starts the next seed, so
+// the batch stays full until the last episodes. Episode i runs the same alone or among others (networks at
+// a fixed batch). Episodes end on a crash or after max_steps steps. source may be null when !observe.
 std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource* source, const std::vector<uint64_t>& seeds,
                                          const EpisodeRunOptions& options, const EnvBatchPolicy& policy);
 std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource& source, const std::vector<uint64_t>& seeds,

@@ -50,6 +50,6 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: red
 evaluate:                  # evaluate run; quick: 25 episodes per method and world (paper: 1000)
   episodes: 25
   max_episode_steps: 200   # as in training (paper: 1000)
-  batch: 25                # env instances = fixed network batch
+  batch: 8                 # env instances = fixed network batch (an instance whose episode ends starts the next)
   block_episodes: 25
   frames_episodes: 2
