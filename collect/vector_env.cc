@@ -27,13 +27,9 @@ void VectorEnv::reset(const std::vector<int>& envs, const std::vector<uint64_t>&
 }
 
 void VectorEnv::step(const std::vector<float>& actions) {
-  if (actions.size() != states_.size() * 2) throw RunError("VectorEnv::step: expected [N,2] actions");
-  pool_.parallel_for(states_.size(), [&](size_t i, int) {
-    EnvState& s = states_[i];
-    if (s.done()) return;
-    results_[i] = step_env(*world_, s, actions[2 * i], actions[2 * i + 1]);
-    if (rendering_) world_->render(s.vehicle, rgb_.data() + i * frame_pixels_ * 3, depth_.data() + i * frame_pixels_);
-  });
+  std::vector<int> all(states_.size());
+  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  step(actions, all);
 }
 
 void VectorEnv::step(const std::vector<float>& actions, const std::vector<int>& envs) {

@@ -112,6 +112,8 @@ Registry::Registry(const std::string& path) : path_(path) {
       // Version 0 is an empty file; later versions add their migrations here, one step at a time.
       exec(std::string("BEGIN;") + kSchemaV1 + "PRAGMA user_version=1; COMMIT;");
     }
+    // Not a schema change: evaluate replaces episode rows by (run, episode), registries of v1 get it too.
+    exec("CREATE INDEX IF NOT EXISTS episodes_run_episode ON episodes(run_id, episode);");
   } catch (const RunError& e) {
     sqlite3_close(db_);
     db_ = nullptr;

@@ -381,7 +381,9 @@ EvaluationSummary merge_evaluations(const std::vector<std::string>& shard_dirs, 
     spdlog::warn("{}: {} of the evaluation's {} episodes are present", joined, records.size(), h.episodes_total);
   }
   Registry registry(registry_path);
-  summary.run_id = registry.start_run("evaluate", out, h.config_json, false, "", "");
+  json merged_config = json::parse(h.config_json);
+  merged_config["run"]["shard"] = "merged from " + std::to_string(parts.size());
+  summary.run_id = registry.start_run("evaluate", out, merged_config.dump(), false, "", "");
   registry.record_run(summary.run_id, [&] {
     for (const std::string& p : parts) registry.add_input(summary.run_id, registry.run_of_artifact(p), p, sha256_file(p));
     std::vector<EpisodeRow> rows;

@@ -345,6 +345,8 @@ ReportResult write_report(const ReportRequest& req) {
     const EvalStats& s = e.stats;
     std::string note = is_baseline(e.policy) ? "baseline, no training" : "";
     if (s.hovering) note += std::string(note.empty() ? "" : "; ") + "hovering (mean speed < 0.05 m/s)";
+    const std::string shard = e.run->field("shard");
+    if (!shard.empty() && shard != "0/1") note += std::string(note.empty() ? "" : "; ") + "shard " + shard;
     if (e.run->rec.status != "finished") note += std::string(note.empty() ? "" : "; ") + "run " + e.run->rec.status;
     if (e.records.empty()) note += std::string(note.empty() ? "" : "; ") + "no episodes";
     const std::string agent = e.run->field("agent");
