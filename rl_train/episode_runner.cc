@@ -64,14 +64,16 @@ std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource* sour
       uint8_t* st = stacks.data() + static_cast<size_t>(slot) * sb;
       const uint8_t* frame = frames.data() + k * fb;
       if (k < still.size()) {
-        std::memmove(st, st + fb, sb - fb);  // oldest out, newest in
-        std::memcpy(st + sb - fb, frame, fb);
+        if (fb > 0) {  // no frames: no buffers (memcpy of null pointers is undefined even for 0 bytes)
+          std::memmove(st, st + fb, sb - fb);  // oldest out, newest in
+          std::memcpy(st + sb - fb, frame, fb);
+        }
       } else {
         const EnvState& s = env.state(slot);
         out[e].seed = seeds[e];
         out[e].min_clearance_m = s.clearance_m;
         start[e] = {s.vehicle.x, s.vehicle.y};
-        for (int j = 0; j < opt.stack; ++j) std::memcpy(st + static_cast<size_t>(j) * fb, frame, fb);
+        for (int j = 0; j < opt.stack && fb > 0; ++j) std::memcpy(st + static_cast<size_t>(j) * fb, frame, fb);
       }
       if (tracing) record_frame(env, slot, opt.observe ? frame : nullptr, fb, frames_of(e), traces[e]);
     }
@@ -85,7 +87,9 @@ std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource* sour
   while (!live.empty()) {
     if (opt.stop && opt.stop()) break;
     live_obs.resize(live.size() * sb);
-    for (size_t k = 0; k < live.size(); ++k) std::memcpy(live_obs.data() + k * sb, stacks.data() + static_cast<size_t>(live[k]) * sb, sb);
+    for (size_t k = 0; k < live.size() && sb > 0; ++k) {
+      std::memcpy(live_obs.data() + k * sb, stacks.data() + static_cast<size_t>(live[k]) * sb, sb);
+    }
     live_actions.resize(live.size() * 2);
     policy(opt.observe ? live_obs.data() : nullptr, live, live_actions.data());
     for (size_t k = 0; k < live.size(); ++k) {
