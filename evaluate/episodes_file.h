@@ -1,7 +1,8 @@
 // The episodes format (DESIGN.md): HDF5 "dcuprl.episodes" v1, one group /episode_NNNNNN per global episode
 // index with pose [T+1,7] (x y z qw qx qy qz, world from body), action [T,2], reward [T], clearance [T+1]
 // and attrs seed, success, crashed, steps, return, path_length_m, min_clearance_m, net_displacement_m,
-// cells_visited, crash_obstacle; frames (rgb [T,H,W,3], observation [T,C,S,S]) for the first K episodes on
+// cells_visited, crash_obstacle; frames (rgb [T,H,W,3], observation [T,C,S,S]: the newest frame of each stack,
+// C 1 for depth, 3 for RGB) for the first K episodes on
 // request. The root carries what produced them: world, policy, checkpoint, seeds, step limit, config.
 #pragma once
 #include <cstdint>

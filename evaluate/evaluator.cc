@@ -196,7 +196,7 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
   h.image_width = world->camera().width;
   h.image_height = world->camera().height;
   h.obs_size = policy->obs_size();
-  h.obs_channels = policy->frame_kind() == FrameKind::rgb ? 3 * policy->stack() : policy->stack();
+  h.obs_channels = policy->frame_kind() == FrameKind::rgb ? 3 : 1;  // one frame (the newest of each stack)
 
   const int threads = thread_budget();
   std::unique_ptr<ObservationSource> source;

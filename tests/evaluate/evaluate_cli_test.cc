@@ -97,7 +97,8 @@ TEST_F(Pipeline, EpisodeAloneEqualsEpisodeInABatch) {
     const EpisodeRecord batch = EpisodesReader(out() + "/eval/stage1/" + name + "/episodes.h5").read(3, true);
     expect_same_trajectory(alone, batch);
     if (name == "depth_cuprl") {
-      EXPECT_FALSE(alone.trace.rgb.empty()) << "--episode stores the frames";
+      EXPECT_EQ(alone.trace.rgb.size(), static_cast<size_t>(alone.outcome.steps) * 160 * 128 * 3) << "--episode stores the frames";
+      EXPECT_EQ(alone.trace.observation.size(), static_cast<size_t>(alone.outcome.steps) * 100 * 100);  // one depth frame each
     }
   }
 }
