@@ -60,11 +60,6 @@ std::vector<std::string> expand_world_names(const std::string& arg) {
   return {arg};
 }
 
-std::pair<int64_t, int64_t> shard_range(int64_t total, int i, int n) {
-  if (n <= 0 || i < 0 || i >= n) throw InputError("--shard " + std::to_string(i) + "/" + std::to_string(n) + ": need 0 <= i < n");
-  return {total * i / n, total * (i + 1) / n};
-}
-
 Sequence fly_sequence(const World& world, const CollectSettings& settings, uint64_t run_seed, int64_t global_index,
                       int64_t length) {
   const uint64_t seed = derive_seed(run_seed, "collect.sequence", static_cast<uint64_t>(global_index));
@@ -103,12 +98,6 @@ Sequence fly_sequence(const World& world, const CollectSettings& settings, uint6
 }
 
 namespace {
-
-std::string block_path(const std::string& out, int64_t block) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "block_%04lld.h5", static_cast<long long>(block));
-  return (fs::path(out + ".d") / name).string();
-}
 
 // Worlds are loaded on first use and shared between workers.
 class WorldCache {
@@ -292,7 +281,7 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
     for (int64_t b = begin / B; b * B < end; ++b) {
       Block block{b, std::max(begin, b * B), std::min(end, (b + 1) * B)};
       all.push_back(block);
-      const std::string path = block_path(req.out, b);
+      const std::string path = block_file_path(req.out, b);
       if (req.resume && fs::exists(path) &&
           block_is_complete(path, header_config, block.begin, block.end, &done_frames, &summary.crashed)) {
         done_sequences += block.end - block.begin;
@@ -317,7 +306,7 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
       size_t k = 0;
       for (const Block& block : pending) {
         // Not fsynced: a block damaged by a power cut fails block_is_complete() and is collected again.
-        PartialFile file(block_path(req.out, block.id), false);
+        PartialFile file(block_file_path(req.out, block.id), false);
         SequencesWriter writer(file.partial_path(), header, settings.deflate_level);
         for (int64_t i = block.begin; i < block.end; ++i, ++k) {
           Sequence s = producer.take(k);
@@ -338,7 +327,7 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
       PartialFile file(req.out);
       SequencesWriter writer(file.partial_path(), header, settings.deflate_level);
       for (const Block& block : all) {
-        SequencesReader reader(block_path(req.out, block.id));
+        SequencesReader reader(block_file_path(req.out, block.id));
         for (const std::string& name : reader.names()) writer.copy_from(reader, name);
       }
       writer.close();

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "collect/random_flight.h"
+#include "core/blocks.h"
 #include "core/sequences_io.h"
 
 namespace dcuprl {
@@ -43,8 +44,6 @@ struct CollectSummary {
 
 // Names the worlds of a --world argument: "procedural:S:N" expands to S..S+N-1.
 std::vector<std::string> expand_world_names(const std::string& world_arg);
-// Global sequence range [begin, end) of shard i of n.
-std::pair<int64_t, int64_t> shard_range(int64_t total, int shard_index, int shard_count);
 
 // One sequence: frames until a crash or `length`, from seeds derived from (run seed, global index).
 Sequence fly_sequence(const World& world, const CollectSettings& settings, uint64_t run_seed, int64_t global_index,

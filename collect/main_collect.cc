@@ -43,9 +43,9 @@ int main(int argc, char** argv) {
       return;
     }
     if (req.out.empty()) throw InputError("--out is required");
-    if (std::sscanf(shard.c_str(), "%d/%d", &req.shard_index, &req.shard_count) != 2) {
-      throw InputError("--shard " + shard + ": expected i/n");
-    }
+    const Shard sh = parse_shard(shard);
+    req.shard_index = sh.index;
+    req.shard_count = sh.count;
     req.registry_path = common.registry_path;
     cv::setNumThreads(1);
     // Only what shapes the data identifies it: the collect section (not threads, not other stages).

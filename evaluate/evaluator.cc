@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "collect/collector.h"
+#include "core/blocks.h"
 #include "collect/vector_env.h"
 #include "collect/world.h"
 #include "core/atomic_file.h"
@@ -52,12 +52,6 @@ uint64_t evaluation_episode_seed(uint64_t eval_seed, int64_t episode) {
 }
 
 namespace {
-
-std::string block_path(const fs::path& out, int64_t block) {
-  char name[32];
-  std::snprintf(name, sizeof(name), "block_%04lld.h5", static_cast<long long>(block));
-  return (out / "episodes.h5.d" / name).string();
-}
 
 bool same_evaluation(const EpisodesHeader& a, const EpisodesHeader& b) {
   return a.world == b.world && a.world_sha256 == b.world_sha256 && a.policy == b.policy && a.agent == b.agent &&
@@ -195,13 +189,12 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
   h.dt_s = world->spec().vehicle.dt_s;
   h.image_width = world->camera().width;
   h.image_height = world->camera().height;
-  h.obs_size = policy->obs_size();
-  h.obs_channels = policy->frame_kind() == FrameKind::rgb ? 3 : 1;  // one frame (the newest of each stack)
-
   const int threads = thread_budget();
   std::unique_ptr<ObservationSource> source;
   if (policy->observes()) {
     source = std::make_unique<ObservationSource>(policy->frame_kind(), depth_model, policy->obs_size(), s.batch, req.device);
+    h.obs_size = source->size();  // the stored observation frames are the source's, one per step
+    h.obs_channels = source->frame_channels();
   }
   VectorEnv env(world, s.batch, threads);
   EpisodeRunOptions base_options;
@@ -256,7 +249,8 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
   summary.end_episode = end;
   const std::string episodes_path = (out / "episodes.h5").string();
   std::vector<EpisodeRecord> done_records;
-  if (!req.resume && (fs::exists(episodes_path) || fs::exists(out / "episodes.h5.d"))) {
+  const std::string blocks_dir = episodes_path + ".d";
+  if (!req.resume && (fs::exists(episodes_path) || fs::exists(blocks_dir))) {
     throw InputError(req.out + ": an evaluation is already here; pass --resume to continue or check it, or remove " + req.out);
   }
   fs::create_directories(out);
@@ -308,7 +302,7 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
     };
     for (int64_t b = begin / B; b * B < end; ++b) {
       const int64_t lo = std::max(begin, b * B), hi = std::min(end, (b + 1) * B);
-      const std::string path = block_path(out, b);
+      const std::string path = block_file_path(episodes_path, b);
       block_files.push_back(path);
       std::vector<EpisodeRecord> block;
       if (read_complete(path, h, lo, hi, &block)) {
@@ -348,7 +342,7 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
     summary.steps_per_s = static_cast<double>(steps_run) / std::max(1e-9, summary.seconds);
     write_summary(out, summary, h);
     record_results(registry, run_id, summary, out);
-    fs::remove_all(out / "episodes.h5.d");
+    fs::remove_all(blocks_dir);
   });
   return summary;
 }

@@ -6,6 +6,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/blocks.h"
 #include "core/cli.h"
 #include "core/error.h"
 #include "core/threads.h"
@@ -64,9 +65,9 @@ int main(int argc, char** argv) {
     at::set_num_threads(thread_budget());
     if (*run) {
       if (req.device != "cpu" && req.device != "cuda") throw InputError("--device " + req.device + ": expected cpu or cuda");
-      if (std::sscanf(shard.c_str(), "%d/%d", &req.shard_index, &req.shard_count) != 2) {
-        throw InputError("--shard " + shard + ": expected i/n");
-      }
+      const Shard sh = parse_shard(shard);
+      req.shard_index = sh.index;
+      req.shard_count = sh.count;
       req.episodes = episodes > 0 ? episodes : settings.episodes;
       req.registry_path = common.registry_path;
       const EvaluationSummary s = run_evaluation(settings, req, config.resolved_json());

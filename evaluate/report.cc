@@ -170,6 +170,7 @@ ReportResult write_report(const ReportRequest& req) {
   // Evaluations: counts from the registry's episode rows, trajectories and motion measures from the files.
   std::vector<Evaluation> evals;
   std::map<std::string, std::shared_ptr<const World>> worlds;
+  std::map<std::string, std::vector<std::array<double, 4>>> outlines;
   for (const auto& [key, run] : newest) {
     if (key.first != "evaluate") continue;
     Evaluation e;
@@ -189,7 +190,12 @@ ReportResult write_report(const ReportRequest& req) {
     } else {
       EpisodesReader reader(e.episodes_path);
       e.header = reader.header();
-      for (int64_t k : reader.episode_indices()) e.records.push_back(reader.read(k, true));
+      // Trajectories only where the map draws them: the first map_episodes, and every crash's last pose.
+      for (int64_t k : reader.episode_indices()) {
+        EpisodeRecord r = reader.read(k, false);
+        if (e.records.size() < static_cast<size_t>(req.map_episodes) || r.outcome.crashed) r = reader.read(k, true);
+        e.records.push_back(std::move(r));
+      }
       if (rows.size() != e.records.size()) {
         result.problems.push_back(e.episodes_path + ": " + std::to_string(e.records.size()) + " episodes, but the registry holds " +
                                   std::to_string(rows.size()) + " rows for run #" + std::to_string(run->rec.id));
@@ -210,11 +216,12 @@ ReportResult write_report(const ReportRequest& req) {
   for (Evaluation& e : evals) {
     if (e.records.empty()) continue;
     auto& w = worlds[e.world];
-    if (!w) w = World::load(e.world);
+    auto& walls = outlines[e.world];
+    if (!w) w = World::load(e.world), walls = obstacle_outline(*w, w->spec().vehicle.altitude_m);
     MapFigure fig;
     fig.title = e.policy + " on " + e.world + ": " + std::to_string(std::min<size_t>(e.records.size(), static_cast<size_t>(req.map_episodes))) +
                 " of " + std::to_string(e.records.size()) + " episodes";
-    fig.walls = obstacle_outline(*w, w->spec().vehicle.altitude_m);
+    fig.walls = walls;
     std::string crash_csv = "episode,seed,x,y,step,obstacle\n";
     for (size_t i = 0; i < e.records.size(); ++i) {
       const EpisodeRecord& r = e.records[i];

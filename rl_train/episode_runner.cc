@@ -28,62 +28,58 @@ void record_frame(const VectorEnv& env, int i, const uint8_t* frame, size_t fram
 
 std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource* source, const std::vector<uint64_t>& seeds,
                                          const EpisodeRunOptions& opt, const EnvBatchPolicy& policy) {
-  const size_t n = seeds.size(), slots = std::min(n, static_cast<size_t>(env.size()));
+  const size_t n = seeds.size(), instances = static_cast<size_t>(env.size()), slots = std::min(n, instances);
   if (opt.observe && !source) throw std::logic_error("run_episodes: observing needs an observation source");
   const size_t fb = opt.observe ? source->frame_bytes() : 0, sb = fb * static_cast<size_t>(opt.stack);
-  const bool tracing = opt.record_traces || opt.traces;
   auto frames_of = [&](size_t i) { return i < opt.record_frames.size() && opt.record_frames[i]; };
   env.set_rendering(opt.observe || std::any_of(opt.record_frames.begin(), opt.record_frames.end(), [](bool b) { return b; }));
-  if (opt.traces) opt.traces->assign(n, EpisodeTrace());
-  std::vector<EpisodeTrace> traces(tracing ? n : 0);
   std::vector<EpisodeOutcome> out(n);
-  std::vector<std::array<double, 2>> start(n);
-  std::vector<size_t> episode_of(static_cast<size_t>(env.size()), 0);  // instance -> index into seeds
-  std::vector<uint8_t> stacks(static_cast<size_t>(env.size()) * sb), frames, live_obs;
-  std::vector<float> actions(static_cast<size_t>(env.size()) * 2, 0.f), live_actions;
+  // Per env instance: the episode it runs (index into seeds), its start, its trace and its frame stack.
+  std::vector<size_t> episode_of(instances, 0);
+  std::vector<std::array<double, 2>> start(instances);
+  std::vector<EpisodeTrace> traces(opt.record_traces ? instances : 0);
+  std::vector<uint8_t> stacks(instances * sb), frames, live_obs;
+  std::vector<float> actions(instances * 2, 0.f), live_actions;
+  std::vector<int> live, still, fresh;  // reused every step
+  std::vector<uint64_t> fresh_seeds;
   size_t next = 0;
 
-  // Starts the next seeds on `fresh` instances and observes them and the continuing `still` ones in one
-  // batch; returns the instances now live.
-  auto observe = [&](const std::vector<int>& still, const std::vector<int>& fresh) {
+  // Starts the next seeds on the `fresh` instances, observes them and the continuing `still` ones in one
+  // batch, and makes both the live set.
+  auto observe = [&] {
     if (!fresh.empty()) {
-      std::vector<uint64_t> s;
+      fresh_seeds.clear();
       for (int slot : fresh) {
         episode_of[static_cast<size_t>(slot)] = next;
-        s.push_back(seeds[next++]);
+        fresh_seeds.push_back(seeds[next++]);
       }
-      env.reset(fresh, s, opt.max_steps);
+      env.reset(fresh, fresh_seeds, opt.max_steps);
     }
-    std::vector<int> all = still;
-    all.insert(all.end(), fresh.begin(), fresh.end());
-    frames.resize(all.size() * fb);
-    if (opt.observe) source->observe(env, all, frames.data());
-    for (size_t k = 0; k < all.size(); ++k) {
-      const int slot = all[k];
-      const size_t e = episode_of[static_cast<size_t>(slot)];
-      uint8_t* st = stacks.data() + static_cast<size_t>(slot) * sb;
+    live = still;
+    live.insert(live.end(), fresh.begin(), fresh.end());
+    frames.resize(live.size() * fb);
+    if (opt.observe) source->observe(env, live, frames.data());
+    for (size_t k = 0; k < live.size(); ++k) {
+      const size_t slot = static_cast<size_t>(live[k]), e = episode_of[slot];
+      uint8_t* st = stacks.data() + slot * sb;
       const uint8_t* frame = frames.data() + k * fb;
-      if (k < still.size()) {
-        if (fb > 0) {  // no frames: no buffers (memcpy of null pointers is undefined even for 0 bytes)
-          std::memmove(st, st + fb, sb - fb);  // oldest out, newest in
-          std::memcpy(st + sb - fb, frame, fb);
-        }
-      } else {
-        const EnvState& s = env.state(slot);
+      if (k >= still.size()) {  // a new episode: its first frame fills the stack
+        const EnvState& s = env.state(live[k]);
         out[e].seed = seeds[e];
         out[e].min_clearance_m = s.clearance_m;
-        start[e] = {s.vehicle.x, s.vehicle.y};
+        start[slot] = {s.vehicle.x, s.vehicle.y};
         for (int j = 0; j < opt.stack && fb > 0; ++j) std::memcpy(st + static_cast<size_t>(j) * fb, frame, fb);
+      } else if (fb > 0) {  // (no frames, no buffers: memcpy of a null pointer is undefined even for 0 bytes)
+        std::memmove(st, st + fb, sb - fb);  // oldest out, newest in
+        std::memcpy(st + sb - fb, frame, fb);
       }
-      if (tracing) record_frame(env, slot, opt.observe ? frame : nullptr, fb, frames_of(e), traces[e]);
+      if (opt.record_traces) record_frame(env, live[k], opt.observe ? frame : nullptr, fb, frames_of(e), traces[slot]);
     }
-    std::sort(all.begin(), all.end());
-    return all;
+    std::sort(live.begin(), live.end());
   };
 
-  std::vector<int> first(slots);
-  for (size_t i = 0; i < slots; ++i) first[i] = static_cast<int>(i);
-  std::vector<int> live = observe({}, first);
+  for (size_t i = 0; i < slots; ++i) fresh.push_back(static_cast<int>(i));
+  observe();
   while (!live.empty()) {
     if (opt.stop && opt.stop()) break;
     live_obs.resize(live.size() * sb);
@@ -97,7 +93,8 @@ std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource* sour
       actions[2 * static_cast<size_t>(live[k]) + 1] = live_actions[2 * k + 1];
     }
     env.step(actions, live);
-    std::vector<int> still, fresh;
+    still.clear();
+    fresh.clear();
     for (size_t k = 0; k < live.size(); ++k) {
       const int slot = live[k];
       const size_t e = episode_of[static_cast<size_t>(slot)];
@@ -108,9 +105,10 @@ std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource* sour
       o.steps += 1;
       o.min_clearance_m = std::min(o.min_clearance_m, r.clearance_m);
       o.path_length_m = st.path_length_m;
-      if (tracing) {
-        traces[e].action.insert(traces[e].action.end(), {live_actions[2 * k], live_actions[2 * k + 1]});
-        traces[e].reward.push_back(static_cast<float>(r.reward));
+      EpisodeTrace* trace = opt.record_traces ? &traces[static_cast<size_t>(slot)] : nullptr;
+      if (trace) {
+        trace->action.insert(trace->action.end(), {live_actions[2 * k], live_actions[2 * k + 1]});
+        trace->reward.push_back(static_cast<float>(r.reward));
       }
       if (!st.done()) {
         still.push_back(slot);
@@ -119,20 +117,16 @@ std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource* sour
       o.crashed = st.crashed;
       o.success = !st.crashed;
       o.crash_mesh = st.crashed ? st.crash_mesh : -1;
-      o.net_displacement_m = std::hypot(st.vehicle.x - start[e][0], st.vehicle.y - start[e][1]);
+      const auto& s0 = start[static_cast<size_t>(slot)];
+      o.net_displacement_m = std::hypot(st.vehicle.x - s0[0], st.vehicle.y - s0[1]);
       o.cells_visited = static_cast<int64_t>(st.visited_cells.size());
-      if (tracing) {
-        record_frame(env, slot, nullptr, fb, false, traces[e]);  // the last frame: the agent never sees it
-        if (opt.on_done) opt.on_done(e, o, traces[e]);
-        if (opt.traces) (*opt.traces)[e] = std::move(traces[e]);
-        traces[e] = EpisodeTrace();
-      } else if (opt.on_done) {
-        EpisodeTrace none;
-        opt.on_done(e, o, none);
-      }
+      EpisodeTrace none;
+      if (trace) record_frame(env, slot, nullptr, fb, false, *trace);  // the last frame: the agent never sees it
+      if (opt.on_done) opt.on_done(e, o, trace ? *trace : none);
+      if (trace) *trace = EpisodeTrace();
       if (next + fresh.size() < n) fresh.push_back(slot);  // next advances when they start
     }
-    live = observe(still, fresh);
+    observe();
   }
   env.set_rendering(true);
   return out;

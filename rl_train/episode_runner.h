@@ -41,9 +41,8 @@ struct EpisodeRunOptions {
   int64_t max_steps = 0;  // 0: the world's limit
   int stack = 3;
   bool observe = true;    // false: no frames at all (policies that ignore them; obs is then null)
-  bool record_traces = false;                   // pass traces to on_done
-  std::vector<EpisodeTrace>* traces = nullptr;  // filled, one per seed, when given (implies record_traces)
-  std::vector<bool> record_frames;              // per seed: also keep observation and RGB frames
+  bool record_traces = false;       // on_done gets each episode's trace (else an empty one)
+  std::vector<bool> record_frames;  // per seed: the trace also keeps observation and RGB frames
   // Called as each episode ends (i: its index in seeds), in the order they end.
   std::function<void(size_t i, const EpisodeOutcome& outcome, EpisodeTrace& trace)> on_done;
   std::function<bool()> stop;  // polled every step: true returns early, unfinished episodes left out

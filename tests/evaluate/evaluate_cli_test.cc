@@ -191,8 +191,7 @@ TEST(EvaluateCli, InterruptedEvaluationResumes) {
   }
   ::kill(pid, SIGINT);
   const int code = wait_tool(pid);
-  if (code == 0) GTEST_SKIP() << "finished before the interrupt arrived";
-  ASSERT_EQ(code, 130) << read_text(dir + "/log.txt");
+  ASSERT_EQ(code, 130) << "1,500 episodes must outlast the wait for block 1: " << read_text(dir + "/log.txt");
   EXPECT_FALSE(fs::exists(dir + "/run/episodes.h5"));
   {
     Registry reg(dir + "/registry.sqlite");
@@ -206,7 +205,7 @@ TEST(EvaluateCli, InterruptedEvaluationResumes) {
   EpisodesReader a(dir + "/run/episodes.h5"), b(dir + "/straight/episodes.h5");
   ASSERT_EQ(a.episode_indices().size(), 1500u);
   ASSERT_EQ(a.episode_indices(), b.episode_indices());
-  for (int64_t k : {int64_t{0}, int64_t{77}, int64_t{1499}}) expect_same_trajectory(a.read(k, true), b.read(k, true));
+  for (int64_t k : a.episode_indices()) expect_same_trajectory(a.read(k, true), b.read(k, true));
   Registry reg(dir + "/registry.sqlite");
   const std::vector<RunRecord> runs = reg.runs("evaluate");
   ASSERT_EQ(runs.size(), 2u);  // the resumed run continued its own row

@@ -1,8 +1,8 @@
 // evaluate's episode loop on 2 cores: agent steps/s of the vector env + observations + the agent's
 // deterministic actor, per batch size (env instances = fixed network batch), for each input: predicted
 // depth (DepthModel, untrained weights: the same cost), ground-truth depth, RGB, and the random baseline
-// (no observations, no rendering). Episodes are 20 steps on stage1, so nearly all run to the limit and
-// the batch stays full. Threads: all cores, or DCUPRL_THREADS.
+// (no observations, no rendering). Episodes of at most 20 steps on stage1, 4 per env instance streamed as
+// evaluate streams them. Threads: all cores, or DCUPRL_THREADS.
 #include <ATen/Parallel.h>
 #include <benchmark/benchmark.h>
 
@@ -77,7 +77,8 @@ void BM_EvaluationSteps(benchmark::State& state) {
   int64_t steps = 0, round = 0;
   for (auto _ : state) {
     std::vector<uint64_t> seeds;
-    for (int i = 0; i < batch; ++i) seeds.push_back(derive_seed(9, "bench", static_cast<uint64_t>(round * batch + i)));
+    // 4 episodes per instance: as in evaluate, a finished instance starts the next one.
+    for (int i = 0; i < 4 * batch; ++i) seeds.push_back(derive_seed(9, "bench", static_cast<uint64_t>(round * 4 * batch + i)));
     ++round;
     for (const auto& o : run_episodes(env, source.get(), seeds, opt, [&](const uint8_t* obs, const std::vector<int>& envs, float* a) {
            policy->act(env, obs, envs, a);
