@@ -16,6 +16,8 @@ RandomFlightSpec read_random_flight_spec(const Config& c) {
   s.ou_theta = c.get<double>("collect.ou_theta", s.ou_theta);
   s.ou_sigma = c.get<double>("collect.ou_sigma", s.ou_sigma);
   s.avoid_clearance_m = c.get<double>("collect.avoid_clearance_m", s.avoid_clearance_m);
+  s.avoid_escape_m_s = c.get<double>("collect.avoid_escape_m_s", s.avoid_escape_m_s);
+  s.avoid_slide_m_s = c.get<double>("collect.avoid_slide_m_s", s.avoid_slide_m_s);
   return s;
 }
 
@@ -34,21 +36,36 @@ BodyVelocity RandomFlight::next(const World& world, const EnvState& state) {
   forward_ = ou(forward_, spec_.forward_mean);
   yaw_ = ou(yaw_, 0.0);
   lateral_ = ou(lateral_, 0.0);
-  double forward = forward_, yaw = yaw_, lateral = lateral_;
+  BodyVelocity out{spec_.speed_scale * v.max_linear_m_s * (forward_ + 1) / 2, spec_.lateral_m_s * lateral_,
+                   spec_.yaw_scale * v.max_yaw_rate_rad_s * yaw_};
   const double crash = world.spec().reward.crash_clearance_m;
   if (spec_.avoid_clearance_m > crash && state.clearance_m < spec_.avoid_clearance_m) {
-    const ClearanceQuery q = world.clearance({state.vehicle.x, state.vehicle.y, state.vehicle.z});
-    const double dx = q.nearest.x() - state.vehicle.x, dy = q.nearest.y() - state.vehicle.y;
+    // Brake and strafe: the velocity toward the nearest obstacle is replaced by one away from it, and the
+    // heading turns away no faster than the flight's own yaw limit (a spin would leave nothing to learn from).
+    // Direction to the obstacles from the clearance's slope over +-25 cm: in a corner or a passage it points
+    // between both sides, where the nearest point alone would flip from one to the other every step.
+    const double x = state.vehicle.x, y = state.vehicle.y, z = state.vehicle.z, h = 0.25;
+    const double gx = world.clearance({x + h, y, z}).clearance_m - world.clearance({x - h, y, z}).clearance_m;
+    const double gy = world.clearance({x, y + h, z}).clearance_m - world.clearance({x, y - h, z}).clearance_m;
     const double c = std::cos(state.vehicle.yaw), s = std::sin(state.vehicle.yaw);
-    const double ahead = c * dx + s * dy, left = -s * dx + c * dy;
-    const double urgency = std::clamp((spec_.avoid_clearance_m - state.clearance_m) / (spec_.avoid_clearance_m - crash),
-                                      0.0, 1.0);
-    if (ahead > 0) forward = forward * (1 - urgency) - urgency;  // brake to a stop
-    yaw = left > 0 ? -1.0 : 1.0;                                 // turn away
-    lateral = std::clamp(lateral - urgency * (left > 0 ? 1.0 : -1.0), -1.0, 1.0);
+    const double ahead = -(c * gx + s * gy), left = -(-s * gx + c * gy), norm = std::hypot(ahead, left);
+    if (norm > 0) {
+      const double nx = ahead / norm, ny = left / norm;  // unit vector to the obstacle, body frame
+      const double urgency = std::clamp((spec_.avoid_clearance_m - state.clearance_m) / (spec_.avoid_clearance_m - crash),
+                                        0.0, 1.0);
+      // Slide along the obstacle (sideways motion: the most parallax) in the direction already under way.
+      const double tx = -ny, ty = nx;  // tangent, to the obstacle's right... or left, by the sign below
+      const double along = out.forward_m_s * tx + out.lateral_m_s * ty;
+      const double side = along != 0 ? (along > 0 ? 1.0 : -1.0) : (yaw_ >= 0 ? 1.0 : -1.0);
+      const double toward = std::max(0.0, out.forward_m_s * nx + out.lateral_m_s * ny);
+      const double escape = urgency * spec_.avoid_escape_m_s;
+      const double slide = std::max(0.0, spec_.avoid_slide_m_s - std::abs(along));
+      out.forward_m_s += -(toward + escape) * nx + side * slide * tx;
+      out.lateral_m_s += -(toward + escape) * ny + side * slide * ty;
+      out.yaw_rate_rad_s = spec_.yaw_scale * v.max_yaw_rate_rad_s * (ny > 0 ? -1.0 : 1.0);
+    }
   }
-  return {spec_.speed_scale * v.max_linear_m_s * (forward + 1) / 2, spec_.lateral_m_s * lateral,
-          spec_.yaw_scale * v.max_yaw_rate_rad_s * yaw};
+  return out;
 }
 
 }  // namespace dcuprl

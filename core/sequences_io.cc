@@ -118,6 +118,15 @@ void SequencesReader::read_depth_frame(const std::string& name, size_t t, float*
   h5::read_rows(g.id(), "depth", t, 1, depth, path() + ": " + name);
 }
 
+std::vector<double> SequencesReader::read_poses(const std::string& name) const {
+  const std::string context = path() + ": " + name;
+  h5::Handle g = h5::open_group(impl_->file.id(), name, path());
+  std::vector<hsize_t> dims;
+  std::vector<double> pose = h5::read_dataset<double>(g.id(), "pose", &dims, context);
+  if (dims != std::vector<hsize_t>{frames(name), 7}) throw InputError(context + "/pose: expected shape [T,7] with T the frame count");
+  return pose;
+}
+
 void SequencesReader::camera_of(const std::string& name, std::array<double, 9>* K, int64_t* width,
                                 int64_t* height) const {
   const std::string context = path() + ": " + name;

@@ -63,6 +63,7 @@ class SequencesReader {
   // One frame without reading the rest: rgb H*W*3 bytes, depth H*W floats (sizes from the sequence).
   void read_rgb_frame(const std::string& name, size_t t, uint8_t* rgb) const;
   void read_depth_frame(const std::string& name, size_t t, float* depth) const;
+  std::vector<double> read_poses(const std::string& name) const;  // [T,7], checked against the frame count
   // Intrinsics and image size of one sequence (its own attributes, else the file's).
   void camera_of(const std::string& name, std::array<double, 9>* K, int64_t* width, int64_t* height) const;
   int64_t file_id() const;  // hid_t, for copy_from

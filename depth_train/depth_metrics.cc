@@ -80,4 +80,26 @@ double calibrate_metric_scale(const std::vector<std::vector<float>>& gt, const s
   return per_frame.empty() ? 1.0 : median_of(per_frame);
 }
 
+LogDepthSpread log_depth_spread(const float* gt, const float* pred, size_t pixels, double max_depth_m) {
+  double sg = 0, sg2 = 0, sp = 0, sp2 = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < pixels; ++i) {
+    if (!(gt[i] > 1e-3f && gt[i] < max_depth_m)) continue;
+    const double g = std::log(static_cast<double>(gt[i]));
+    const double p = std::log(std::clamp(static_cast<double>(pred[i]), 1e-3, 80.0));
+    sg += g;
+    sg2 += g * g;
+    sp += p;
+    sp2 += p * p;
+    ++n;
+  }
+  LogDepthSpread out;
+  if (n < 2) return out;
+  const double dn = static_cast<double>(n);
+  out.ground_truth = std::sqrt(std::max(0.0, sg2 / dn - (sg / dn) * (sg / dn)));
+  out.prediction = std::sqrt(std::max(0.0, sp2 / dn - (sp / dn) * (sp / dn)));
+  out.valid = true;
+  return out;
+}
+
 }  // namespace dcuprl

@@ -36,4 +36,12 @@ double calibrate_metric_scale(const std::vector<std::vector<float>>& ground_trut
 
 double median_of(std::vector<double> values);
 
+// Standard deviation of log depth over the pixels whose ground truth is valid (as above), of the ground
+// truth and of the prediction on the same pixels: a near-constant prediction has a spread near 0.
+struct LogDepthSpread {
+  double ground_truth = 0, prediction = 0;
+  bool valid = false;
+};
+LogDepthSpread log_depth_spread(const float* ground_truth, const float* prediction, size_t pixels, double max_depth_m);
+
 }  // namespace dcuprl

@@ -2,9 +2,9 @@
 
 #include <cstring>
 
-#include "core/error.h"
 #include "core/sha256.h"
 #include "depth_train/model_file.h"
+#include "depth_train/torch_device.h"
 
 namespace dcuprl {
 
@@ -26,12 +26,7 @@ std::unique_ptr<DepthModel> DepthModel::load(const std::string& path, const std:
   const DepthModelMeta meta = read_depth_model_meta(path);
   m.disp = DispResNet(meta.layers, 1);
   m.meta = load_depth_model(path, m.disp, nullptr);
-  if (device == "cuda" || (device == "auto" && torch::cuda::is_available())) {
-    if (!torch::cuda::is_available()) throw InputError("--device cuda: this LibTorch has no CUDA device");
-    m.device = torch::Device(torch::kCUDA);
-  } else if (device != "cpu" && device != "auto") {
-    throw InputError("--device " + device + ": expected cpu, cuda or auto");
-  }
+  m.device = torch_device(device);
   m.disp->to(m.device);
   m.disp->eval();
   m.max_batch = std::max(1, max_batch);

@@ -72,8 +72,8 @@ EvalSummary run_eval(const EvalRequest& req) {
     }
   }
   EvalSummary summary;
-  double obs_error = 0;
-  int64_t total_frames = 0;
+  double obs_error = 0, spread_pred = 0, spread_gt = 0;
+  int64_t total_frames = 0, spread_frames = 0;
   for (const auto& s : store->sequences()) total_frames += (s.frames + req.every - 1) / std::max(1, req.every);
   Progress progress("depth_train eval", static_cast<uint64_t>(total_frames), "frames");
   std::vector<cv::Mat> sample_rows;
@@ -89,6 +89,12 @@ EvalSummary run_eval(const EvalRequest& req) {
         store->read_depth(i, frames[start + k], gt.data());
         const float* p = pred.data() + k * pixels;
         for (Cell& c : cells) c.acc.add(gt.data(), c.predictor == "model" ? p : ones.data(), pixels);
+        const LogDepthSpread spread = log_depth_spread(gt.data(), p, pixels, far);
+        if (spread.valid) {
+          spread_pred += spread.prediction;
+          spread_gt += spread.ground_truth;
+          ++spread_frames;
+        }
         const auto obs_gt = depth_observation(gt.data(), W, H, far), obs_pred = depth_observation(p, W, H, far);
         double e = 0;
         for (size_t j = 0; j < obs_gt.size(); ++j) e += std::abs(int(obs_gt[j]) - int(obs_pred[j]));
@@ -106,6 +112,10 @@ EvalSummary run_eval(const EvalRequest& req) {
   }
   progress.finish();
   summary.observation_mae = summary.frames ? obs_error / static_cast<double>(summary.frames) : 0;
+  if (spread_frames) {
+    summary.log_spread_prediction = spread_pred / static_cast<double>(spread_frames);
+    summary.log_spread_ground_truth = spread_gt / static_cast<double>(spread_frames);
+  }
   for (Cell& c : cells) summary.rows.push_back({c.predictor, c.split, c.scaling, c.acc.mean()});
 
   Registry registry(req.registry_path);
@@ -121,6 +131,8 @@ EvalSummary run_eval(const EvalRequest& req) {
     registry.exec(sql);
   }
   registry.add_metric(run_id, 0, "observation_mae_uint8", summary.observation_mae);
+  registry.add_metric(run_id, 0, "log_depth_spread_prediction", summary.log_spread_prediction);
+  registry.add_metric(run_id, 0, "log_depth_spread_ground_truth", summary.log_spread_ground_truth);
   if (!sample_rows.empty()) {
     cv::Mat sheet;
     cv::vconcat(sample_rows, sheet);
@@ -146,6 +158,11 @@ std::string format_eval_table(const EvalSummary& s) {
   }
   std::snprintf(line, sizeof(line), "%lld frames; agent observation (100 x 100 uint8, metric scale) mean abs error %.2f\n",
                 static_cast<long long>(s.frames), s.observation_mae);
+  out += line;
+  std::snprintf(line, sizeof(line),
+                "within-frame spread of log depth (std, valid pixels): prediction %.4f, ground truth %.4f (ratio %.2f)\n",
+                s.log_spread_prediction, s.log_spread_ground_truth,
+                s.log_spread_ground_truth > 0 ? s.log_spread_prediction / s.log_spread_ground_truth : 0.0);
   out += line;
   return out;
 }

@@ -1,7 +1,8 @@
 // depth_train eval and predict as library calls. eval: the literature's metrics, median-scaled and with the
 // model's stored metric scale, over all valid pixels and over ground truth <= 5 m (the agent's range),
 // beside a constant-depth baseline so the numbers can be read, plus the mean absolute error of the agent's
-// uint8 100 x 100 observation; results go to the registry (depth_metrics) and a table. predict: metric depth
+// uint8 100 x 100 observation and the within-frame spread of log depth (is the prediction near-constant?);
+// results go to the registry (depth_metrics) and a table. predict: metric depth
 // for every frame as a depth_predictions v1 HDF5 file.
 #pragma once
 #include <string>
@@ -24,6 +25,8 @@ struct EvalRow {
 struct EvalSummary {
   std::vector<EvalRow> rows;
   double observation_mae = 0;  // uint8 units of the 100 x 100 observation, metric scale
+  // Mean over frames of the within-frame spread of log depth (all valid pixels): prediction vs ground truth.
+  double log_spread_prediction = 0, log_spread_ground_truth = 0;
   int64_t frames = 0;
 };
 

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/kitti_intrinsics.h"
 #include "core/sequences_io.h"
 
 namespace fs = std::filesystem;
@@ -25,6 +26,7 @@ class SequencesStore : public FrameStore {
       s.frames = static_cast<int64_t>(reader_.frames(name));
       reader_.camera_of(name, &s.K, &s.width, &s.height);
       s.has_depth = true;
+      s.pose = reader_.read_poses(name);
       sequences_.push_back(s);
     }
   }
@@ -74,6 +76,7 @@ class KittiStore : public FrameStore {
       for (double& k : s.K) {
         if (!(in >> k)) throw InputError(cam.string() + ": expected 9 numbers (a 3x3 intrinsics matrix)");
       }
+      s.K = our_from_kitti_intrinsics(s.K);
       std::vector<std::string> frames;
       for (const auto& entry : fs::directory_iterator(dir)) {
         if (entry.path().extension() == ".jpg" || entry.path().extension() == ".png") frames.push_back(entry.path().string());

@@ -17,6 +17,7 @@ struct StoredSequence {
   std::array<double, 9> K{};
   bool has_depth = false;  // ground truth (sequences files have it, KITTI folders do not)
   std::string split;       // "train" | "val" | "" (KITTI lists decide; sequences files: seeded split)
+  std::vector<double> pose;  // [frames,7] world from body; empty where the source has none (KITTI folders)
 };
 
 class FrameStore {

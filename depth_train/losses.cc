@@ -88,12 +88,15 @@ SnippetLoss snippet_loss(const torch::Tensor& tgt_image, const std::vector<torch
       geometry = geometry + fwd.geometry + bwd.geometry;
     }
   }
-  const torch::Tensor smoothness = smoothness_loss(tgt_depths[0], tgt_image);
+  // As SC-SfMLearner's compute_smooth_loss: the target and every reference, at full resolution.
+  torch::Tensor smoothness = smoothness_loss(tgt_depths[0], tgt_image);
+  for (size_t r = 0; r < ref_images.size(); ++r) smoothness = smoothness + smoothness_loss(ref_depths[r][0], ref_images[r]);
   SnippetLoss out;
   out.photometric = photometric;
   out.geometry = geometry;
   out.smoothness = smoothness;
   out.supervision = torch::zeros({}, tgt_image.options());
+  out.pose = torch::zeros({}, tgt_image.options());
   out.total = w.photometric * photometric + w.smoothness * smoothness + w.geometry * geometry;
   return out;
 }

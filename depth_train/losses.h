@@ -18,6 +18,9 @@ struct LossWeights {
   // Not in SC-SfMLearner: a ground-truth term for a warm start where labels exist (the simulator renders
   // them). 0 keeps the paper's purely self-supervised objective.
   double supervision = 0.0;
+  // Not in SC-SfMLearner either: L1 of PoseNet's output against the true relative poses, for a declared pose
+  // warm start (depth.<stage>.pose_warmup); 0 keeps the paper's objective.
+  double pose_supervision = 0.0;
 };
 
 // (1 - SSIM) / 2, clamped to [0, 1], over 3x3 windows with reflection padding; [B,C,H,W].
@@ -37,7 +40,7 @@ PairLoss pairwise_loss(const torch::Tensor& tgt_image, const torch::Tensor& ref_
                        const LossWeights& weights);
 
 struct SnippetLoss {
-  torch::Tensor total, photometric, smoothness, geometry, supervision;
+  torch::Tensor total, photometric, smoothness, geometry, supervision, pose;
 };
 // A snippet (target, references): depths per scale (full resolution first), poses T_ref<-tgt and their
 // inverses T_tgt<-ref from PoseNet, K at full resolution. Both directions of every pair, every scale

@@ -92,7 +92,6 @@ int main(int argc, char** argv) {
       train.data = split_commas(data);
       train.registry_path = common.registry_path;
       train.device = device;
-      if (device != "cpu") throw InputError("--device " + device + ": training runs on cpu in this build (inference takes cuda)");
       const TrainSummary s = run_training(settings, train, config.resolved_json());
       std::printf("%s: %lld iterations, loss %.4f -> %.4f, %.2f it/s, metric scale %.4f\n", s.out.c_str(),
                   static_cast<long long>(s.iterations), s.first_loss, s.last_loss, s.iterations_per_s, s.scale);

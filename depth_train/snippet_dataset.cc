@@ -1,7 +1,11 @@
 #include "depth_train/snippet_dataset.h"
 
+#include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
+#include "collect/camera.h"
 #include "core/error.h"
 
 namespace dcuprl {
@@ -9,7 +13,7 @@ namespace dcuprl {
 namespace F = torch::nn::functional;
 
 SnippetDataset::SnippetDataset(const std::vector<std::string>& paths, int stride, int width, int height,
-                               double val_fraction, uint64_t split_seed)
+                               double val_fraction, uint64_t split_seed, const SnippetSelection& selection)
     : stride_(stride), width_(width), height_(height) {
   if (stride < 1) throw InputError("snippet stride must be >= 1");
   for (const std::string& path : paths) stores_.push_back(open_frame_store(path));
@@ -27,19 +31,57 @@ SnippetDataset::SnippetDataset(const std::vector<std::string>& paths, int stride
       if (!(s.K[0] > 0 && s.K[4] > 0)) throw InputError(store.path() + ": " + s.name + ": camera intrinsics are missing or zero");
       const bool is_val = s.split.empty() ? split.uniform() < val_fraction : s.split == "val";
       if (is_val) val_sequences_.push_back({static_cast<int>(st), static_cast<int>(i)});
+      const bool has_pose = static_cast<int64_t>(s.pose.size()) == s.frames * 7;
       for (int64_t t = stride; t + stride < s.frames; ++t) {  // shorter sequences give no snippet
+        if (has_pose) {
+          const double* p = s.pose.data();
+          const SnippetVerdict v = judge_snippet(selection, relative_motion(p + 7 * t, p + 7 * (t - stride)),
+                                                 relative_motion(p + 7 * t, p + 7 * (t + stride)));
+          if (v == SnippetVerdict::static_motion) ++dropped_static_;
+          if (v == SnippetVerdict::fast_rotation) ++dropped_rotation_;
+          if (v != SnippetVerdict::keep) continue;
+        } else {
+          ++unselected_;
+        }
         (is_val ? val_ : train_).push_back({static_cast<int>(st), static_cast<int>(i), t});
       }
     }
   }
-  if (train_.empty()) throw InputError("no training snippets: every sequence is shorter than 2 x stride + 1 frames or held out");
+  if (train_.empty()) {
+    throw InputError("no training snippets: every sequence is shorter than 2 x stride + 1 frames, held out, or dropped by "
+                     "the snippet selection (" + std::to_string(dropped_static_) + " static, " +
+                     std::to_string(dropped_rotation_) + " turning; depth.select.*)");
+  }
 }
 
-SnippetBatch SnippetDataset::load(const std::vector<SnippetRef>& refs, bool augment, Rng& rng, bool with_depth) const {
+std::array<double, 6> camera_pose_vector(const double* a, const double* b, bool mirrored) {
+  auto world_from_camera = [](const double* p) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::Quaterniond(p[3], p[4], p[5], p[6]).normalized().toRotationMatrix() * body_from_camera_rotation();
+    T.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
+    return T;
+  };
+  Eigen::Isometry3d T = world_from_camera(b).inverse() * world_from_camera(a);  // camera a -> camera b
+  if (mirrored) {  // the flip mirrors camera x: T -> M T M with M = diag(-1, 1, 1)
+    const Eigen::Matrix3d M = Eigen::Vector3d(-1, 1, 1).asDiagonal();
+    T.linear() = M * T.linear() * M;
+    T.translation() = M * T.translation();
+  }
+  // R = Rx(rx) Ry(ry) Rz(rz): R02 = sin ry, R12 = -sin rx cos ry, R22 = cos rx cos ry, R01 = -cos ry sin rz.
+  const Eigen::Matrix3d& R = T.linear();
+  const double ry = std::asin(std::clamp(R(0, 2), -1.0, 1.0));
+  const double rx = std::atan2(-R(1, 2), R(2, 2)), rz = std::atan2(-R(0, 1), R(0, 0));
+  const Eigen::Vector3d t = T.translation();
+  return {t.x(), t.y(), t.z(), rx, ry, rz};
+}
+
+SnippetBatch SnippetDataset::load(const std::vector<SnippetRef>& refs, bool augment, Rng& rng, bool with_depth,
+                                  bool with_pose, double translation_scale) const {
   const int64_t B = static_cast<int64_t>(refs.size()), H = height_, W = width_;
   torch::Tensor frames = torch::empty({3, B, H, W, 3}, torch::kByte);
   torch::Tensor depth = with_depth ? torch::empty({B, 1, H, W}, torch::kFloat) : torch::Tensor();
   torch::Tensor K = torch::empty({B, 3, 3}, torch::kFloat);
+  std::vector<bool> flipped(static_cast<size_t>(B), false);
   for (int64_t b = 0; b < B; ++b) {
     const SnippetRef& r = refs[static_cast<size_t>(b)];
     const FrameStore& store = *stores_[static_cast<size_t>(r.store)];
@@ -58,6 +100,7 @@ SnippetBatch SnippetDataset::load(const std::vector<SnippetRef>& refs, bool augm
     for (int64_t b = 0; b < B; ++b) {
       torch::Tensor snippet = images.select(1, b);  // [3 frames, 3, H, W]
       if (rng.uniform() < 0.5) {  // flip: u -> W - u, so cx -> W - cx
+        flipped[static_cast<size_t>(b)] = true;
         snippet = snippet.flip({3});
         if (with_depth) depth[b].copy_(depth[b].flip({2}));
         K[b][0][2] = static_cast<float>(W) - K[b][0][2].item<float>();
@@ -86,6 +129,29 @@ SnippetBatch SnippetDataset::load(const std::vector<SnippetRef>& refs, bool augm
     }
   }
   SnippetBatch batch;
+  if (with_pose) {
+    batch.ref_from_target = torch::empty({2, B, 6}, torch::kFloat);
+    batch.target_from_ref = torch::empty({2, B, 6}, torch::kFloat);
+    for (int64_t b = 0; b < B; ++b) {
+      const SnippetRef& r = refs[static_cast<size_t>(b)];
+      const StoredSequence& seq = stores_[static_cast<size_t>(r.store)]->sequences()[static_cast<size_t>(r.sequence)];
+      if (static_cast<int64_t>(seq.pose.size()) != seq.frames * 7) {
+        throw InputError(stores_[static_cast<size_t>(r.store)]->path() + ": " + seq.name +
+                         ": no poses (needed by depth.<stage>.pose_warmup > 0)");
+      }
+      const double* tgt = seq.pose.data() + 7 * r.center;
+      const double* ref[2] = {tgt - 7 * stride_, tgt + 7 * stride_};
+      for (int k = 0; k < 2; ++k) {
+        const auto fwd = camera_pose_vector(tgt, ref[k], flipped[static_cast<size_t>(b)]);
+        const auto bwd = camera_pose_vector(ref[k], tgt, flipped[static_cast<size_t>(b)]);
+        for (int j = 0; j < 6; ++j) {
+          const double scale = j < 3 ? translation_scale : 1.0;
+          batch.ref_from_target[k][b][j] = static_cast<float>(scale * fwd[static_cast<size_t>(j)]);
+          batch.target_from_ref[k][b][j] = static_cast<float>(scale * bwd[static_cast<size_t>(j)]);
+        }
+      }
+    }
+  }
   batch.target = images[0].contiguous();
   batch.references = {images[1].contiguous(), images[2].contiguous()};
   batch.K = K;

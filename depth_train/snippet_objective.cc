@@ -4,7 +4,8 @@ namespace dcuprl {
 
 SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::Tensor& target,
                               const std::vector<torch::Tensor>& references, const torch::Tensor& K,
-                              const LossWeights& weights, const torch::Tensor& target_gt, double far_m) {
+                              const LossWeights& weights, const torch::Tensor& target_gt, double far_m,
+                              const torch::Tensor& ref_from_target, const torch::Tensor& target_from_ref) {
   auto depths_of = [&](const torch::Tensor& image) {
     std::vector<torch::Tensor> depths;
     for (const auto& d : disp->forward(image)) depths.push_back(1.0 / d);
@@ -18,10 +19,29 @@ SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::T
     poses.push_back(pose->forward(target, ref));
     poses_inv.push_back(pose->forward(ref, target));
   }
-  SnippetLoss loss = snippet_loss(target, references, target_depths, reference_depths, poses, poses_inv, K, weights);
+  // Pose warm start: the warp uses the true poses (the depth network learns from the photometric loss as
+  // if PoseNet were right) while PoseNet regresses them; afterwards PoseNet's own poses drive the warp.
+  const bool warm_start = weights.pose_supervision > 0 && ref_from_target.defined() && target_from_ref.defined();
+  std::vector<torch::Tensor> warp_poses = poses, warp_poses_inv = poses_inv;
+  if (warm_start) {
+    for (size_t r = 0; r < poses.size(); ++r) {
+      warp_poses[r] = ref_from_target[static_cast<int64_t>(r)];
+      warp_poses_inv[r] = target_from_ref[static_cast<int64_t>(r)];
+    }
+  }
+  SnippetLoss loss = snippet_loss(target, references, target_depths, reference_depths, warp_poses, warp_poses_inv, K, weights);
   if (weights.supervision > 0 && target_gt.defined()) {
     loss.supervision = log_depth_l1(target_depths[0], target_gt, far_m);
     loss.total = loss.total + weights.supervision * loss.supervision;
+  }
+  if (warm_start) {
+    torch::Tensor l1 = torch::zeros({}, target.options());
+    for (size_t r = 0; r < poses.size(); ++r) {
+      const int64_t k = static_cast<int64_t>(r);
+      l1 = l1 + (poses[r] - ref_from_target[k]).abs().mean() + (poses_inv[r] - target_from_ref[k]).abs().mean();
+    }
+    loss.pose = l1 / static_cast<double>(2 * poses.size());
+    loss.total = loss.total + weights.pose_supervision * loss.pose;
   }
   return loss;
 }

@@ -12,9 +12,13 @@
 namespace dcuprl {
 
 // Images are the normalised network inputs; K [B,3,3] at full resolution. With weights.supervision > 0,
-// target_gt [B,1,H,W] (metres; far or non-finite = no label) adds weights.supervision * log_depth_l1.
+// target_gt [B,1,H,W] (metres; far or non-finite = no label) adds weights.supervision * log_depth_l1. With
+// weights.pose_supervision > 0 (the pose warm start), the true poses [2,B,6] (SnippetBatch) drive the warp
+// instead of PoseNet's, and weights.pose_supervision * the mean L1 of PoseNet's outputs against them (both
+// directions of both pairs) is added, so PoseNet learns them meanwhile.
 SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::Tensor& target,
                               const std::vector<torch::Tensor>& references, const torch::Tensor& K,
-                              const LossWeights& weights, const torch::Tensor& target_gt = {}, double far_m = 100.0);
+                              const LossWeights& weights, const torch::Tensor& target_gt = {}, double far_m = 100.0,
+                              const torch::Tensor& ref_from_target = {}, const torch::Tensor& target_from_ref = {});
 
 }  // namespace dcuprl

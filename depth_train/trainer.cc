@@ -25,6 +25,7 @@
 #include "depth_train/model_file.h"
 #include "depth_train/snippet_dataset.h"
 #include "depth_train/snippet_objective.h"
+#include "depth_train/torch_device.h"
 
 namespace fs = std::filesystem;
 
@@ -51,9 +52,20 @@ TrainSettings read_train_settings(const Config& c, const std::string& stage) {
   s.geometry_weight = c.get<double>("depth.geometry_weight", s.geometry_weight);
   s.supervision_weight = c.get<double>(p + "supervision", s.supervision_weight);
   if (s.supervision_weight < 0) throw InputError(c.origin() + ": " + p + "supervision must be >= 0");
+  s.pose_warmup = c.get<int64_t>(p + "pose_warmup", s.pose_warmup);
+  if (s.pose_warmup < 0) throw InputError(c.origin() + ": " + p + "pose_warmup must be >= 0 (iterations; 0 = off)");
+  s.pose_warmup_translation_scale = c.get<double>("depth.pose_warmup_translation_scale", s.pose_warmup_translation_scale);
+  if (!(s.pose_warmup_translation_scale > 0 && s.pose_warmup_translation_scale <= 1e3)) {
+    throw InputError(c.origin() + ": depth.pose_warmup_translation_scale must be in (0, 1000]");
+  }
   s.scale = c.get<std::string>("depth.scale", s.scale);
   s.fixed_scale = c.get<double>("depth.fixed_scale", s.fixed_scale);
   s.calibration_frames = c.get<int>("depth.calibration_frames", s.calibration_frames);
+  s.selection.min_translation_m = c.get<double>("depth.select.min_translation_m", s.selection.min_translation_m);
+  s.selection.max_rotation_rad = c.get<double>("depth.select.max_rotation_rad", s.selection.max_rotation_rad);
+  if (!(s.selection.min_translation_m >= 0) || !(s.selection.max_rotation_rad >= 0)) {
+    throw InputError(c.origin() + ": depth.select.min_translation_m and max_rotation_rad must be >= 0 (0 = off)");
+  }
   if (s.layers != 18 && s.layers != 50) throw InputError(c.origin() + ": depth.layers: 18 or 50");
   if (s.width % 32 != 0 || s.height % 32 != 0) throw InputError(c.origin() + ": depth.width/height: multiples of 32");
   if (s.scales < 1 || s.scales > 4) throw InputError(c.origin() + ": depth.scales: 1..4");
@@ -72,7 +84,8 @@ struct Networks {
 };
 
 // Predictions for calibration: ground truth and predicted depth (1 / disparity) on evenly spaced frames.
-double calibrate(const SnippetDataset& data, DispResNet& disp, int max_frames, const TrainSettings& s) {
+double calibrate(const SnippetDataset& data, DispResNet& disp, int max_frames, const TrainSettings& s,
+                 const torch::Device& device) {
   std::vector<std::vector<float>> gt, pred;
   const size_t pixels = static_cast<size_t>(s.width) * s.height;
   std::vector<std::pair<int, int>> seqs;
@@ -97,7 +110,7 @@ double calibrate(const SnippetDataset& data, DispResNet& disp, int max_frames, c
       std::vector<float> depth(pixels);
       store.read_depth(static_cast<size_t>(i), t, depth.data());
       torch::Tensor x = torch::from_blob(rgb.data(), {1, s.height, s.width, 3}, torch::kByte).permute({0, 3, 1, 2});
-      torch::Tensor d = (1.0 / disp->forward(normalize_images(x.contiguous()))[0]).contiguous();
+      torch::Tensor d = (1.0 / disp->forward(normalize_images(x.contiguous().to(device)))[0]).to(torch::kCPU).contiguous();
       pred.emplace_back(d.data_ptr<float>(), d.data_ptr<float>() + pixels);
       gt.push_back(std::move(depth));
     }
@@ -135,11 +148,17 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   }
   at::set_num_threads(thread_budget());
   torch::manual_seed(req.seed);
-  const SnippetDataset data(req.data, s.stride, s.width, s.height, s.val_fraction, req.seed);
-  spdlog::info("{} training snippets, {} validation snippets from {} source(s)", data.train().size(), data.val().size(),
-               data.stores().size());
+  const SnippetDataset data(req.data, s.stride, s.width, s.height, s.val_fraction, req.seed, s.selection);
+  spdlog::info("{} training snippets, {} validation snippets from {} source(s); selection dropped {} static "
+               "(< {} m) and {} turning (> {} rad){}",
+               data.train().size(), data.val().size(), data.stores().size(), data.dropped_static(),
+               s.selection.min_translation_m, data.dropped_rotation(), s.selection.max_rotation_rad,
+               data.unselected() ? fmt::format("; {} snippets without poses kept unselected", data.unselected()) : "");
   Networks nets{DispResNet(s.layers, s.scales), PoseResNet()};
   if (!req.init.empty()) load_depth_model(req.init, nets.disp, &nets.pose);
+  const torch::Device device = torch_device(req.device);
+  nets.disp->to(device);
+  nets.pose->to(device);
   std::vector<torch::Tensor> params = nets.disp->parameters();
   for (const auto& p : nets.pose->parameters()) params.push_back(p);
   torch::optim::Adam adam(params, torch::optim::AdamOptions(s.learning_rate).betas({0.9, 0.999}));
@@ -147,9 +166,9 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   if (req.resume && fs::exists(ckpt / "state.json")) {
     std::ifstream in(ckpt / "state.json");
     start = nlohmann::json::parse(in).at("iteration").get<int64_t>();
-    torch::load(nets.disp, (ckpt / "disp.pt").string());
-    torch::load(nets.pose, (ckpt / "pose.pt").string());
-    torch::load(adam, (ckpt / "adam.pt").string());
+    torch::load(nets.disp, (ckpt / "disp.pt").string(), device);
+    torch::load(nets.pose, (ckpt / "pose.pt").string(), device);
+    torch::load(adam, (ckpt / "adam.pt").string(), device);
     spdlog::info("resuming {} at iteration {}", req.out, start);
   }
 
@@ -158,9 +177,12 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   for (const std::string& d : req.data) {
     if (fs::is_regular_file(d)) registry.add_input(run_id, registry.run_of_artifact(d), d, sha256_file(d));
   }
+  registry.add_metric(run_id, 0, "snippets_train", static_cast<double>(data.train().size()));
+  registry.add_metric(run_id, 0, "snippets_dropped_static", static_cast<double>(data.dropped_static()));
+  registry.add_metric(run_id, 0, "snippets_dropped_rotation", static_cast<double>(data.dropped_rotation()));
   // Metrics CSV beside the checkpoint; rows after the checkpoint of a resumed run are dropped.
   const fs::path csv_path = req.out + ".metrics.csv";
-  keep_csv_rows_through(csv_path.string(), "iteration,total,photometric,smoothness,geometry,iterations_per_s,supervision", start);
+  keep_csv_rows_through(csv_path.string(), "iteration,total,photometric,smoothness,geometry,iterations_per_s,supervision,pose", start);
   std::ofstream csv(csv_path, std::ios::app);
 
   LossWeights weights;
@@ -169,6 +191,10 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   weights.geometry = s.geometry_weight;
   weights.supervision = s.supervision_weight;
   if (weights.supervision > 0) spdlog::info("ground-truth depth supervision, weight {} (not in the paper's objective)", weights.supervision);
+  if (s.pose_warmup > 0) {
+    spdlog::info("pose warm start: the first {} iterations also regress PoseNet on the true poses (not in the paper's "
+                 "objective; no depth labels)", s.pose_warmup);
+  }
   nets.disp->train();
   nets.pose->train();
   Progress progress("depth_train " + s.stage, static_cast<uint64_t>(s.iterations), "it", static_cast<uint64_t>(start));
@@ -178,12 +204,16 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
       Rng rng(derive_seed(req.seed, "depth.batch", static_cast<uint64_t>(it)));
       std::vector<SnippetRef> refs;
       for (int b = 0; b < s.batch_size; ++b) refs.push_back(data.train()[rng.uniform_int(data.train().size())]);
-      const SnippetBatch batch = data.load(refs, s.augment, rng, weights.supervision > 0);
-      const torch::Tensor tgt = normalize_images(batch.target);
+      weights.pose_supervision = it < s.pose_warmup ? 1.0 : 0.0;
+      const SnippetBatch batch = data.load(refs, s.augment, rng, weights.supervision > 0, weights.pose_supervision > 0,
+                                           s.pose_warmup_translation_scale);
+      const torch::Tensor tgt = normalize_images(batch.target.to(device));
       std::vector<torch::Tensor> ref_images;
-      for (const auto& r : batch.references) ref_images.push_back(normalize_images(r));
-      const SnippetLoss loss = snippet_objective(nets.disp, nets.pose, tgt, ref_images, batch.K, weights,
-                                                 batch.target_depth, data.stores().front()->far_m());
+      for (const auto& r : batch.references) ref_images.push_back(normalize_images(r.to(device)));
+      auto on_device = [&](const torch::Tensor& t) { return t.defined() ? t.to(device) : torch::Tensor(); };
+      const SnippetLoss loss = snippet_objective(nets.disp, nets.pose, tgt, ref_images, batch.K.to(device), weights,
+                                                 on_device(batch.target_depth), data.stores().front()->far_m(),
+                                                 on_device(batch.ref_from_target), on_device(batch.target_from_ref));
       const double total = loss.total.item<double>();
       if (!std::isfinite(total)) {
         throw RunError("non-finite loss at iteration " + std::to_string(it) + "; the last good checkpoint is in " +
@@ -199,7 +229,7 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
       if (done % s.log_every == 0 || done == s.iterations) {
         const double rate = progress.rate_per_s();
         csv << done << "," << total << "," << loss.photometric.item<double>() << "," << loss.smoothness.item<double>()
-            << "," << loss.geometry.item<double>() << "," << rate << "," << loss.supervision.item<double>() << "\n";
+            << "," << loss.geometry.item<double>() << "," << rate << "," << loss.supervision.item<double>() << "," << loss.pose.item<double>() << "\n";
         csv.flush();
         registry.add_metric(run_id, done, "loss_total", total);
         registry.add_metric(run_id, done, "loss_photometric", loss.photometric.item<double>());
@@ -207,6 +237,7 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
         registry.add_metric(run_id, done, "loss_geometry", loss.geometry.item<double>());
         registry.add_metric(run_id, done, "iterations_per_s", rate);
         if (weights.supervision > 0) registry.add_metric(run_id, done, "loss_supervision", loss.supervision.item<double>());
+        if (weights.pose_supervision > 0) registry.add_metric(run_id, done, "loss_pose", loss.pose.item<double>());
       }
       if (done % s.checkpoint_every == 0 || stop_requested()) save_checkpoint(ckpt, nets, adam, done);
       throw_if_stop_requested("depth training");
@@ -226,10 +257,12 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
     meta.scale_kind = s.scale;
     meta.scale = s.scale == "fixed" ? s.fixed_scale : 1.0;
     if (s.scale == "gt_median") {
-      meta.scale = calibrate(data, nets.disp, s.calibration_frames, s);
+      meta.scale = calibrate(data, nets.disp, s.calibration_frames, s, device);
       spdlog::info("metric scale (median of ground truth / prediction): {:.4f}", meta.scale);
     }
     summary.scale = meta.scale;
+    nets.disp->to(torch::kCPU);  // the model file holds CPU tensors whatever the training device
+    nets.pose->to(torch::kCPU);
     save_depth_model(req.out, nets.disp, nets.pose, meta);
     registry.add_file_artifact(run_id, "depth_model", req.out);
     registry.add_metric(run_id, s.iterations, "metric_scale", meta.scale);

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "core/motion.h"
+
 namespace dcuprl {
 
 class Config;
@@ -26,9 +28,17 @@ struct TrainSettings {
   bool augment = true;
   double photometric_weight = 1.0, smoothness_weight = 0.1, geometry_weight = 0.5;
   double supervision_weight = 0.0;  // depth.<stage>.supervision: ground-truth log-depth L1 (not in the paper)
+  // depth.<stage>.pose_warmup: the first N iterations also regress PoseNet on the true relative poses
+  // (not in the paper; no depth labels): a declared warm start that puts the pose in the loss's basin.
+  int64_t pose_warmup = 0;
+  // depth.pose_warmup_translation_scale: the warm start's translations in units of 1/scale metres, so the
+  // depth it implies stays near the network's initial scale (disparity ~5: about 0.2; the scene is metres
+  // away) and PoseNet's x 0.01 outputs can reach them. The metric scale is calibrated afterwards anyway.
+  double pose_warmup_translation_scale = 0.1;
   std::string scale = "gt_median";  // gt_median | none | fixed (finetune's metric scale)
   double fixed_scale = 1.0;
   int calibration_frames = 200;
+  SnippetSelection selection;  // depth.select.*: drop static and fast-turning snippets (0 = off)
 };
 
 // Keys depth.* (and depth.<stage>.* overriding them).

@@ -313,6 +313,22 @@ ReportResult write_report(const ReportRequest& req) {
     }
   }
 
+  // What trained the depth network: the paper's objective alone, or with a declared addition.
+  std::vector<std::string> depth_training;
+  for (const auto& [key, run] : newest) {
+    if (key.first != "depth_pretrain" && key.first != "depth_finetune") continue;
+    const std::string stage = key.first.substr(6);
+    const json stage_config = run->config.value("depth", json::object()).value(stage, json::object());
+    const double supervision = stage_config.value("supervision", 0.0);
+    const int64_t warmup = stage_config.value("pose_warmup", int64_t{0});
+    std::string note = key.first + " (#" + std::to_string(run->rec.id) + "): SC-SfMLearner's self-supervised objective";
+    if (warmup > 0) {
+      note += " after a pose warm start of " + std::to_string(warmup) + " iterations (true relative poses, not in the paper)";
+    }
+    note += supervision > 0 ? fmt(" + ground-truth depth term, weight %g (not in the paper)", supervision) : ", no depth labels";
+    depth_training.push_back(note);
+  }
+
   // The scale of the runs behind the report, against the paper's.
   std::set<std::string> profiles, revisions;
   int64_t rl_steps = -1, eval_episodes = -1, eval_limit = -1;
@@ -440,6 +456,10 @@ ReportResult write_report(const ReportRequest& req) {
   }
   h << "<h2>Depth quality</h2>\n";
   m << "## Depth quality\n\n";
+  for (const std::string& note : depth_training) {
+    h << "<p>" << xml_escape(note) << "</p>\n";
+    m << note << "\n\n";
+  }
   if (depth.rows.empty()) {
     h << "<p>No depth evaluation in this folder.</p>\n";
     m << "No depth evaluation in this folder.\n\n";

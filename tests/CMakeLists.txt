@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # Unit tests of the libraries.
 add_executable(core_tests
-  core/config_test.cc core/registry_test.cc core/rng_test.cc core/sequences_io_test.cc core/sha256_test.cc
+  core/config_test.cc core/motion_test.cc core/registry_test.cc core/rng_test.cc core/sequences_io_test.cc core/sha256_test.cc
   core/step_csv_test.cc core/threads_test.cc)
 target_link_libraries(core_tests PRIVATE dcuprl_core GTest::gtest_main)
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
@@ -24,9 +24,11 @@ gtest_discover_tests(collect_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 3
 
 # The depth network: warping, losses, networks, learning checks.
 add_executable(depth_tests depth_train/warp_test.cc depth_train/losses_test.cc depth_train/overfit_test.cc
-  depth_train/metrics_test.cc depth_train/data_test.cc depth_train/depth_train_cli_test.cc cli_runner.cc)
+  depth_train/metrics_test.cc depth_train/data_test.cc depth_train/depth_train_cli_test.cc
+  depth_train/self_supervised_test.cc cli_runner.cc)
 target_link_libraries(depth_tests PRIVATE dcuprl_depth GTest::gtest_main)
-target_compile_definitions(depth_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
+target_compile_definitions(depth_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
+  DCUPRL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(depth_tests collect dataset_export depth_train)
 dcuprl_link_tcmalloc(depth_tests)
 # The learning checks take 40-50 s alone in Release and up to 250 s side by side under ctest -j; the

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
+#include "core/kitti_intrinsics.h"
 #include "core/cli.h"
 #include "core/error.h"
 #include "core/rng.h"
@@ -63,8 +64,9 @@ int main(int argc, char** argv) {
         fs::create_directories(dir);
         std::string cam;
         char line[128];
+        const std::array<double, 9> K = kitti_from_our_intrinsics(s.camera_K);
         for (int r = 0; r < 3; ++r) {
-          std::snprintf(line, sizeof(line), "%.6f %.6f %.6f\n", s.camera_K[3 * r], s.camera_K[3 * r + 1], s.camera_K[3 * r + 2]);
+          std::snprintf(line, sizeof(line), "%.6f %.6f %.6f\n", K[3 * r], K[3 * r + 1], K[3 * r + 2]);
           cam += line;
         }
         write_file_atomically((dir / "cam.txt").string(), cam);

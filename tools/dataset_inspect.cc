@@ -7,15 +7,69 @@
 #include <map>
 
 #include "core/cli.h"
+#include "core/error.h"
+#include "core/motion.h"
 #include "core/sequences_io.h"
 
 using namespace dcuprl;
+
+namespace {
+
+double median_valid_depth(std::vector<float> depth, double far_m) {
+  depth.erase(std::remove_if(depth.begin(), depth.end(), [&](float d) { return !(d > 1e-3f && d < far_m); }), depth.end());
+  if (depth.empty()) return far_m;
+  std::nth_element(depth.begin(), depth.begin() + static_cast<std::ptrdiff_t>(depth.size() / 2), depth.end());
+  return depth[depth.size() / 2];
+}
+
+// Translation, rotation and rotation flow / parallax between frames t and t + stride of every sequence.
+void print_motion(const SequencesReader& reader, int stride) {
+  const SequencesHeader& h = reader.header();
+  std::vector<double> translation, rotation, ratio, flow_px, parallax_px;
+  for (const std::string& name : reader.names()) {
+    const std::vector<double> pose = reader.read_poses(name);
+    std::array<double, 9> K;
+    int64_t width = 0, height = 0;
+    reader.camera_of(name, &K, &width, &height);
+    const size_t T = pose.size() / 7;
+    std::vector<float> depth(static_cast<size_t>(width * height));
+    for (size_t t = 0; t + static_cast<size_t>(stride) < T; ++t) {
+      const FrameMotion m = relative_motion(&pose[7 * t], &pose[7 * (t + static_cast<size_t>(stride))]);
+      reader.read_depth_frame(name, t, depth.data());
+      const double z = median_valid_depth(depth, h.far_m);
+      translation.push_back(m.translation_m);
+      rotation.push_back(m.rotation_rad);
+      ratio.push_back(rotation_to_parallax(m, z));
+      flow_px.push_back(K[0] * m.rotation_rad);
+      parallax_px.push_back(K[0] * m.translation_m / z);
+    }
+  }
+  std::printf("  motion between frames t and t + %d (%.2f s), %zu pairs:      p10    median       p90\n", stride,
+              stride * h.dt_s, translation.size());
+  auto row = [](const char* what, const std::vector<double>& v) {
+    const Percentiles p = percentiles(v);
+    std::printf("    %-44s %9.4f %9.4f %9.4f\n", what, p.p10, p.median, p.p90);
+  };
+  row("translation m", translation);
+  row("rotation rad", rotation);
+  row("rotation flow px (fx x angle)", flow_px);
+  row("parallax px (fx x |t| / median depth)", parallax_px);
+  row("rotation flow / parallax (KITTI ~0.3-1.4)", ratio);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app("Summarise a sequences HDF5 file written by collect.", "dataset_inspect");
   std::string path, only;
   bool full = false;
+  bool motion = false;
+  int motion_stride = 4;
   app.add_option("file", path, "sequences file")->required();
+  app.add_flag("--motion", motion,
+               "camera motion between frames t and t + --stride: translation, rotation, rotation flow / parallax "
+               "(median and p10-p90)");
+  app.add_option("--stride", motion_stride, "frames between the pair --motion measures (depth.stride)")->capture_default_str();
   app.add_option("--sequence", only, "show one sequence frame by frame (every 10th frame)");
   app.add_flag("--full", full, "read every array (checks the whole file; slower)");
   return run_cli(app, argc, argv, [&] {
@@ -26,6 +80,11 @@ int main(int argc, char** argv) {
     std::printf("  image %lld x %lld, dt %.3f s, far %.1f m, K = [%.2f 0 %.2f; 0 %.2f %.2f; 0 0 1]\n",
                 static_cast<long long>(h.image_width), static_cast<long long>(h.image_height), h.dt_s, h.far_m,
                 h.camera_K[0], h.camera_K[2], h.camera_K[4], h.camera_K[5]);
+    if (motion) {
+      if (motion_stride < 1) throw InputError("--motion: the stride must be >= 1, found " + std::to_string(motion_stride));
+      print_motion(reader, motion_stride);
+      return;
+    }
     if (!only.empty()) {
       Sequence s = reader.read(only);
       std::printf("%s: world %s, seed %llu, %zu frames, ended by %s\n", s.name.c_str(), s.world.c_str(),

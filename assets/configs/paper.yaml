@@ -8,12 +8,14 @@ collect:
   block_sequences: 16
   deflate_level: 1
   speed_scale: 3.0
-  yaw_scale: 2.0
-  lateral_m_s: 0.15
+  yaw_scale: 0.4
+  lateral_m_s: 0.3
   forward_mean: 0.3
   ou_theta: 0.5
   ou_sigma: 0.6
-  avoid_clearance_m: 1.3
+  avoid_clearance_m: 1.0
+  avoid_escape_m_s: 0.3
+  avoid_slide_m_s: 0.3
 depth:
   layers: 18
   width: 160

@@ -8,12 +8,14 @@ collect:
   block_sequences: 16      # sequences per resumable block file
   deflate_level: 1         # HDF5 deflate (0..9); 1 is fast and about 5x smaller than raw
   speed_scale: 3.0         # random flight up to 3 x 0.22 m/s: enough parallax for self-supervised depth
-  yaw_scale: 2.0           # yaw rate up to 2 x 0.25 rad/s
-  lateral_m_s: 0.15        # sideways speed up to this
+  yaw_scale: 0.4           # yaw rate up to 0.4 x 0.25 rad/s: rotation flow below the parallax (README, collect)
+  lateral_m_s: 0.3         # sideways speed up to this
   forward_mean: 0.3        # OU mean of the normalised forward command
   ou_theta: 0.5            # 1/s, mean reversion of the OU process
   ou_sigma: 0.6            # per sqrt(s)
-  avoid_clearance_m: 1.3   # turn away below this clearance (0: pure random flight)
+  avoid_clearance_m: 1.0   # brake and slide along the obstacle below this clearance (0: pure random flight)
+  avoid_escape_m_s: 0.3    # the reflex's speed away from the obstacle at the crash clearance
+  avoid_slide_m_s: 0.3     # and along it, at least (sideways motion: parallax)
 depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
   layers: 18               # ResNet18 encoder (50 for ResNet50)
   width: 160               # network input = the camera's frames

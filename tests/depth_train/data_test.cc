@@ -7,6 +7,7 @@
 
 #include "../cli_runner.h"
 #include "../input_error.h"
+#include "../motion_sequences.h"
 #include "core/error.h"
 #include "core/sequences_io.h"
 #include "depth_train/depth_model.h"
@@ -42,14 +43,22 @@ TEST(FrameStore, ReadsTheKittiLayoutThatDatasetExportWrites) {
   auto h5 = open_frame_store(collected());
   ASSERT_EQ(kitti->sequences().size(), 3u);
   int val = 0;
-  for (const auto& s : kitti->sequences()) {
+  for (size_t i = 0; i < kitti->sequences().size(); ++i) {
+    const StoredSequence& s = kitti->sequences()[i];
     EXPECT_EQ(s.frames, 14);
     EXPECT_EQ(s.width, 160);
-    EXPECT_DOUBLE_EQ(s.K[0], 80.0);
-    EXPECT_DOUBLE_EQ(s.K[5], 64.0);
+    // Read back, the intrinsics are the sequences file's, so both give the same warp.
+    for (size_t k = 0; k < 9; ++k) EXPECT_NEAR(s.K[k], h5->sequences()[i].K[k], 1e-6) << "K[" << k << "]";
     EXPECT_FALSE(s.has_depth);
     val += s.split == "val";
   }
+  // cam.txt holds SC-SfMLearner's convention (pixel j at u = j): the principal point half a pixel lower.
+  std::ifstream cam(dir + "/seq_000000/cam.txt");
+  std::array<double, 9> K{};
+  for (double& k : K) cam >> k;
+  EXPECT_NEAR(K[0], 80.0, 1e-6);
+  EXPECT_NEAR(K[2], 79.5, 1e-6);
+  EXPECT_NEAR(K[5], 63.5, 1e-6);
   EXPECT_GE(val, 1);
   // The JPEG frames are the HDF5 frames up to compression.
   std::vector<uint8_t> a(160 * 128 * 3), b(160 * 128 * 3);
@@ -147,4 +156,34 @@ TEST(DepthModel, MetricDepthIsScaleOverDisparityAndIndependentOfTheBatch) {
   torch::Tensor x = torch::from_blob(frames.data(), {1, 128, 160, 3}, torch::kByte).permute({0, 3, 1, 2}).contiguous();
   const float expected = 2.5f / disp->forward(normalize_images(x))[0][0][0][10][20].item<float>();
   EXPECT_NEAR(batch[10 * 160 + 20], expected, 1e-4 * expected);
+}
+
+TEST(SnippetDataset, SelectionDropsStaticAndFastTurningSnippetsAndKeepsTranslatingOnes) {
+  const std::string path = fresh_dir("snippet_selection") + "/known.h5";
+  // 12 frames, stride 4: 4 snippets a sequence. At rest; turning 0.1 rad a frame (0.4 between snippet
+  // frames) while translating; translating 0.1 m a frame and turning 0.01 rad (0.04).
+  write_known_motion(path, {{0.0, 0.0}, {0.1, 0.1}, {0.1, 0.01}}, 12);
+  const SnippetDataset data({path}, 4, 32, 32, 0.0, 1, SnippetSelection{0.05, 0.1});
+  EXPECT_EQ(data.dropped_static(), 4);
+  EXPECT_EQ(data.dropped_rotation(), 4);
+  ASSERT_EQ(data.train().size(), 4u);
+  for (const SnippetRef& r : data.train()) EXPECT_EQ(r.sequence, 2);
+  // With the selection off every snippet is kept.
+  EXPECT_EQ(SnippetDataset({path}, 4, 32, 32, 0.0, 1).train().size(), 12u);
+}
+
+TEST(SnippetDataset, TruePoseVectorsOfKnownMotionsInPoseNetsParametrisation) {
+  auto pose = [](double x, double y, double yaw) { return std::array<double, 7>{x, y, 2, std::cos(yaw / 2), 0, 0, std::sin(yaw / 2)}; };
+  auto near = [](const std::array<double, 6>& got, const std::array<double, 6>& want) {
+    for (size_t i = 0; i < 6; ++i) EXPECT_NEAR(got[i], want[i], 1e-9) << "component " << i;
+  };
+  const auto start = pose(1, 1, 0);
+  // Forward 0.5 m along body x = camera z: a target point is 0.5 m closer in the reference.
+  near(camera_pose_vector(start.data(), pose(1.5, 1, 0).data(), false), {0, 0, -0.5, 0, 0, 0});
+  // 0.2 m to the left (body +y = camera -x): points shift right in the reference; the flip mirrors x.
+  near(camera_pose_vector(start.data(), pose(1, 1.2, 0).data(), false), {0.2, 0, 0, 0, 0, 0});
+  near(camera_pose_vector(start.data(), pose(1, 1.2, 0).data(), true), {-0.2, 0, 0, 0, 0, 0});
+  // Turning left by 0.1 rad (about body z = camera -y): R = Ry(0.1), a point ahead moves to the right.
+  near(camera_pose_vector(start.data(), pose(1, 1, 0.1).data(), false), {0, 0, 0, 0, 0.1, 0});
+  near(camera_pose_vector(start.data(), pose(1, 1, 0.1).data(), true), {0, 0, 0, 0, -0.1, 0});
 }

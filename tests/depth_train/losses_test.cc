@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "depth_train/depth_networks.h"
+#include "depth_train/snippet_objective.h"
 
 using namespace dcuprl;
 
@@ -45,6 +46,18 @@ TEST(Smoothness, ZeroForConstantDepthAndHandComputedForARamp) {
   torch::Tensor edged = torch::zeros({1, 3, 2, 3});
   edged.slice(3, 1).fill_(1.0);
   EXPECT_NEAR(smoothness_loss(depth, edged).item<float>(), 0.5 * (std::exp(-1.0) + 1.0) / 2, 1e-6);
+}
+
+TEST(Smoothness, TheSnippetSumsTargetAndBothReferencesLikeTheReference) {
+  // SC-SfMLearner's compute_smooth_loss: target ramp 0.5 (above) + a flat reference 0 + a steeper one.
+  const torch::Tensor image = torch::zeros({1, 3, 2, 3});
+  const torch::Tensor ramp = torch::tensor({1.0f, 2.0f, 3.0f, 1.0f, 2.0f, 3.0f}).view({1, 1, 2, 3});
+  const torch::Tensor flat = torch::full({1, 1, 2, 3}, 4.0f);
+  const torch::Tensor steep = torch::tensor({1.0f, 1.0f, 4.0f, 1.0f, 1.0f, 4.0f}).view({1, 1, 2, 3});
+  // steep: mean 2, normalised [0.5 0.5 2]: x-gradients 0 and 1.5, mean 0.75.
+  const SnippetLoss loss = snippet_loss(image, {image, image}, {ramp}, {{flat}, {steep}}, {torch::zeros({1, 6}), torch::zeros({1, 6})},
+                                        {torch::zeros({1, 6}), torch::zeros({1, 6})}, intrinsics(2, 1.5, 1), LossWeights{});
+  EXPECT_NEAR(loss.smoothness.item<float>(), 0.5 + 0.0 + 0.75, 1e-5);
 }
 
 TEST(Supervision, LogDepthL1IgnoresFarAndNonFiniteLabels) {
@@ -104,4 +117,37 @@ TEST(Networks, ShapesAndDisparityRange) {
   EXPECT_TRUE(disp->named_parameters().contains("encoder.encoder.layer2.0.downsample.0.weight"));
   EXPECT_TRUE(pose->named_parameters().contains("encoder.encoder.conv1.weight"));
   EXPECT_EQ(pose->named_parameters()["encoder.encoder.conv1.weight"].size(1), 6);
+}
+
+TEST(PoseWarmStart, TheTruePosesDriveTheWarpAndPoseNetRegressesThem) {
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(3);
+  DispResNet disp(18, 1);
+  PoseResNet pose;
+  disp->eval();
+  pose->eval();
+  const torch::Tensor tgt = normalize_images(torch::randint(0, 256, {1, 3, 64, 64}, torch::kByte));
+  const std::vector<torch::Tensor> refs = {normalize_images(torch::randint(0, 256, {1, 3, 64, 64}, torch::kByte)),
+                                           normalize_images(torch::randint(0, 256, {1, 3, 64, 64}, torch::kByte))};
+  const torch::Tensor K = intrinsics(32, 32, 32);
+  const torch::Tensor truth = torch::tensor({0.02f, 0.0f, -0.03f, 0.0f, 0.05f, 0.0f}).view({1, 1, 6}).expand({2, 1, 6});
+  LossWeights w;
+  w.pose_supervision = 1.0;
+  const SnippetLoss warm = snippet_objective(disp, pose, tgt, refs, K, w, {}, 100.0, truth, -truth);
+  // The photometric term is the one of the true poses...
+  std::vector<std::vector<torch::Tensor>> ref_depths;
+  for (const auto& r : refs) ref_depths.push_back({1.0 / disp->forward(r)[0]});
+  const SnippetLoss by_hand = snippet_loss(tgt, refs, {1.0 / disp->forward(tgt)[0]}, ref_depths, {truth[0], truth[1]},
+                                           {-truth[0], -truth[1]}, K, LossWeights{});
+  EXPECT_NEAR(warm.photometric.item<float>(), by_hand.photometric.item<float>(), 1e-6);
+  // ...and the pose term the mean L1 of PoseNet's outputs against them, both directions of both pairs.
+  double l1 = 0;
+  for (int r = 0; r < 2; ++r) {
+    l1 += (pose->forward(tgt, refs[static_cast<size_t>(r)]) - truth[r]).abs().mean().item<double>();
+    l1 += (pose->forward(refs[static_cast<size_t>(r)], tgt) + truth[r]).abs().mean().item<double>();
+  }
+  EXPECT_NEAR(warm.pose.item<float>(), l1 / 4, 1e-6);
+  EXPECT_NEAR(warm.total.item<float>(), (warm.photometric + 0.1 * warm.smoothness + 0.5 * warm.geometry + warm.pose).item<float>(), 1e-5);
+  // Without the warm start the same call is the paper's objective: no pose term.
+  EXPECT_EQ(snippet_objective(disp, pose, tgt, refs, K, LossWeights{}, {}, 100.0, truth, -truth).pose.item<float>(), 0.0f);
 }

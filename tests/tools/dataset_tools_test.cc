@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "../cli_runner.h"
+#include "../motion_sequences.h"
 #include "core/h5.h"
 #include "core/sequences_io.h"
 
@@ -32,6 +33,27 @@ TEST(DatasetTools, InspectSummarisesACollectedFile) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("2 sequences, 12 frames"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("world stage1"), std::string::npos) << r.output;
+}
+
+TEST(DatasetTools, InspectMotionMeasuresAKnownTranslationAndRotation) {
+  const std::string path = fresh_dir("inspect_motion") + "/known.h5";
+  // 0.1 m and 0.02 rad a frame at a constant 2 m depth, fx = 16: at stride 4, 0.4 m and 0.08 rad; the
+  // rotation moves the image 1.28 px, the translation 3.2 px at the median depth: ratio 0.4.
+  write_known_motion(path, {{0.1, 0.02}, {0.1, 0.02}}, 10);
+  CommandResult r = run_tool("dataset_inspect", path + " --motion --stride 4");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("t + 4 (0.80 s), 12 pairs"), std::string::npos) << r.output;
+  auto row = [&](const std::string& label) {
+    const size_t at = r.output.find(label);
+    EXPECT_NE(at, std::string::npos) << r.output;
+    return at == std::string::npos ? std::string() : r.output.substr(at, r.output.find('\n', at) - at);
+  };
+  EXPECT_NE(row("translation m").find("0.4000    0.4000    0.4000"), std::string::npos) << r.output;
+  EXPECT_NE(row("rotation rad").find("0.0800    0.0800    0.0800"), std::string::npos) << r.output;
+  EXPECT_NE(row("rotation flow px").find("1.2800    1.2800    1.2800"), std::string::npos) << r.output;
+  EXPECT_NE(row("parallax px").find("3.2000    3.2000    3.2000"), std::string::npos) << r.output;
+  EXPECT_NE(row("rotation flow / parallax").find("0.4000    0.4000    0.4000"), std::string::npos) << r.output;
+  EXPECT_EQ(run_tool("dataset_inspect", path + " --motion --stride 0").exit_code, 2);
 }
 
 TEST(DatasetTools, InspectRejectsOtherFormatsVersionsAndTruncatedFiles) {
@@ -87,7 +109,8 @@ TEST(DatasetTools, ExportWritesFramesDepthInMillimetresAndKittiLayout) {
   double k[9];
   for (double& v : k) cam >> v;
   EXPECT_DOUBLE_EQ(k[0], 80.0);
-  EXPECT_DOUBLE_EQ(k[5], 64.0);
+  EXPECT_DOUBLE_EQ(k[2], 79.5);  // SC-SfMLearner's convention: pixel j at u = j (ours: j + 0.5)
+  EXPECT_DOUBLE_EQ(k[5], 63.5);
   std::ifstream train(dir + "/kitti/train.txt"), val(dir + "/kitti/val.txt");
   std::string a, b;
   train >> a;
