@@ -18,7 +18,7 @@ gtest_discover_tests(collect_tests DISCOVERY_TIMEOUT 60)
 add_executable(collect_cli_tests collect/collect_cli_test.cc tools/dataset_tools_test.cc cli_runner.cc)
 target_link_libraries(collect_cli_tests PRIVATE dcuprl_world GTest::gtest_main opencv_core opencv_imgcodecs)
 target_compile_definitions(collect_cli_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
-  DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
+  DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp" DCUPRL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(collect_cli_tests collect dataset_inspect dataset_export dataset_merge world_check)
 gtest_discover_tests(collect_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 

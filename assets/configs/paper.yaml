@@ -28,12 +28,17 @@ depth:
   log_every: 50
   augment: true
   scale: gt_median
+  select: {min_translation_m: 0.05, max_rotation_rad: 0.1}  # static and fast-turning snippets dropped
   pretrain:
     iterations: 200000     # 200 epochs of 1000 iterations (SC-SfMLearner's schedule)
     learning_rate: 1.0e-4
+    supervision: 0         # the paper's objective: no depth labels
+    pose_warmup: 0         # and no pose labels
   finetune:
     iterations: 50000
     learning_rate: 1.0e-4
+    supervision: 0
+    pose_warmup: 0
 rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); env 1 of the paper
   steps: 100000            # env 1: 100,000 steps (env 2: ~300,000 with replay 140,000)
   replay_capacity: 35000

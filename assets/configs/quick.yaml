@@ -28,14 +28,20 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
   log_every: 10
   augment: true            # flip + scale-crop, intrinsics adjusted
   scale: gt_median         # finetune's metric scale: gt_median | none | fixed
+  select:                  # snippet selection by the stored poses (0: off)
+    min_translation_m: 0.05  # both pairs translate at least this (a static-frame filter)
+    max_rotation_rad: 0.1    # and rotate at most this
+  pose_warmup_translation_scale: 0.1  # the warm start's translations in 10 m units (the network's initial scale)
   pretrain:
     iterations: 300        # quick: far below the paper's scale (200,000)
     learning_rate: 1.0e-4
-    supervision: 1.0       # + ground-truth log-depth L1 (not in the paper; see README, depth_train)
+    supervision: 0         # no depth labels (the paper's objective)
+    pose_warmup: 150       # true poses drive the warp for 150 iterations, then PoseNet's (README, depth_train)
   finetune:
     iterations: 300
     learning_rate: 1.0e-4
-    supervision: 1.0
+    supervision: 0
+    pose_warmup: 300       # throughout: PoseNet's own poses do not hold the depth yet at this budget
 rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: reduced counts, same algorithm
   steps: 600               # paper: 100,000 (quick trains 4 methods x 2 worlds: a pipeline check, not learning)
   replay_capacity: 10000   # paper: 35,000

@@ -176,4 +176,8 @@ TEST(CollectCli, HelpAndPrintConfig) {
   EXPECT_EQ(cfg.exit_code, 0) << cfg.output;
   EXPECT_NE(cfg.output.find("speed_scale: 2.5"), std::string::npos) << cfg.output;
   EXPECT_NE(cfg.output.find("block_sequences: 16"), std::string::npos) << cfg.output;
+  // A profile's `threads` key and the --threads flag together (the flag wins; the key is still known).
+  CommandResult both = run_tool("collect", "--world stage1 --print-config --threads 1 --config " +
+                                               std::string(DCUPRL_SOURCE_DIR) + "/assets/configs/quick.yaml");
+  EXPECT_EQ(both.exit_code, 0) << both.output;
 }
