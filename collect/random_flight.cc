@@ -40,10 +40,11 @@ BodyVelocity RandomFlight::next(const World& world, const EnvState& state) {
                    spec_.yaw_scale * v.max_yaw_rate_rad_s * yaw_};
   const double crash = world.spec().reward.crash_clearance_m;
   if (spec_.avoid_clearance_m > crash && state.clearance_m < spec_.avoid_clearance_m) {
-    // Brake and strafe: the velocity toward the nearest obstacle is replaced by one away from it, and the
-    // heading turns away no faster than the flight's own yaw limit (a spin would leave nothing to learn from).
-    // Direction to the obstacles from the clearance's slope over +-25 cm: in a corner or a passage it points
-    // between both sides, where the nearest point alone would flip from one to the other every step.
+    // Brake, push away and slide along: the velocity toward the obstacles is replaced by one away from them,
+    // the motion along them kept at least avoid_slide_m_s, and the heading turns away no faster than the
+    // flight's own yaw limit (a spin would leave nothing to learn from). The direction to the obstacles is
+    // the clearance's slope over +-25 cm: in a corner or a passage it points between both sides, where the
+    // nearest point alone flips from one to the other every step.
     const double x = state.vehicle.x, y = state.vehicle.y, z = state.vehicle.z, h = 0.25;
     const double gx = world.clearance({x + h, y, z}).clearance_m - world.clearance({x - h, y, z}).clearance_m;
     const double gy = world.clearance({x, y + h, z}).clearance_m - world.clearance({x, y - h, z}).clearance_m;
@@ -53,8 +54,8 @@ BodyVelocity RandomFlight::next(const World& world, const EnvState& state) {
       const double nx = ahead / norm, ny = left / norm;  // unit vector to the obstacle, body frame
       const double urgency = std::clamp((spec_.avoid_clearance_m - state.clearance_m) / (spec_.avoid_clearance_m - crash),
                                         0.0, 1.0);
-      // Slide along the obstacle (sideways motion: the most parallax) in the direction already under way.
-      const double tx = -ny, ty = nx;  // tangent, to the obstacle's right... or left, by the sign below
+      // Slide (sideways motion: the most parallax) in the direction already under way along the tangent.
+      const double tx = -ny, ty = nx;
       const double along = out.forward_m_s * tx + out.lateral_m_s * ty;
       const double side = along != 0 ? (along > 0 ? 1.0 : -1.0) : (yaw_ >= 0 ? 1.0 : -1.0);
       const double toward = std::max(0.0, out.forward_m_s * nx + out.lateral_m_s * ny);

@@ -64,4 +64,6 @@ add_dependencies(evaluate_tests collect dataset_inspect depth_train rl_train eva
 dcuprl_link_tcmalloc(evaluate_tests)
 # One process runs the smoke pipeline for all its tests (gtest_discover_tests would run it per test).
 add_test(NAME evaluate_tests COMMAND evaluate_tests)
-set_tests_properties(evaluate_tests PROPERTIES TIMEOUT ${DCUPRL_LEARNING_TEST_TIMEOUT} RESOURCE_LOCK torch_cores)
+# The smoke pipeline took 157 s on one machine and about 2.5 times that on a slower one (2026-12-15).
+math(EXPR DCUPRL_PIPELINE_TEST_TIMEOUT "${DCUPRL_LEARNING_TEST_TIMEOUT} * 2")
+set_tests_properties(evaluate_tests PROPERTIES TIMEOUT ${DCUPRL_PIPELINE_TEST_TIMEOUT} RESOURCE_LOCK torch_cores)

@@ -52,6 +52,7 @@ common=(--config "$config" --registry "$registry")
 echo "== collect: stage1 random-flight sequences ($profile profile) =="
 "$bin/collect" "${common[@]}" --world stage1 --seed "$seed" --out "$out/sequences.h5" --resume
 "$bin/dataset_inspect" "$out/sequences.h5" --full
+"$bin/dataset_inspect" "$out/sequences.h5" --motion --stride 4  # learnable by self-supervised depth? (README)
 echo "== collect: pretraining set over $pre_worlds, held-out stage1 set =="
 "$bin/collect" "${common[@]}" --world "$pre_worlds" --seed "$seed" --sequences "$pre_n" --length "$pre_len" \
   --out "$out/pretrain_sequences.h5" --resume
