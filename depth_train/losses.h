@@ -18,8 +18,9 @@ struct LossWeights {
   // Not in SC-SfMLearner: a ground-truth term for a warm start where labels exist (the simulator renders
   // them). 0 keeps the paper's purely self-supervised objective.
   double supervision = 0.0;
-  // Not in SC-SfMLearner either: L1 of PoseNet's output against the true relative poses, for a declared pose
-  // warm start (depth.<stage>.pose_warmup); 0 keeps the paper's objective.
+  // Not in SC-SfMLearner either: the declared pose warm start (depth.<stage>.pose_warmup). Above 0,
+  // snippet_objective warps with the true relative poses and adds this weight x PoseNet's L1 against them;
+  // 0 keeps the paper's objective.
   double pose_supervision = 0.0;
 };
 
