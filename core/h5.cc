@@ -1,6 +1,8 @@
 #include "core/h5.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 
@@ -136,32 +138,65 @@ void write_attr(hid_t obj, const std::string& name, const std::vector<double>& v
   check(H5Awrite(attr.id(), H5T_NATIVE_DOUBLE, values.data()), "cannot write attribute " + name);
 }
 
+namespace {
+
+// Elements in an attribute's dataspace: 1 for a scalar, the product of the extents for an array.
+hssize_t attr_points(hid_t attr) {
+  Handle space(H5Aget_space(attr), H5Sclose);
+  return H5Sget_simple_extent_npoints(space.id());
+}
+
+// A value may be stored as a scalar or as a one-element array (both are legal HDF5; h5py and MATLAB write
+// either); more or fewer elements are an error naming the attribute.
+void expect_one_value(hid_t attr, const std::string& name, const std::string& context) {
+  const hssize_t n = attr_points(attr);
+  if (n != 1) throw InputError(context + ": attribute '" + name + "' holds " + std::to_string(n) + " values, expected one");
+}
+
+}  // namespace
+
 std::string read_attr_string(hid_t obj, const std::string& name, const std::string& context) {
   Handle attr = open_attr(obj, name, context);
   Handle type(H5Aget_type(attr.id()), H5Tclose);
   if (H5Tget_class(type.id()) != H5T_STRING) throw InputError(context + ": attribute '" + name + "' is not a string");
-  if (H5Tis_variable_str(type.id()) > 0) {
-    char* text = nullptr;
+  expect_one_value(attr.id(), name, context);
+  if (H5Tis_variable_str(type.id()) > 0) {  // h5py's default: variable length, UTF-8
     Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mem.id(), H5T_VARIABLE);
+    H5Tset_cset(mem.id(), H5Tget_cset(type.id()));  // HDF5 converts between character sets by refusing
+    char* text = nullptr;
     check(H5Aread(attr.id(), mem.id(), &text), context + ": cannot read attribute " + name);
     std::string out = text ? text : "";
     H5free_memory(text);
     return out;
   }
-  size_t size = H5Tget_size(type.id());
+  Handle mem(H5Tcopy(type.id()), H5Tclose);
+  const size_t size = H5Tget_size(type.id());
   std::string out(size, '\0');
-  check(H5Aread(attr.id(), type.id(), out.data()), context + ": cannot read attribute " + name);
-  out.resize(std::strlen(out.c_str()));
+  check(H5Aread(attr.id(), mem.id(), out.data()), context + ": cannot read attribute " + name);
+  out.resize(std::strlen(out.c_str()));  // null-terminated or null-padded
+  if (H5Tget_strpad(type.id()) == H5T_STR_SPACEPAD) out.erase(out.find_last_not_of(' ') + 1);
   return out;
 }
 
 int64_t read_attr_int(hid_t obj, const std::string& name, const std::string& context) {
   Handle attr = open_attr(obj, name, context);
   Handle type(H5Aget_type(attr.id()), H5Tclose);
-  if (H5Tget_class(type.id()) != H5T_INTEGER) throw InputError(context + ": attribute '" + name + "' is not an integer");
+  const H5T_class_t cls = H5Tget_class(type.id());
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT) throw InputError(context + ": attribute '" + name + "' is not an integer");
+  expect_one_value(attr.id(), name, context);
+  if (cls == H5T_FLOAT) {  // 3.0 is the integer 3; 2.5 is not an integer
+    double value = 0;
+    check(H5Aread(attr.id(), H5T_NATIVE_DOUBLE, &value), context + ": cannot read attribute " + name);
+    if (!(std::abs(value) < 9e15) || std::floor(value) != value) {
+      char text[64];
+      std::snprintf(text, sizeof(text), "%.17g", value);
+      throw InputError(context + ": attribute '" + name + "' is " + text + ", not an integer");
+    }
+    return static_cast<int64_t>(value);
+  }
   int64_t value = 0;
-  check(H5Aread(attr.id(), H5T_NATIVE_INT64, &value), context + ": cannot read attribute " + name);
+  check(H5Aread(attr.id(), H5T_NATIVE_INT64, &value), context + ": cannot read attribute " + name + " (out of range?)");
   return value;
 }
 
@@ -170,6 +205,7 @@ double read_attr_double(hid_t obj, const std::string& name, const std::string& c
   Handle type(H5Aget_type(attr.id()), H5Tclose);
   H5T_class_t cls = H5Tget_class(type.id());
   if (cls != H5T_FLOAT && cls != H5T_INTEGER) throw InputError(context + ": attribute '" + name + "' is not a number");
+  expect_one_value(attr.id(), name, context);
   double value = 0;
   check(H5Aread(attr.id(), H5T_NATIVE_DOUBLE, &value), context + ": cannot read attribute " + name);
   return value;
@@ -177,10 +213,12 @@ double read_attr_double(hid_t obj, const std::string& name, const std::string& c
 
 std::vector<double> read_attr_doubles(hid_t obj, const std::string& name, const std::string& context) {
   Handle attr = open_attr(obj, name, context);
-  Handle space(H5Aget_space(attr.id()), H5Sclose);
-  hssize_t n = H5Sget_simple_extent_npoints(space.id());
+  Handle type(H5Aget_type(attr.id()), H5Tclose);
+  H5T_class_t cls = H5Tget_class(type.id());
+  if (cls != H5T_FLOAT && cls != H5T_INTEGER) throw InputError(context + ": attribute '" + name + "' is not numeric");
+  const hssize_t n = attr_points(attr.id());
   std::vector<double> values(static_cast<size_t>(std::max<hssize_t>(0, n)));
-  check(H5Aread(attr.id(), H5T_NATIVE_DOUBLE, values.data()), context + ": cannot read attribute " + name);
+  if (!values.empty()) check(H5Aread(attr.id(), H5T_NATIVE_DOUBLE, values.data()), context + ": cannot read attribute " + name);
   return values;
 }
 
@@ -215,6 +253,27 @@ std::vector<hsize_t> dataset_dims(hid_t parent, const std::string& name, const s
   std::vector<hsize_t> dims(static_cast<size_t>(rank));
   H5Sget_simple_extent_dims(space.id(), dims.data(), nullptr);
   return dims;
+}
+
+void check_dataset(hid_t parent, const std::string& name, const std::vector<hsize_t>& dims, ElementKind kind,
+                   const std::string& context) {
+  const std::vector<hsize_t> found = dataset_dims(parent, name, context);
+  auto text = [](const std::vector<hsize_t>& d) {
+    std::string out;
+    for (hsize_t x : d) out += (out.empty() ? "" : "x") + std::to_string(x);
+    return out.empty() ? std::string("scalar") : out;
+  };
+  if (found != dims) throw InputError(context + "/" + name + ": shape " + text(found) + ", expected " + text(dims));
+  Handle ds(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
+  Handle type(H5Dget_type(ds.id()), H5Tclose);
+  const H5T_class_t cls = H5Tget_class(type.id());
+  const bool ok = kind == ElementKind::uint8
+                      ? cls == H5T_INTEGER && H5Tget_size(type.id()) == 1 && H5Tget_sign(type.id()) == H5T_SGN_NONE
+                      : cls == H5T_FLOAT;
+  if (!ok) {
+    throw InputError(context + "/" + name + ": element type is not " +
+                     (kind == ElementKind::uint8 ? "8-bit unsigned integer" : "floating point"));
+  }
 }
 
 template <class T>

@@ -65,7 +65,9 @@ void write_attr(hid_t obj, const std::string& name, const std::string& value);
 void write_attr(hid_t obj, const std::string& name, int64_t value);
 void write_attr(hid_t obj, const std::string& name, double value);
 void write_attr(hid_t obj, const std::string& name, const std::vector<double>& values);
-// Readers throw InputError "<context>: attribute <name> ..." when it is missing or of another type.
+// Readers throw InputError "<context>: attribute <name> ..." when it is missing or of another type. A value
+// may be a scalar or a one-element array; strings fixed or variable length, ASCII or UTF-8 (h5py's default);
+// integers of any width and sign, or integral floats; numbers of any integer or float type.
 std::string read_attr_string(hid_t obj, const std::string& name, const std::string& context);
 int64_t read_attr_int(hid_t obj, const std::string& name, const std::string& context);
 double read_attr_double(hid_t obj, const std::string& name, const std::string& context);
@@ -87,6 +89,12 @@ void write_dataset(hid_t parent, const std::string& name, const T* data, const s
                    const WriteOptions& options, const std::string& context);
 
 std::vector<hsize_t> dataset_dims(hid_t parent, const std::string& name, const std::string& context);
+
+// InputError "<context>/<name>: shape ..., expected ..." or "... element type is not ..." unless the dataset
+// has exactly these dimensions and elements of this kind (checked before a read trusts a header's sizes).
+enum class ElementKind { uint8, floating };
+void check_dataset(hid_t parent, const std::string& name, const std::vector<hsize_t>& dims, ElementKind kind,
+                   const std::string& context);
 
 template <class T>
 std::vector<T> read_dataset(hid_t parent, const std::string& name, std::vector<hsize_t>* dims,

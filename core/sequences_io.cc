@@ -1,6 +1,7 @@
 #include "core/sequences_io.h"
 
 #include <cstdio>
+#include <utility>
 
 #include "core/error.h"
 #include "core/h5.h"
@@ -108,23 +109,36 @@ size_t SequencesReader::frames(const std::string& name) const {
   return dims[0];
 }
 
+// The arrays' real shapes and element types against the sequence's frame count and camera size, before a
+// caller's buffer (sized from the header) receives them.
+void SequencesReader::check_frames_array(int64_t group, const std::string& name, const char* field) const {
+  std::array<double, 9> K;
+  int64_t W = 0, H = 0;
+  camera_of(name, &K, &W, &H);
+  const hsize_t T = frames(name);
+  const bool rgb = std::string(field) == "rgb";
+  std::vector<hsize_t> dims = {T, static_cast<hsize_t>(H), static_cast<hsize_t>(W)};
+  if (rgb) dims.push_back(3);
+  h5::check_dataset(group, field, dims, rgb ? h5::ElementKind::uint8 : h5::ElementKind::floating, path() + ": " + name);
+}
+
 void SequencesReader::read_rgb_frame(const std::string& name, size_t t, uint8_t* rgb) const {
   h5::Handle g = h5::open_group(impl_->file.id(), name, path());
+  check_frames_array(g.id(), name, "rgb");
   h5::read_rows(g.id(), "rgb", t, 1, rgb, path() + ": " + name);
 }
 
 void SequencesReader::read_depth_frame(const std::string& name, size_t t, float* depth) const {
   h5::Handle g = h5::open_group(impl_->file.id(), name, path());
+  check_frames_array(g.id(), name, "depth");
   h5::read_rows(g.id(), "depth", t, 1, depth, path() + ": " + name);
 }
 
 std::vector<double> SequencesReader::read_poses(const std::string& name) const {
   const std::string context = path() + ": " + name;
   h5::Handle g = h5::open_group(impl_->file.id(), name, path());
-  std::vector<hsize_t> dims;
-  std::vector<double> pose = h5::read_dataset<double>(g.id(), "pose", &dims, context);
-  if (dims != std::vector<hsize_t>{frames(name), 7}) throw InputError(context + "/pose: expected shape [T,7] with T the frame count");
-  return pose;
+  h5::check_dataset(g.id(), "pose", {frames(name), 7}, h5::ElementKind::floating, context);
+  return h5::read_dataset<double>(g.id(), "pose", nullptr, context);
 }
 
 void SequencesReader::camera_of(const std::string& name, std::array<double, 9>* K, int64_t* width,
@@ -165,25 +179,17 @@ Sequence SequencesReader::read(const std::string& name) const {
     s.width = impl_->header.image_width;
     s.height = impl_->header.image_height;
   }
-  std::vector<hsize_t> dims;
-  s.clearance = h5::read_dataset<float>(g, "clearance", &dims, context);
-  const hsize_t T = s.clearance.size(), H = static_cast<hsize_t>(s.height), W = static_cast<hsize_t>(s.width);
-  auto expect = [&](const char* field, const std::vector<hsize_t>& got, const std::vector<hsize_t>& want) {
-    if (got != want) {
-      std::string g_s, w_s;
-      for (auto d : got) g_s += (g_s.empty() ? "" : "x") + std::to_string(d);
-      for (auto d : want) w_s += (w_s.empty() ? "" : "x") + std::to_string(d);
-      throw InputError(context + "/" + field + ": shape " + g_s + ", expected " + w_s);
-    }
-  };
-  s.rgb = h5::read_dataset<uint8_t>(g, "rgb", &dims, context);
-  expect("rgb", dims, {T, H, W, 3});
-  s.depth = h5::read_dataset<float>(g, "depth", &dims, context);
-  expect("depth", dims, {T, H, W});
-  s.pose = h5::read_dataset<double>(g, "pose", &dims, context);
-  expect("pose", dims, {T, 7});
-  s.action = h5::read_dataset<float>(g, "action", &dims, context);
-  expect("action", dims, {T, 2});
+  const hsize_t T = frames(name), H = static_cast<hsize_t>(s.height), W = static_cast<hsize_t>(s.width);
+  const std::pair<const char*, std::vector<hsize_t>> arrays[] = {
+      {"clearance", {T}}, {"rgb", {T, H, W, 3}}, {"depth", {T, H, W}}, {"pose", {T, 7}}, {"action", {T, 2}}};
+  for (const auto& [field, dims] : arrays) {
+    h5::check_dataset(g, field, dims, std::string(field) == "rgb" ? h5::ElementKind::uint8 : h5::ElementKind::floating, context);
+  }
+  s.clearance = h5::read_dataset<float>(g, "clearance", nullptr, context);
+  s.rgb = h5::read_dataset<uint8_t>(g, "rgb", nullptr, context);
+  s.depth = h5::read_dataset<float>(g, "depth", nullptr, context);
+  s.pose = h5::read_dataset<double>(g, "pose", nullptr, context);
+  s.action = h5::read_dataset<float>(g, "action", nullptr, context);
   return s;
 }
 

@@ -69,6 +69,7 @@ class SequencesReader {
   int64_t file_id() const;  // hid_t, for copy_from
 
  private:
+  void check_frames_array(int64_t group, const std::string& name, const char* field) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

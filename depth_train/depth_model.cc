@@ -4,6 +4,7 @@
 
 #include "core/sha256.h"
 #include "depth_train/model_file.h"
+#include "depth_train/network_input.h"
 #include "depth_train/torch_device.h"
 
 namespace dcuprl {
@@ -14,7 +15,7 @@ struct DepthModel::Impl {
   torch::Device device{torch::kCPU};
   int max_batch = 32;
   std::string sha256, path;
-  torch::Tensor input;  // [max_batch,H,W,3] uint8, reused by every predict() call
+  torch::Tensor input;  // [max_batch,h,w,3] uint8 at the frame size of the last predict() call, reused
 };
 
 DepthModel::DepthModel() : impl_(std::make_unique<Impl>()) {}
@@ -30,7 +31,6 @@ std::unique_ptr<DepthModel> DepthModel::load(const std::string& path, const std:
   m.disp->to(m.device);
   m.disp->eval();
   m.max_batch = std::max(1, max_batch);
-  m.input = torch::zeros({m.max_batch, m.meta.height, m.meta.width, 3}, torch::kByte);
   m.sha256 = sha256_file(path);
   m.path = path;
   return model;
@@ -43,21 +43,22 @@ const std::string& DepthModel::scale_kind() const { return impl_->meta.scale_kin
 const std::string& DepthModel::sha256() const { return impl_->sha256; }
 const std::string& DepthModel::path() const { return impl_->path; }
 
-void DepthModel::predict(const uint8_t* rgb, int64_t n, float* depth) const {
+void DepthModel::predict(const uint8_t* rgb, int64_t n, int frame_width, int frame_height, float* depth) const {
   Impl& m = *impl_;  // forward() is not const in LibTorch; inference changes no state
-  const int64_t H = m.meta.height, W = m.meta.width, B = m.max_batch;
+  const int64_t h = frame_height, w = frame_width, B = m.max_batch;
+  if (!m.input.defined() || m.input.size(1) != h || m.input.size(2) != w) m.input = torch::zeros({B, h, w, 3}, torch::kByte);
   torch::NoGradGuard no_grad;
   for (int64_t start = 0; start < n; start += B) {
     const int64_t count = std::min(B, n - start);
     // A fixed batch size (zero-padded): the same frame gives the same bits alone and in a batch.
-    const size_t frame_bytes = static_cast<size_t>(H * W * 3);
+    const size_t frame_bytes = static_cast<size_t>(h * w * 3);
     uint8_t* in = m.input.data_ptr<uint8_t>();
-    std::memcpy(in, rgb + start * H * W * 3, static_cast<size_t>(count) * frame_bytes);
+    std::memcpy(in, rgb + start * h * w * 3, static_cast<size_t>(count) * frame_bytes);
     std::memset(in + static_cast<size_t>(count) * frame_bytes, 0, static_cast<size_t>(B - count) * frame_bytes);
-    torch::Tensor x = normalize_images(m.input.to(m.device).permute({0, 3, 1, 2}).contiguous());
-    torch::Tensor disparity = m.disp->forward(x)[0];
+    const torch::Tensor x = resize_images(m.input.to(m.device).permute({0, 3, 1, 2}), m.meta.height, m.meta.width);
+    const torch::Tensor disparity = resize_disparity(m.disp->forward(normalize_images(x.contiguous()))[0], h, w);
     torch::Tensor metric = (m.meta.scale / disparity).slice(0, 0, count).to(torch::kCPU).contiguous();
-    std::memcpy(depth + start * H * W, metric.data_ptr<float>(), static_cast<size_t>(count * H * W) * sizeof(float));
+    std::memcpy(depth + start * h * w, metric.data_ptr<float>(), static_cast<size_t>(count * h * w) * sizeof(float));
   }
 }
 

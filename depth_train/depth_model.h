@@ -1,6 +1,7 @@
 // DepthModel: the inference API the agent and the evaluation call on every frame. Load a depth model file
-// once; predict() takes a batch of uint8 RGB frames and returns metric depth (the model's stored scale /
-// disparity). No gradients; batches of at most max_batch run at a fixed size, so a frame's result does not
+// once; predict() takes a batch of uint8 RGB frames of any size and returns metric depth (the model's
+// stored scale / disparity) at that size: frames are resized to the network's input and disparities back
+// (depth_train/network_input.h). No gradients; batches of at most max_batch run at a fixed size, so a frame's result does not
 // depend on what it is batched with. LibTorch stays out of this header.
 #pragma once
 #include <cstdint>
@@ -16,14 +17,14 @@ class DepthModel {
                                           int max_batch = 32);
   ~DepthModel();
 
-  int width() const;
+  int width() const;   // the network's input size
   int height() const;
   double scale() const;
   const std::string& scale_kind() const;
   const std::string& sha256() const;
   const std::string& path() const;
-  // rgb [n,H,W,3] -> depth [n,H,W] metres.
-  void predict(const uint8_t* rgb, int64_t n, float* depth) const;
+  // rgb [n,frame_height,frame_width,3] -> depth [n,frame_height,frame_width] metres.
+  void predict(const uint8_t* rgb, int64_t n, int frame_width, int frame_height, float* depth) const;
 
  private:
   DepthModel();

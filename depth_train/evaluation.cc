@@ -29,13 +29,13 @@ cv::Mat colorize(const float* depth, int w, int h) {
   return color;
 }
 
+size_t frame_pixels(const StoredSequence& s) { return static_cast<size_t>(s.width) * static_cast<size_t>(s.height); }
+
 }  // namespace
 
 EvalSummary run_eval(const EvalRequest& req) {
   auto model = DepthModel::load(req.model, req.device);
   auto store = open_frame_store(req.data);
-  const int W = model->width(), H = model->height();
-  const size_t pixels = static_cast<size_t>(W) * H;
   const double far = store->far_m();
   struct Cell {
     std::string predictor, split, scaling;
@@ -44,17 +44,13 @@ EvalSummary run_eval(const EvalRequest& req) {
   // The constant baseline predicts 1 m everywhere: median-scaled it becomes each image's median depth; with
   // the "metric" scale it uses the dataset's median depth (computed below, in a first pass over a sample).
   std::vector<double> gt_medians;
-  std::vector<int64_t> counts;
   for (const StoredSequence& s : store->sequences()) {
     if (!s.has_depth) throw InputError(req.data + ": " + s.name + ": no ground-truth depth to evaluate against");
-    if (s.width != W || s.height != H) {
-      throw InputError(req.data + ": " + s.name + ": frames are " + std::to_string(s.width) + " x " +
-                       std::to_string(s.height) + ", the model takes " + std::to_string(W) + " x " + std::to_string(H));
-    }
   }
-  std::vector<float> gt(pixels), pred(pixels * 32);
-  std::vector<uint8_t> rgb(pixels * 32 * 3);
+  std::vector<float> gt, pred;
+  std::vector<uint8_t> rgb;
   for (size_t i = 0; i < store->sequences().size(); ++i) {
+    gt.resize(frame_pixels(store->sequences()[i]));
     for (int64_t t = 0; t < store->sequences()[i].frames; t += std::max(1, req.every) * 10) {
       store->read_depth(i, t, gt.data());
       std::vector<double> v;
@@ -77,14 +73,20 @@ EvalSummary run_eval(const EvalRequest& req) {
   for (const auto& s : store->sequences()) total_frames += (s.frames + req.every - 1) / std::max(1, req.every);
   Progress progress("depth_train eval", static_cast<uint64_t>(total_frames), "frames");
   std::vector<cv::Mat> sample_rows;
-  const std::vector<float> ones(pixels, 1.0f);
   for (size_t i = 0; i < store->sequences().size(); ++i) {
+    const StoredSequence& seq = store->sequences()[i];
+    const int W = static_cast<int>(seq.width), H = static_cast<int>(seq.height);
+    const size_t pixels = frame_pixels(seq);  // the model predicts at the frame size (network_input.h)
+    const std::vector<float> ones(pixels, 1.0f);
+    gt.resize(pixels);
+    pred.resize(pixels * 32);
+    rgb.resize(pixels * 32 * 3);
     std::vector<int64_t> frames;
-    for (int64_t t = 0; t < store->sequences()[i].frames; t += std::max(1, req.every)) frames.push_back(t);
+    for (int64_t t = 0; t < seq.frames; t += std::max(1, req.every)) frames.push_back(t);
     for (size_t start = 0; start < frames.size(); start += 32) {
       const size_t n = std::min<size_t>(32, frames.size() - start);
       for (size_t k = 0; k < n; ++k) store->read_rgb(i, frames[start + k], rgb.data() + k * pixels * 3);
-      model->predict(rgb.data(), static_cast<int64_t>(n), pred.data());
+      model->predict(rgb.data(), static_cast<int64_t>(n), W, H, pred.data());
       for (size_t k = 0; k < n; ++k) {
         store->read_depth(i, frames[start + k], gt.data());
         const float* p = pred.data() + k * pixels;
@@ -100,7 +102,8 @@ EvalSummary run_eval(const EvalRequest& req) {
         for (size_t j = 0; j < obs_gt.size(); ++j) e += std::abs(int(obs_gt[j]) - int(obs_pred[j]));
         obs_error += e / static_cast<double>(obs_gt.size());
         ++summary.frames;
-        if (!req.samples_png.empty() && sample_rows.size() < 4 && frames[start + k] % 20 == 0) {
+        if (!req.samples_png.empty() && sample_rows.size() < 4 && frames[start + k] % 20 == 0 &&
+            (sample_rows.empty() || sample_rows.front().rows == H)) {
           cv::Mat rgb_mat(H, W, CV_8UC3, rgb.data() + k * pixels * 3), bgr, row;
           cv::cvtColor(rgb_mat, bgr, cv::COLOR_RGB2BGR);
           cv::hconcat(std::vector<cv::Mat>{bgr, colorize(gt.data(), W, H), colorize(p, W, H)}, row);
@@ -170,8 +173,6 @@ std::string format_eval_table(const EvalSummary& s) {
 void run_predict(const PredictRequest& req) {
   auto model = DepthModel::load(req.model, req.device);
   auto store = open_frame_store(req.data);
-  const int W = model->width(), H = model->height();
-  const size_t pixels = static_cast<size_t>(W) * H;
   if (fs::exists(req.out)) throw InputError(req.out + ": already exists; remove it first");
   PartialFile file(req.out);
   {
@@ -188,12 +189,12 @@ void run_predict(const PredictRequest& req) {
     Progress progress("depth_train predict", static_cast<uint64_t>(total), "frames");
     for (size_t i = 0; i < store->sequences().size(); ++i) {
       const StoredSequence& s = store->sequences()[i];
-      if (s.width != W || s.height != H) throw InputError(req.data + ": " + s.name + ": frames are not " +
-                                                          std::to_string(W) + " x " + std::to_string(H));
+      const int W = static_cast<int>(s.width), H = static_cast<int>(s.height);
+      const size_t pixels = frame_pixels(s);
       std::vector<uint8_t> rgb(pixels * 3 * static_cast<size_t>(s.frames));
       std::vector<float> depth(pixels * static_cast<size_t>(s.frames));
       for (int64_t t = 0; t < s.frames; ++t) store->read_rgb(i, t, rgb.data() + static_cast<size_t>(t) * pixels * 3);
-      model->predict(rgb.data(), s.frames, depth.data());
+      model->predict(rgb.data(), s.frames, W, H, depth.data());
       h5::Handle g = h5::create_group(out.id(), s.name, req.out);
       const hsize_t T = static_cast<hsize_t>(s.frames);
       h5::write_dataset(g.id(), "depth", depth.data(), {T, static_cast<hsize_t>(H), static_cast<hsize_t>(W)},

@@ -7,6 +7,7 @@
 
 #include "collect/camera.h"
 #include "core/error.h"
+#include "depth_train/network_input.h"
 
 namespace dcuprl {
 
@@ -23,11 +24,7 @@ SnippetDataset::SnippetDataset(const std::vector<std::string>& paths, int stride
     const auto& seqs = store.sequences();
     for (size_t i = 0; i < seqs.size(); ++i) {
       const StoredSequence& s = seqs[i];
-      if (s.width != width || s.height != height) {
-        throw InputError(store.path() + ": " + s.name + ": frames are " + std::to_string(s.width) + " x " +
-                         std::to_string(s.height) + ", the network input is " + std::to_string(width) + " x " +
-                         std::to_string(height) + " (depth.width / depth.height)");
-      }
+      if (s.width < 1 || s.height < 1) throw InputError(store.path() + ": " + s.name + ": no frame size");
       if (!(s.K[0] > 0 && s.K[4] > 0)) throw InputError(store.path() + ": " + s.name + ": camera intrinsics are missing or zero");
       const bool is_val = s.split.empty() ? split.uniform() < val_fraction : s.split == "val";
       if (is_val) val_sequences_.push_back({static_cast<int>(st), static_cast<int>(i)});
@@ -78,24 +75,28 @@ std::array<double, 6> camera_pose_vector(const double* a, const double* b, bool 
 SnippetBatch SnippetDataset::load(const std::vector<SnippetRef>& refs, bool augment, Rng& rng, bool with_depth,
                                   bool with_pose, double translation_scale) const {
   const int64_t B = static_cast<int64_t>(refs.size()), H = height_, W = width_;
-  torch::Tensor frames = torch::empty({3, B, H, W, 3}, torch::kByte);
+  torch::Tensor images = torch::empty({3, B, 3, H, W}, torch::kFloat);  // frames at the network's size, 0..1
   torch::Tensor depth = with_depth ? torch::empty({B, 1, H, W}, torch::kFloat) : torch::Tensor();
   torch::Tensor K = torch::empty({B, 3, 3}, torch::kFloat);
   std::vector<bool> flipped(static_cast<size_t>(B), false);
   for (int64_t b = 0; b < B; ++b) {
     const SnippetRef& r = refs[static_cast<size_t>(b)];
     const FrameStore& store = *stores_[static_cast<size_t>(r.store)];
+    const StoredSequence& seq = store.sequences()[static_cast<size_t>(r.sequence)];
     const int64_t ts[3] = {r.center, r.center - stride_, r.center + stride_};
-    for (int k = 0; k < 3; ++k) store.read_rgb(static_cast<size_t>(r.sequence), ts[k], frames[k][b].data_ptr<uint8_t>());
+    torch::Tensor frames = torch::empty({3, seq.height, seq.width, 3}, torch::kByte);
+    for (int k = 0; k < 3; ++k) store.read_rgb(static_cast<size_t>(r.sequence), ts[k], frames[k].data_ptr<uint8_t>());
+    images.select(1, b).copy_(resize_images(frames.permute({0, 3, 1, 2}), H, W));
     if (with_depth) {
-      const StoredSequence& seq = store.sequences()[static_cast<size_t>(r.sequence)];
       if (!seq.has_depth) throw InputError(store.path() + ": " + seq.name + ": no ground-truth depth (needed by depth.supervision > 0)");
-      store.read_depth(static_cast<size_t>(r.sequence), r.center, depth[b].data_ptr<float>());
+      torch::Tensor label = torch::empty({1, 1, seq.height, seq.width}, torch::kFloat);
+      store.read_depth(static_cast<size_t>(r.sequence), r.center, label.data_ptr<float>());
+      // Nearest: a label is a depth some pixel has, never a blend of a near and a far one.
+      depth[b].copy_(F::interpolate(label, F::InterpolateFuncOptions().size(std::vector<int64_t>{H, W}).mode(torch::kNearest))[0]);
     }
-    const auto& Kd = store.sequences()[static_cast<size_t>(r.sequence)].K;
+    const std::array<double, 9> Kd = resized_intrinsics(seq.K, seq.width, seq.height, W, H);
     for (int i = 0; i < 9; ++i) K[b][i / 3][i % 3] = static_cast<float>(Kd[static_cast<size_t>(i)]);
   }
-  torch::Tensor images = frames.permute({0, 1, 4, 2, 3}).to(torch::kFloat) / 255.0;  // [3,B,3,H,W]
   if (augment) {
     for (int64_t b = 0; b < B; ++b) {
       torch::Tensor snippet = images.select(1, b);  // [3 frames, 3, H, W]

@@ -1,6 +1,6 @@
 // Training snippets (t - s, t, t + s) from one or more frame stores, a seeded train/val split by sequence,
 // and batches with SC-SfMLearner's augmentation (horizontal flip, random scale-crop, intrinsics adjusted).
-// Every frame must have the network's input size: a mismatch is an InputError naming file and sequence.
+// Frames are resized to the network's input size, the intrinsics with them (network_input.h).
 // Where a source stores poses, snippets are selected by their motion (core/motion.h: static and fast-turning
 // snippets dropped, counted per reason); sources without poses keep every snippet.
 #pragma once

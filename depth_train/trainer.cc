@@ -23,6 +23,7 @@
 #include "depth_train/depth_metrics.h"
 #include "depth_train/losses.h"
 #include "depth_train/model_file.h"
+#include "depth_train/network_input.h"
 #include "depth_train/snippet_dataset.h"
 #include "depth_train/snippet_objective.h"
 #include "depth_train/torch_device.h"
@@ -87,7 +88,6 @@ struct Networks {
 double calibrate(const SnippetDataset& data, DispResNet& disp, int max_frames, const TrainSettings& s,
                  const torch::Device& device) {
   std::vector<std::vector<float>> gt, pred;
-  const size_t pixels = static_cast<size_t>(s.width) * s.height;
   std::vector<std::pair<int, int>> seqs;
   for (size_t st = 0; st < data.stores().size(); ++st) {
     for (size_t i = 0; i < data.stores()[st]->sequences().size(); ++i) {
@@ -100,17 +100,21 @@ double calibrate(const SnippetDataset& data, DispResNet& disp, int max_frames, c
   const int64_t every = std::max<int64_t>(1, total / std::max(1, max_frames));
   torch::NoGradGuard no_grad;
   disp->eval();
-  std::vector<uint8_t> rgb(pixels * 3);
   int64_t k = 0;
   for (auto [st, i] : seqs) {
     const FrameStore& store = *data.stores()[static_cast<size_t>(st)];
-    for (int64_t t = 0; t < store.sequences()[static_cast<size_t>(i)].frames; ++t, ++k) {
+    const StoredSequence& seq = store.sequences()[static_cast<size_t>(i)];
+    const size_t pixels = static_cast<size_t>(seq.width * seq.height);
+    std::vector<uint8_t> rgb(pixels * 3);
+    for (int64_t t = 0; t < seq.frames; ++t, ++k) {
       if (k % every) continue;
       store.read_rgb(static_cast<size_t>(i), t, rgb.data());
       std::vector<float> depth(pixels);
       store.read_depth(static_cast<size_t>(i), t, depth.data());
-      torch::Tensor x = torch::from_blob(rgb.data(), {1, s.height, s.width, 3}, torch::kByte).permute({0, 3, 1, 2});
-      torch::Tensor d = (1.0 / disp->forward(normalize_images(x.contiguous().to(device)))[0]).to(torch::kCPU).contiguous();
+      // At the frame's size, as DepthModel predicts (network_input.h).
+      const torch::Tensor x = torch::from_blob(rgb.data(), {1, seq.height, seq.width, 3}, torch::kByte).permute({0, 3, 1, 2});
+      const torch::Tensor in = normalize_images(resize_images(x, s.height, s.width).contiguous().to(device));
+      const torch::Tensor d = (1.0 / resize_disparity(disp->forward(in)[0], seq.height, seq.width)).to(torch::kCPU).contiguous();
       pred.emplace_back(d.data_ptr<float>(), d.data_ptr<float>() + pixels);
       gt.push_back(std::move(depth));
     }

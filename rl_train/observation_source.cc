@@ -30,15 +30,10 @@ void ObservationSource::observe(const VectorEnv& env, const std::vector<int>& en
   const size_t pixels = static_cast<size_t>(W) * static_cast<size_t>(H);
   const double far_m = cam.far_m;
   if (kind_ == FrameKind::predicted_depth) {
-    if (model_->width() != W || model_->height() != H) {
-      throw InputError(model_->path() + ": the depth model takes " + std::to_string(model_->width()) + " x " +
-                       std::to_string(model_->height()) + " frames, the world's camera gives " + std::to_string(W) + " x " +
-                       std::to_string(H));
-    }
     rgb_.resize(envs.size() * pixels * 3);
     depth_.resize(envs.size() * pixels);
     for (size_t k = 0; k < envs.size(); ++k) std::memcpy(rgb_.data() + k * pixels * 3, env.rgb(envs[k]), pixels * 3);
-    model_->predict(rgb_.data(), static_cast<int64_t>(envs.size()), depth_.data());
+    model_->predict(rgb_.data(), static_cast<int64_t>(envs.size()), W, H, depth_.data());
   }
   for (size_t k = 0; k < envs.size(); ++k) {
     uint8_t* dst = out + k * frame_bytes();

@@ -18,8 +18,8 @@ collect:
   avoid_slide_m_s: 0.3     # and along it, at least (sideways motion: parallax)
 depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
   layers: 18               # ResNet18 encoder (50 for ResNet50)
-  width: 160               # network input = the camera's frames
-  height: 128
+  width: 96                # network input: the 160 x 128 frames resized (README, depth_train): learns within
+  height: 64               # quick's 600 iterations where 160 x 128 does not, and 2.3 x faster
   batch_size: 4
   stride: 4                # snippets (t-4, t, t+4): usable parallax
   scales: 1                # loss at full resolution only, like the released scripts
@@ -36,7 +36,8 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
     iterations: 300        # quick: far below the paper's scale (200,000)
     learning_rate: 1.0e-4
     supervision: 0         # no depth labels (the paper's objective)
-    pose_warmup: 150       # true poses drive the warp for 150 iterations, then PoseNet's (README, depth_train)
+    pose_warmup: 300       # throughout: the true poses drive the warp, PoseNet regresses them (README, depth_train;
+                           # handed to PoseNet after 150, the depth fell back to the constant's level)
   finetune:
     iterations: 300
     learning_rate: 1.0e-4

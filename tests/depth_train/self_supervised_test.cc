@@ -1,36 +1,19 @@
 // Learning check of the paper's self-supervised objective: a short training on a small collected set, with
 // no depth labels, beats the constant-depth baseline on held-out frames. Declared: the quick profile's pose
 // warm start (the true relative poses drive the warp, PoseNet regresses them), since from scratch PoseNet
-// does not find the motion within a few hundred iterations (README, depth_train). Small frames (64 x 64, a copy of stage1 with a smaller camera)
-// keep it within minutes; it runs at 1 and at 2 threads, since float reduction order changes with the
-// thread count.
+// does not find the motion within a few hundred iterations (README, depth_train). A small network input
+// (64 x 64, resized from stage1's 160 x 128 frames) keeps it within minutes; it runs at 1 and at 2 threads,
+// since float reduction order changes with the thread count.
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "../cli_runner.h"
 
-namespace fs = std::filesystem;
 using namespace dcuprl::testing;
 
 namespace {
-
-// stage1 with a 64 x 64 camera (the same 90 degrees), as a world folder of its own.
-std::string small_camera_world(const std::string& dir) {
-  const fs::path world = fs::path(dir) / "stage1_64x64";
-  fs::copy(fs::path(DCUPRL_SOURCE_DIR) / "assets/worlds/stage1", world, fs::copy_options::recursive);
-  std::string text = read_text((world / "world.yaml").string());
-  for (auto [from, to] : {std::pair<std::string, std::string>{"width: 160", "width: 64"}, {"height: 128", "height: 64"}}) {
-    const size_t at = text.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos) text.replace(at, from.size(), to);
-  }
-  std::ofstream((world / "world.yaml").string()) << text;
-  return (world / "world.yaml").string();
-}
 
 // AbsRel of a row of depth_train eval's table, e.g. ("model", "all_valid", "median").
 double abs_rel(const std::string& table, const std::string& predictor, const std::string& pixels, const std::string& scaling) {
@@ -60,11 +43,10 @@ class SelfSupervisedDepth : public ::testing::TestWithParam<int> {};
 TEST_P(SelfSupervisedDepth, BeatsTheConstantBaselineOnHeldOutFramesWithoutLabels) {
   const int threads = GetParam();
   const std::string dir = fresh_dir("self_supervised_" + std::to_string(threads));
-  const std::string world = small_camera_world(dir);
   const std::string common = " --config " + std::string(DCUPRL_SOURCE_DIR) + "/assets/configs/quick.yaml --registry " + dir +
                              "/registry.sqlite --threads " + std::to_string(threads);
-  ASSERT_EQ(run_tool("collect", "--world " + world + " --sequences 8 --length 100 --seed 5 --out " + dir + "/train.h5" + common).exit_code, 0);
-  ASSERT_EQ(run_tool("collect", "--world " + world + " --sequences 2 --length 60 --seed 1005 --out " + dir + "/held.h5" + common).exit_code, 0);
+  ASSERT_EQ(run_tool("collect", "--world stage1 --sequences 8 --length 100 --seed 5 --out " + dir + "/train.h5" + common).exit_code, 0);
+  ASSERT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 60 --seed 1005 --out " + dir + "/held.h5" + common).exit_code, 0);
   // The quick profile's objective (no depth labels) with its pose warm start.
   const CommandResult train = run_tool(
       "depth_train", "pretrain --data " + dir + "/train.h5 --out " + dir + "/m.pt --seed 1" + common +

@@ -56,7 +56,7 @@ void BM_Inference(benchmark::State& state) {
   auto model = DepthModel::load(path, "cpu", static_cast<int>(B));
   std::vector<uint8_t> rgb(static_cast<size_t>(B) * 160 * 128 * 3, 100);
   std::vector<float> depth(static_cast<size_t>(B) * 160 * 128);
-  for (auto _ : state) model->predict(rgb.data(), B, depth.data());
+  for (auto _ : state) model->predict(rgb.data(), B, 160, 128, depth.data());
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Inference)->Arg(1)->Arg(32)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
