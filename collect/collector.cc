@@ -252,6 +252,9 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
     summary.sequences = static_cast<int64_t>(existing.names().size());
     for (const auto& name : existing.names()) summary.frames += static_cast<int64_t>(existing.frames(name));
     summary.sha256 = sha256_file(req.out);
+    // Killed after the final rename: the blocks and the registry row are what that run had left to tidy.
+    fs::remove_all(req.out + ".d");
+    Registry(req.registry_path).settle_completed_run("collect", req.out, "sequences", req.out);
     return summary;
   }
   if (fs::exists(req.out + ".d") && !req.resume) {
@@ -261,6 +264,15 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
   Registry registry(req.registry_path);
   const int64_t run_id = registry.start_run("collect", req.out, header_config, req.resume);
   const auto started = std::chrono::steady_clock::now();
+  // A run that fails or stops before its first block leaves no empty block folder behind (it would make the
+  // next run demand --resume for nothing to resume).
+  struct RemoveEmptyBlockFolder {
+    std::string path;
+    ~RemoveEmptyBlockFolder() {
+      std::error_code ec;
+      if (fs::is_directory(path, ec) && fs::is_empty(path, ec)) fs::remove(path, ec);
+    }
+  } remove_empty_block_folder{req.out + ".d"};
   registry.record_run(run_id, [&] {
     SequencesHeader header;
     header.camera_K = first_world->camera().K();

@@ -17,8 +17,10 @@ int main(int argc, char** argv) {
   std::string shard = "0/1";
   add_common_options(app, common);
   app.add_option("--world", req.world, "stage1 | stage2 | path to world.yaml | procedural:SEED[:COUNT]")->required();
-  app.add_option("--sequences", req.sequences, "number of sequences (all shards together)");
-  app.add_option("--length", req.length, "frames per sequence at most (a crash ends one earlier)");
+  app.add_option("--sequences", req.sequences, "number of sequences (all shards together)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--length", req.length, "frames per sequence at most (a crash ends one earlier)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--seed", req.seed, "run seed; each sequence's seed derives from it and its index")
       ->capture_default_str();
   app.add_option("--out", req.out, "output file, e.g. runs/quick/sequences.h5");

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <functional>
@@ -86,10 +87,11 @@ YAML::Node make_node(YAML::Node root, const std::string& path) {
 template <class T>
 const char* type_name() {
   if constexpr (std::is_same_v<T, bool>) return "true or false";
+  if constexpr (std::is_unsigned_v<T>) return "a non-negative integer";
   if constexpr (std::is_integral_v<T>) return "an integer";
-  if constexpr (std::is_floating_point_v<T>) return "a number";
+  if constexpr (std::is_floating_point_v<T>) return "a finite number";
   if constexpr (std::is_same_v<T, std::string>) return "a string";
-  return "a list";
+  return "a list of finite numbers";
 }
 
 template <class T>
@@ -103,7 +105,21 @@ T convert(const YAML::Node& node, const std::string& origin, const std::string& 
       const std::string text = node.Scalar();
       if (text.find_first_of(".eE") != std::string::npos) throw YAML::BadConversion(node.Mark());
     }
-    return node.as<T>();
+    if constexpr (std::is_unsigned_v<T> && !std::is_same_v<T, bool>) {
+      // yaml-cpp wraps "-5" around to 2^64 - 5.
+      if (node.Scalar().find('-') != std::string::npos) throw YAML::BadConversion(node.Mark());
+    }
+    T value = node.as<T>();
+    // YAML has .nan and .inf; no setting of this project means either.
+    if constexpr (std::is_floating_point_v<T>) {
+      if (!std::isfinite(value)) throw YAML::BadConversion(node.Mark());
+    }
+    if constexpr (std::is_same_v<T, std::vector<double>>) {
+      for (double v : value) {
+        if (!std::isfinite(v)) throw YAML::BadConversion(node.Mark());
+      }
+    }
+    return value;
   } catch (const YAML::Exception&) {
     std::ostringstream msg;
     msg << origin << ": " << path;

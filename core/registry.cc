@@ -224,6 +224,20 @@ void Registry::finish_run(int64_t run_id, const std::string& status) {
   s.step();
 }
 
+int64_t Registry::settle_completed_run(const std::string& stage, const std::string& name, const std::string& kind,
+                                       const std::string& output_path) {
+  Statement find(db_, "SELECT id, status FROM runs WHERE stage=? AND name=? ORDER BY id DESC LIMIT 1;", path_);
+  find.bind(1, stage).bind(2, name);
+  if (!find.step()) return 0;
+  const int64_t id = find.integer(0);
+  if (find.text(1) == "finished") return id;
+  bool recorded = false;
+  for (const ArtifactRecord& a : artifacts(id)) recorded = recorded || (a.kind == kind && a.path == output_path);
+  if (!recorded) add_file_artifact(id, kind, output_path);
+  finish_run(id, "finished");
+  return id;
+}
+
 void Registry::add_metric(int64_t run_id, int64_t step, const std::string& key, double value) {
   Statement s(db_, "INSERT INTO metrics(run_id, step, key, value) VALUES(?,?,?,?);", path_);
   s.bind(1, run_id).bind(2, step).bind(3, key).bind(4, value);

@@ -43,6 +43,11 @@ class Registry {
   int64_t start_run(const std::string& stage, const std::string& name, const std::string& config_json,
                     bool resume, const std::string& libtorch = "", const std::string& blas = "");
   void finish_run(int64_t run_id, const std::string& status);  // finished | failed | interrupted
+  // A run killed between its output's final rename and its last registry write left its newest row
+  // running (or interrupted) beside a complete output: records the output as its artifact (when missing)
+  // and the row finished. Returns the row, or 0 when the registry has none for this stage and name.
+  int64_t settle_completed_run(const std::string& stage, const std::string& name, const std::string& kind,
+                               const std::string& output_path);
 
   void add_metric(int64_t run_id, int64_t step, const std::string& key, double value);
   void add_artifact(int64_t run_id, const ArtifactRecord& artifact);  // replaces same run, kind, path

@@ -48,8 +48,8 @@ int main(int argc, char** argv) {
     sub->add_option("--data", data, "sequences files and/or KITTI-layout folders, comma-separated")->required();
     sub->add_option("--out", train.out, "model file, e.g. runs/quick/depth/" + name + ".pt")->required();
     sub->add_option("--init", train.init, "start from this model file (finetune: the pretrained model)");
-    sub->add_option("--iterations", iterations, "override depth." + name + ".iterations");
-    sub->add_option("--batch-size", batch_size, "override depth.batch_size");
+    sub->add_option("--iterations", iterations, "override depth." + name + ".iterations")->check(CLI::PositiveNumber);
+    sub->add_option("--batch-size", batch_size, "override depth.batch_size")->check(CLI::PositiveNumber);
     sub->add_option("--seed", train.seed, "seed of initialisation, split, batches and augmentation")->capture_default_str();
     sub->add_flag("--resume", train.resume, "continue from the checkpoint beside --out");
     sub->add_option("--device", device, "cpu | cuda | auto")->capture_default_str();
@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--model", eval.model, "model file")->required();
   eval_cmd->add_option("--data", eval.data, "sequences file with ground-truth depth")->required();
   eval_cmd->add_option("--samples", eval.samples_png, "write RGB | ground truth | prediction rows to this PNG");
-  eval_cmd->add_option("--every", eval.every, "evaluate every n-th frame")->capture_default_str();
+  eval_cmd->add_option("--every", eval.every, "evaluate every n-th frame")->capture_default_str()->check(CLI::PositiveNumber);
   eval_cmd->add_option("--device", device, "cpu | cuda | auto")->capture_default_str();
 
   PredictRequest predict;
@@ -80,9 +80,10 @@ int main(int argc, char** argv) {
     at::set_num_threads(thread_budget());
     if (*pretrain || *finetune) {
       const std::string stage = *pretrain ? "pretrain" : "finetune";
-      TrainSettings settings = read_train_settings(config, stage);
-      if (iterations > 0) settings.iterations = iterations;
-      if (batch_size > 0) settings.batch_size = batch_size;
+      // Flags go into the configuration, so the run's recorded config is the one that ran.
+      if (iterations > 0) config.set_override("depth." + stage + ".iterations=" + std::to_string(iterations));
+      if (batch_size > 0) config.set_override("depth.batch_size=" + std::to_string(batch_size));
+      const TrainSettings settings = read_train_settings(config, stage);
       config.allow_subtree("depth");  // the other stage's keys
       config.check_all_keys_known();
       if (common.print_config) {

@@ -123,12 +123,29 @@ double calibrate(const SnippetDataset& data, DispResNet& disp, int max_frames, c
   return calibrate_metric_scale(gt, pred, data.stores().front()->far_m());
 }
 
+// The checkpoint is a set (networks, Adam, iteration) and replaced as one: written whole into
+// <dir>.partial, then swapped in by two renames. A kill anywhere leaves one complete set (recover_checkpoint).
 void save_checkpoint(const fs::path& dir, Networks& nets, torch::optim::Adam& adam, int64_t iteration) {
-  fs::create_directories(dir);
-  write_with((dir / "disp.pt").string(), [&](const std::string& p) { torch::save(nets.disp, p); });
-  write_with((dir / "pose.pt").string(), [&](const std::string& p) { torch::save(nets.pose, p); });
-  write_with((dir / "adam.pt").string(), [&](const std::string& p) { torch::save(adam, p); });
-  write_file_atomically((dir / "state.json").string(), nlohmann::json{{"iteration", iteration}}.dump());
+  const fs::path partial = dir.string() + ".partial", old = dir.string() + ".old";
+  fs::remove_all(partial);
+  fs::create_directories(partial);
+  torch::save(nets.disp, (partial / "disp.pt").string());
+  torch::save(nets.pose, (partial / "pose.pt").string());
+  torch::save(adam, (partial / "adam.pt").string());
+  write_file_atomically((partial / "state.json").string(), nlohmann::json{{"iteration", iteration}}.dump());
+  fs::remove_all(old);
+  if (fs::exists(dir)) fs::rename(dir, old);
+  fs::rename(partial, dir);
+  fs::remove_all(old);
+}
+
+// After a kill inside save_checkpoint: between the renames <dir>.old is the last complete set; after the
+// second, <dir> is. A half-written <dir>.partial is never used.
+void recover_checkpoint(const fs::path& dir) {
+  const fs::path partial = dir.string() + ".partial", old = dir.string() + ".old";
+  fs::remove_all(partial);
+  if (fs::exists(old) && !fs::exists(dir)) fs::rename(old, dir);
+  fs::remove_all(old);
 }
 
 }  // namespace
@@ -137,6 +154,7 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   if (req.data.empty()) throw InputError("--data: at least one sequences file or KITTI folder");
   if (req.out.empty()) throw InputError("--out is required");
   const fs::path ckpt = req.out + ".ckpt";
+  recover_checkpoint(ckpt);
   if (fs::exists(req.out) && !req.resume) throw InputError(req.out + ": already exists; pass --resume to keep it, or remove it");
   if (fs::exists(ckpt) && !req.resume) {
     throw InputError(ckpt.string() + ": an interrupted run left a checkpoint here; pass --resume to continue, or remove it");
@@ -148,6 +166,9 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
     summary.iterations = meta.iterations;
     summary.scale = meta.scale;
     spdlog::info("{}: already complete ({} iterations)", req.out, meta.iterations);
+    // Killed after the model's rename: the checkpoint and the registry row are what that run had left to tidy.
+    fs::remove_all(ckpt);
+    Registry(req.registry_path).settle_completed_run("depth_" + s.stage, req.out, "depth_model", req.out);
     return summary;
   }
   at::set_num_threads(thread_budget());
@@ -203,6 +224,19 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   nets.pose->train();
   Progress progress("depth_train " + s.stage, static_cast<uint64_t>(s.iterations), "it", static_cast<uint64_t>(start));
   const auto t0 = std::chrono::steady_clock::now();
+  // A run that fails with no checkpoint to resume from leaves no metrics CSV behind either.
+  struct RemoveOrphanCsv {
+    const fs::path& csv, &ckpt;
+    std::ofstream& stream;
+    bool armed = true;
+    ~RemoveOrphanCsv() {
+      std::error_code ec;
+      if (armed && !fs::exists(ckpt / "state.json", ec)) {
+        stream.close();
+        fs::remove(csv, ec);
+      }
+    }
+  } remove_orphan_csv{csv_path, ckpt, csv};
   registry.record_run(run_id, [&] {
     for (int64_t it = start; it < s.iterations; ++it) {
       Rng rng(derive_seed(req.seed, "depth.batch", static_cast<uint64_t>(it)));
@@ -270,6 +304,7 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
     save_depth_model(req.out, nets.disp, nets.pose, meta);
     registry.add_file_artifact(run_id, "depth_model", req.out);
     registry.add_metric(run_id, s.iterations, "metric_scale", meta.scale);
+    remove_orphan_csv.armed = false;  // finished: the CSV belongs to the model now
     fs::remove_all(ckpt);
   });
   return summary;

@@ -128,7 +128,10 @@ void record_results(Registry& registry, int64_t run_id, const EvaluationSummary&
       {"success_rate", st.success_rate}, {"crash_rate", st.crash_rate}, {"success_ci95_lo", st.success_ci.lo},
       {"success_ci95_hi", st.success_ci.hi}, {"mean_return", st.mean_return}, {"mean_path_m", st.mean_path_m},
       {"mean_speed_m_s", st.mean_speed_m_s}, {"agent_steps_per_s", s.steps_per_s}};
-  for (const auto& [key, value] : metrics) registry.add_metric(run_id, st.episodes, key, value);
+  for (const auto& [key, value] : metrics) {
+    // A run completed from its files has no speed to report; 0 would read as a measurement.
+    if (std::string(key) != "agent_steps_per_s" || s.steps_per_s > 0) registry.add_metric(run_id, st.episodes, key, value);
+  }
 }
 
 }  // namespace
@@ -271,8 +274,13 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
       }());
       summary.stats = summarize(outcomes_of(done_records), h.dt_s);
       summary.already_complete = true;
-      if (!fs::exists(out / "summary.json")) write_summary(out, summary, h);  // killed between the two writes
-      record_results(registry, run_id, summary, out, false);
+      // Killed between the episodes' rename and the end: the summary, the metric rows and the blocks are
+      // what that run had left to do.
+      if (!fs::exists(out / "summary.json")) write_summary(out, summary, h);
+      const auto recorded = registry.query("SELECT count(*) FROM metrics WHERE run_id=" + std::to_string(run_id) +
+                                           " AND key='success_rate';");
+      record_results(registry, run_id, summary, out, recorded.empty() || recorded[0][0] == "0");
+      fs::remove_all(blocks_dir);
     });
     return summary;
   }
@@ -357,8 +365,10 @@ EvaluationSummary merge_evaluations(const std::vector<std::string>& shard_dirs, 
     parts.push_back(p);
   }
   const fs::path dir = out;
-  fs::create_directories(dir);
   const std::string joined = (dir / "episodes.h5").string();
+  // A merge is never repeated over its own output: that would rewrite it and add a second registry row.
+  if (fs::exists(joined)) throw InputError(joined + ": already exists (merged before); remove " + out + " to merge again");
+  fs::create_directories(dir);
   join_episodes(parts, joined);
   EpisodesReader reader(joined);
   const EpisodesHeader& h = reader.header();

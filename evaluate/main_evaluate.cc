@@ -28,7 +28,8 @@ int main(int argc, char** argv) {
   run->add_option("--agent", req.agent, "rl_train output folder (its checkpoint/ and best/)");
   run->add_option("--policy", req.policy, "baseline instead of an agent: random | circle | stationary");
   run->add_option("--world", req.world, "shipped world name, world folder or procedural:SEED")->capture_default_str();
-  run->add_option("--episodes", episodes, "episodes in all shards together (default evaluate.episodes)");
+  run->add_option("--episodes", episodes, "episodes in all shards together (default evaluate.episodes)")
+      ->check(CLI::PositiveNumber);
   run->add_option("--seed", req.seed, "evaluation seed; episode k's seed derives from (seed, k)")->capture_default_str();
   run->add_option("--out", req.out, "output folder, e.g. runs/quick/eval/stage2/depth_cuprl")->required();
   run->add_option("--episode", req.episode, "run only this episode, alone, with frames, to <out>/episode_K.h5");
@@ -48,7 +49,7 @@ int main(int argc, char** argv) {
   CLI::App* report_cmd = app.add_subcommand("report", "report/index.html and summary.md of a runs folder");
   report_cmd->add_option("--runs", report.runs_dir, "runs folder, e.g. runs/quick")->required();
   report_cmd->add_option("--out", report.out, "report folder, e.g. runs/quick/report")->required();
-  report_cmd->add_option("--map-episodes", report.map_episodes, "trajectories per map")->capture_default_str();
+  report_cmd->add_option("--map-episodes", report.map_episodes, "trajectories per map")->capture_default_str()->check(CLI::NonNegativeNumber);
 
   return run_cli(app, argc, argv, [&] {
     Config config = load_config(common);

@@ -62,7 +62,7 @@ struct Evaluation {
 };
 
 std::string fmt(const char* f, double v) {
-  char b[64];
+  char b[128];
   std::snprintf(b, sizeof(b), f, v);
   return b;
 }
@@ -321,8 +321,12 @@ ReportResult write_report(const ReportRequest& req) {
     const json stage_config = run->config.value("depth", json::object()).value(stage, json::object());
     const double supervision = stage_config.value("supervision", 0.0);
     const int64_t warmup = stage_config.value("pose_warmup", int64_t{0});
+    const int64_t iterations = stage_config.value("iterations", int64_t{0});
     std::string note = key.first + " (#" + std::to_string(run->rec.id) + "): SC-SfMLearner's self-supervised objective";
-    if (warmup > 0) {
+    if (warmup > 0 && iterations > 0 && warmup >= iterations) {
+      note += " with the true relative poses in the warp throughout (pose warm start over all " + std::to_string(iterations) +
+              " iterations, PoseNet regressed on them; not in the paper)";
+    } else if (warmup > 0) {
       note += " after a pose warm start of " + std::to_string(warmup) + " iterations (true relative poses, not in the paper)";
     }
     note += supervision > 0 ? fmt(" + ground-truth depth term, weight %g (not in the paper)", supervision) : ", no depth labels";

@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   app.add_option("--out", req.out, "run folder, e.g. runs/quick/rl/depth_cuprl")->required();
   app.add_option("--depth-model", req.depth_model, "depth model file (depth_train finetune's output)");
   app.add_option("--depth-source", req.depth_source, "model | groundtruth (rendered depth, an upper bound)")->capture_default_str();
-  app.add_option("--steps", steps, "override rl.steps (env steps in all)");
+  app.add_option("--steps", steps, "override rl.steps (env steps in all)")->check(CLI::PositiveNumber);
   app.add_option("--seed", req.seed, "seed of initialisation, episodes, sampling and noise")->capture_default_str();
   app.add_flag("--resume", req.resume, "continue the run in --out from its checkpoint");
   app.add_option("--device", req.device, "cpu | cuda")->capture_default_str();

@@ -74,7 +74,7 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   r.alpha = c.get<double>("rl.per.alpha", r.alpha);
   r.beta_start = c.get<double>("rl.per.beta_start", r.beta_start);
   r.beta_end = c.get<double>("rl.per.beta_end", r.beta_end);
-  r.beta_samplings = c.get<int64_t>("rl.per.beta_samplings", r.beta_samplings);
+  r.beta_samplings = c.get<int64_t>("rl.per.beta_samplings", 0);  // 0: the run's updates (replay_options_for_run)
   r.epsilon = c.get<double>("rl.per.epsilon", r.epsilon);
   r.prioritized = s.method.prioritized;
   r.frame_size = a.obs_size;
@@ -92,6 +92,17 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   }
   if (r.capacity < 10) throw InputError(o + ": rl.replay_capacity must be >= 10");
   return s;
+}
+
+ReplayOptions replay_options_for_run(const RlSettings& s) {
+  ReplayOptions r = s.replay;
+  if (r.beta_samplings < 0) throw InputError("rl.per.beta_samplings must be >= 0 (0: the run's updates)");
+  // PER's beta reaches beta_end at the run's last update, whatever the run's length (Schaul et al. anneal
+  // over the whole training), unless the config fixes the count.
+  if (r.beta_samplings == 0) {
+    r.beta_samplings = std::max<int64_t>(1, (s.steps - s.init_random_steps) * std::max(1, s.updates_per_step));
+  }
+  return r;
 }
 
 namespace {
@@ -150,7 +161,10 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
     throw InputError("--depth-source " + req.depth_source + ": expected model or groundtruth");
   }
   const fs::path out = req.out, ckpt = out / "checkpoint", ckpt_new = out / "checkpoint.partial", ckpt_old = out / "checkpoint.old";
-  if (fs::exists(ckpt_old) && !fs::exists(ckpt)) fs::rename(ckpt_old, ckpt);  // a kill between the two renames
+  // A kill between the two renames of a save: before the second, checkpoint.old is the last complete one;
+  // after it, checkpoint is, and the old one (which would block every later save's rename) goes.
+  if (fs::exists(ckpt_old) && !fs::exists(ckpt)) fs::rename(ckpt_old, ckpt);
+  if (fs::exists(ckpt_old) && fs::exists(ckpt / "state.json")) fs::remove_all(ckpt_old);
   if (fs::exists(ckpt) && !req.resume) {
     throw InputError(ckpt.string() + ": a run is already here; pass --resume to continue it, or remove " + out.string());
   }
@@ -172,7 +186,7 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
   AgentOptions agent_opt = s.agent;
   agent_opt.device = req.device;
   Agent agent(agent_opt, derive_seed(req.seed, "rl.init"));
-  ReplayBuffer replay(s.replay);
+  ReplayBuffer replay(replay_options_for_run(s));
 
   TrainState st;
   if (req.resume && fs::exists(ckpt / "state.json")) {
@@ -236,6 +250,7 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
       j["depth_model_sha256"] = train_obs.model()->sha256();
     }
     write_file_atomically((ckpt_new / "state.json").string(), j.dump(1));
+    fs::remove_all(ckpt_old);
     if (fs::exists(ckpt)) fs::rename(ckpt, ckpt_old);
     fs::rename(ckpt_new, ckpt);
     fs::remove_all(ckpt_old);

@@ -41,6 +41,10 @@ struct RlSettings {
 // Keys rl.* of the config (REFERENCE.md defaults); method from --method.
 RlSettings read_rl_settings(const Config& config, const std::string& method);
 
+// The replay options a run uses: rl.per.beta_samplings 0 (the default) becomes the run's number of updates,
+// (steps - init_random_steps) x updates_per_step, so that beta reaches beta_end at the end of any run.
+ReplayOptions replay_options_for_run(const RlSettings& settings);
+
 struct RlRequest {
   std::string world = "stage1", out, depth_model, depth_source = "model";  // model | groundtruth
   std::string registry_path = "runs/registry.sqlite", device = "cpu";

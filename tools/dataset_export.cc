@@ -38,12 +38,12 @@ int main(int argc, char** argv) {
   app.add_option("file", path, "sequences file")->required();
   app.add_option("--out", out, "output folder")->required();
   app.add_option("--format", format, "png | kitti")->check(CLI::IsMember({"png", "kitti"}))->capture_default_str();
-  app.add_option("--max-sequences", max_sequences, "export at most this many (0: all)");
-  app.add_option("--val-fraction", val_fraction, "kitti: share of sequences listed in val.txt")->capture_default_str();
+  app.add_option("--max-sequences", max_sequences, "export at most this many (0: all)")->check(CLI::NonNegativeNumber);
+  app.add_option("--val-fraction", val_fraction, "kitti: share of sequences listed in val.txt")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--seed", seed, "kitti: seed of the train/val split")->capture_default_str();
-  app.add_option("--jpeg-quality", jpeg_quality, "kitti: JPEG quality")->capture_default_str();
+  app.add_option("--jpeg-quality", jpeg_quality, "kitti: JPEG quality")->capture_default_str()->check(CLI::Range(1, 100));
   app.add_option("--contact-sheet", sheet, "also write a PNG of RGB | depth rows for the first sequence");
-  app.add_option("--sheet-every", sheet_every, "contact sheet: one row every N frames")->capture_default_str();
+  app.add_option("--sheet-every", sheet_every, "contact sheet: one row every N frames")->capture_default_str()->check(CLI::PositiveNumber);
   return run_cli(app, argc, argv, [&] {
     SequencesReader reader(path);
     std::vector<std::string> names = reader.names();

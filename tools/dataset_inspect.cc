@@ -69,7 +69,7 @@ int main(int argc, char** argv) {
   app.add_flag("--motion", motion,
                "camera motion between frames t and t + --stride: translation, rotation, rotation flow / parallax "
                "(median and p10-p90)");
-  app.add_option("--stride", motion_stride, "frames between the pair --motion measures (depth.stride)")->capture_default_str();
+  app.add_option("--stride", motion_stride, "frames between the pair --motion measures (depth.stride)")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--sequence", only, "show one sequence frame by frame (every 10th frame)");
   app.add_flag("--full", full, "read every array (checks the whole file; slower)");
   return run_cli(app, argc, argv, [&] {

@@ -132,6 +132,41 @@ TEST(CollectCli, SigintStopsCleanlyWithExit130AndResumes) {
   EXPECT_EQ(r.names().size(), 12u);
 }
 
+TEST(CollectCli, StoppedBeforeItsFirstBlockItLeavesNothingThatDemandsResume) {
+  const std::string dir = fresh_dir("collect_early_stop");
+  const std::string extra = "--threads 1 --set collect.block_sequences=12";
+  const pid_t pid = start_tool("collect", collect_args(dir, "run.h5", 12, 30, 4, extra), dir + "/run.log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline && !fs::exists(dir + "/run.h5.d")) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ::kill(pid, SIGINT);
+  ASSERT_EQ(wait_tool(pid), 130);
+  EXPECT_FALSE(fs::exists(dir + "/run.h5.d")) << "an empty block folder";
+  const CommandResult again = run_tool("collect", collect_args(dir, "run.h5", 12, 30, 4, extra));
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+}
+
+TEST(CollectCli, AResumeAfterAKillPastTheFinalRenameFinishesTheRegistryRow) {
+  const std::string dir = fresh_dir("collect_settle");
+  ASSERT_EQ(run_tool("collect", collect_args(dir, "run.h5", 2, 6, 3)).exit_code, 0);
+  {  // what a kill just after the rename leaves: the output, its blocks, a row still running, no artifact
+    Registry reg(dir + "/registry.sqlite");
+    reg.exec("UPDATE runs SET status='running', finished_at=NULL; DELETE FROM artifacts;");
+  }
+  fs::create_directories(dir + "/run.h5.d");
+  const CommandResult again = run_tool("collect", collect_args(dir, "run.h5", 2, 6, 3, "--resume"));
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("already complete"), std::string::npos) << again.output;
+  EXPECT_FALSE(fs::exists(dir + "/run.h5.d"));
+  Registry reg(dir + "/registry.sqlite");
+  ASSERT_EQ(reg.runs("collect").size(), 1u);
+  EXPECT_EQ(reg.runs("collect")[0].status, "finished");
+  const auto artifacts = reg.artifacts(reg.runs("collect")[0].id);
+  ASSERT_EQ(artifacts.size(), 1u);
+  EXPECT_EQ(artifacts[0].sha256, sha256_file(dir + "/run.h5"));
+}
+
 TEST(CollectCli, BadInputExitsTwoNamingTheCulprit) {
   const std::string dir = fresh_dir("collect_bad_input");
   CommandResult r = run_tool("collect", "--world stage7 --sequences 1 --length 2 --out " + dir + "/x.h5 --registry " +
@@ -166,6 +201,17 @@ TEST(CollectCli, BadInputExitsTwoNamingTheCulprit) {
                               dir + "/r.sqlite");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("--shard"), std::string::npos) << r.output;
+
+  // Counts are positive, numbers finite: a negative flag is not the default, .nan is not a speed.
+  r = run_tool("collect", "--world stage1 --sequences -5 --length 2 --out " + dir + "/n.h5 --registry " + dir + "/r.sqlite");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--sequences"), std::string::npos) << r.output;
+  r = run_tool("collect", "--world stage1 --sequences 1 --length 2 --set collect.speed_scale=.nan --out " + dir +
+                              "/n.h5 --registry " + dir + "/r.sqlite");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("collect.speed_scale"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("finite"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/n.h5"));
 }
 
 TEST(CollectCli, HelpAndPrintConfig) {

@@ -66,3 +66,15 @@ TEST(Config, InvalidYamlIsAnInputError) {
   EXPECT_THROW(Config::from_text("a: [1, 2\n", "bad.yaml"), InputError);
   EXPECT_THROW(Config::load_file("/nonexistent/x.yaml"), InputError);
 }
+
+TEST(Config, NonFiniteNumbersAndNegativeUnsignedValuesAreErrors) {
+  Config c = Config::from_text("a: .nan\nb: -.inf\nc: [1, .inf]\nd: -5\ne: 2.5e3\n", "n.yaml");
+  std::string msg = input_error_of([&] { c.get<double>("a", 1.0); });
+  EXPECT_NE(msg.find("n.yaml: a (line 1): expected a finite number, found '.nan'"), std::string::npos) << msg;
+  EXPECT_NE(input_error_of([&] { c.get<double>("b", 1.0); }).find("finite"), std::string::npos);
+  EXPECT_NE(input_error_of([&] { c.get<std::vector<double>>("c", {}); }).find("finite"), std::string::npos);
+  msg = input_error_of([&] { c.get<uint64_t>("d", 1); });
+  EXPECT_NE(msg.find("expected a non-negative integer, found '-5'"), std::string::npos) << msg;
+  EXPECT_EQ(c.get<int64_t>("d", 1), -5);
+  EXPECT_DOUBLE_EQ(c.get<double>("e", 0.0), 2500.0);
+}

@@ -62,3 +62,21 @@ TEST(Registry, NotADatabaseIsAnInputErrorNamingTheFile) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
   }
 }
+
+TEST(Registry, ARunKilledAfterItsFinalRenameIsSettledFromItsOutput) {
+  const std::string path = fresh_path("reg_settle.sqlite");
+  const std::string output = ::testing::TempDir() + "/settled.h5";
+  std::ofstream(output) << "complete output";
+  Registry reg(path);
+  EXPECT_EQ(reg.settle_completed_run("collect", output, "sequences", output), 0) << "no row to settle";
+  const int64_t id = reg.start_run("collect", output, "{}", false);  // killed: never finished
+  EXPECT_EQ(reg.settle_completed_run("collect", output, "sequences", output), id);
+  EXPECT_EQ(reg.run(id).status, "finished");
+  ASSERT_EQ(reg.artifacts(id).size(), 1u);
+  EXPECT_EQ(reg.artifacts(id)[0].kind, "sequences");
+  EXPECT_EQ(reg.artifacts(id)[0].bytes, 15);
+  // Settling again changes nothing: still one artifact, one finished row.
+  reg.settle_completed_run("collect", output, "sequences", output);
+  EXPECT_EQ(reg.artifacts(id).size(), 1u);
+  EXPECT_EQ(reg.runs("collect").size(), 1u);
+}

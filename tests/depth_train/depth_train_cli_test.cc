@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "../cli_runner.h"
@@ -31,6 +32,11 @@ TEST(DepthTrainCli, TrainsResumesAfterSigintEvaluatesAndPredicts) {
     EXPECT_FALSE(fs::exists(dir + "/m.pt"));
     CommandResult again = run_tool("depth_train", train);
     EXPECT_EQ(again.exit_code, 2) << again.output;  // the checkpoint is protected
+    // What a kill inside the next save would leave between its two renames: the last complete set as
+    // .old, no current one, and a half-written .partial. The resume takes the complete set.
+    fs::rename(dir + "/m.pt.ckpt", dir + "/m.pt.ckpt.old");
+    fs::create_directories(dir + "/m.pt.ckpt.partial");
+    std::ofstream(dir + "/m.pt.ckpt.partial/state.json") << "{\"iteration\": 5}";
     CommandResult resumed = run_tool("depth_train", train + " --resume");
     ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
     EXPECT_NE(resumed.output.find("resuming"), std::string::npos) << resumed.output;
@@ -39,6 +45,8 @@ TEST(DepthTrainCli, TrainsResumesAfterSigintEvaluatesAndPredicts) {
   }
   ASSERT_TRUE(fs::exists(dir + "/m.pt"));
   EXPECT_FALSE(fs::exists(dir + "/m.pt.ckpt"));
+  EXPECT_FALSE(fs::exists(dir + "/m.pt.ckpt.old"));
+  EXPECT_FALSE(fs::exists(dir + "/m.pt.ckpt.partial"));
   EXPECT_TRUE(fs::exists(dir + "/m.pt.metrics.csv"));
 
   CommandResult eval = run_tool("depth_train", "eval --model " + dir + "/m.pt --data " + dir + "/seq.h5 --samples " + dir +
@@ -71,4 +79,23 @@ TEST(DepthTrainCli, BadInputExitsTwo) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("missing.pt"), std::string::npos) << r.output;
   EXPECT_EQ(run_tool("depth_train", "--help").exit_code, 0);
+  r = run_tool("depth_train", "pretrain --data " + dir + "/none.h5 --out " + dir + "/m.pt --iterations -3");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--iterations"), std::string::npos) << r.output;
+
+  // A failure at the first batch (labels asked of a KITTI folder, which has none) leaves no model, no
+  // checkpoint and no metrics CSV: nothing that a later run would take for progress.
+  const std::string reg = " --registry " + dir + "/registry.sqlite";
+  ASSERT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 12 --seed 4 --out " + dir + "/seq.h5" + reg).exit_code, 0);
+  ASSERT_EQ(run_tool("dataset_export", dir + "/seq.h5 --out " + dir + "/kitti --format kitti --val-fraction 0").exit_code, 0);
+  r = run_tool("depth_train", "pretrain --data " + dir + "/kitti --out " + dir + "/k.pt --iterations 2 --batch-size 1" +
+                                  reg + " --set depth.pretrain.supervision=1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("no ground-truth depth"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/k.pt"));
+  EXPECT_FALSE(fs::exists(dir + "/k.pt.ckpt"));
+  EXPECT_FALSE(fs::exists(dir + "/k.pt.metrics.csv"));
+  Registry registry(dir + "/registry.sqlite");
+  ASSERT_EQ(registry.runs("depth_pretrain").size(), 1u);
+  EXPECT_EQ(registry.runs("depth_pretrain")[0].status, "failed");
 }

@@ -172,12 +172,43 @@ TEST(EvaluateCli, ShardsMergeToTheUnshardedEpisodes) {
   ASSERT_EQ(all.episode_indices(), merged.episode_indices());
   ASSERT_EQ(all.episode_indices().size(), 7u);
   for (int64_t k : all.episode_indices()) expect_same_trajectory(all.read(k, true), merged.read(k, true));
+  // A second merge over the same output is refused: no rewrite, no second registry row.
+  const CommandResult twice = run_tool("evaluate", "merge " + dir + "/s0 " + dir + "/s1 --out " + dir + "/merged --registry " +
+                                                       dir + "/registry.sqlite");
+  EXPECT_EQ(twice.exit_code, 2) << twice.output;
+  EXPECT_NE(twice.output.find("already exists"), std::string::npos) << twice.output;
   Registry reg(dir + "/registry.sqlite");
+  int merged_rows = 0;
   for (const RunRecord& r : reg.runs("evaluate")) {
     if (r.name == dir + "/merged") {
+      ++merged_rows;
       EXPECT_EQ(reg.episodes(r.id).size(), 7u);
     }
   }
+  EXPECT_EQ(merged_rows, 1);
+}
+
+TEST(EvaluateCli, AResumeAfterAKillPastTheEpisodesRenameRecordsTheMetricsOnce) {
+  const std::string dir = fresh_dir("eval_settle");
+  const std::string common = " --policy random --world stage1 --episodes 4 --seed 3 --set evaluate.max_episode_steps=30"
+                             " --registry " + dir + "/registry.sqlite --out " + dir + "/run";
+  ASSERT_EQ(run_tool("evaluate", "run" + common).exit_code, 0);
+  {  // what a kill just after episodes.h5's rename leaves: no summary, no metric rows, the blocks
+    Registry reg(dir + "/registry.sqlite");
+    reg.exec("DELETE FROM metrics; UPDATE runs SET status='running';");
+  }
+  fs::remove(dir + "/run/summary.json");
+  fs::create_directories(dir + "/run/episodes.h5.d");
+  const CommandResult again = run_tool("evaluate", "run" + common + " --resume");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_TRUE(fs::exists(dir + "/run/summary.json"));
+  EXPECT_FALSE(fs::exists(dir + "/run/episodes.h5.d"));
+  ASSERT_EQ(run_tool("evaluate", "run" + common + " --resume").exit_code, 0);  // and once more: nothing added
+  Registry reg(dir + "/registry.sqlite");
+  const auto rows = reg.query("SELECT key, count(*) FROM metrics GROUP BY key ORDER BY key;");
+  ASSERT_FALSE(rows.empty());
+  for (const auto& row : rows) EXPECT_EQ(row[1], "1") << row[0];
+  EXPECT_EQ(reg.runs("evaluate").back().status, "finished");
 }
 
 TEST(EvaluateCli, InterruptedEvaluationResumes) {

@@ -6,6 +6,9 @@
 
 #include "rl_train/crops.h"
 #include "rl_train/replay_buffer.h"
+#include "rl_train/rl_trainer.h"
+#include "core/config.h"
+#include "core/error.h"
 
 using namespace dcuprl;
 
@@ -123,6 +126,21 @@ TEST(Replay, BetaAnnealsAndUniformModeHasUnitWeights) {
   EXPECT_NEAR(r.beta(), 0.7, 1e-12);
   for (int k = 0; k < 10; ++k) r.sample(1, rng);
   EXPECT_DOUBLE_EQ(r.beta(), 1.0);
+}
+
+TEST(Replay, BetaAnnealsOverTheRunsUpdatesUnlessTheConfigFixesIt) {
+  // quick's 600 steps, 300 of them random, one update a step: beta reaches 1 at the 300th sampling.
+  RlSettings s = read_rl_settings(Config::from_text("rl: {steps: 600, init_random_steps: 300}\n", "q.yaml"), "depth_cuprl");
+  EXPECT_EQ(replay_options_for_run(s).beta_samplings, 300);
+  s.updates_per_step = 2;
+  EXPECT_EQ(replay_options_for_run(s).beta_samplings, 600);
+  s.steps = 1200;  // --steps overrides after the config is read
+  EXPECT_EQ(replay_options_for_run(s).beta_samplings, 1800);
+  const RlSettings fixed = read_rl_settings(Config::from_text("rl: {per: {beta_samplings: 100000}}\n", "p.yaml"), "depth_cuprl");
+  EXPECT_EQ(replay_options_for_run(fixed).beta_samplings, 100000);
+  RlSettings negative = fixed;
+  negative.replay.beta_samplings = -1;
+  EXPECT_THROW(replay_options_for_run(negative), InputError);
 }
 
 TEST(Replay, SaveAndLoadRestoreEverything) {
