@@ -57,4 +57,23 @@ void write_with(const std::string& path, const std::function<void(const std::str
   file.commit();
 }
 
+std::string partial_directory(const std::string& dir) { return dir + ".partial"; }
+
+void commit_directory(const std::string& dir) {
+  namespace fs = std::filesystem;
+  const std::string old = dir + ".old";
+  fs::remove_all(old);
+  if (fs::exists(dir)) fs::rename(dir, old);
+  fs::rename(partial_directory(dir), dir);
+  fs::remove_all(old);
+}
+
+void recover_directory(const std::string& dir) {
+  namespace fs = std::filesystem;
+  const std::string old = dir + ".old";
+  fs::remove_all(partial_directory(dir));
+  if (fs::exists(old) && !fs::exists(dir)) fs::rename(old, dir);  // <dir> only ever appears complete
+  fs::remove_all(old);
+}
+
 }  // namespace dcuprl

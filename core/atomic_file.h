@@ -32,4 +32,12 @@ void write_with(const std::string& path, const std::function<void(const std::str
                 bool durable = false);
 void make_parent_dirs(const std::string& path);
 
+// Folders that are replaced as one set (checkpoints): the caller writes `<dir>.partial` whole, then
+// commit_directory swaps it in by two renames (`<dir>` -> `<dir>.old`, `<dir>.partial` -> `<dir>`).
+// A kill anywhere leaves one complete set; recover_directory, at the next start, keeps it: a half-written
+// `.partial` goes, and `<dir>.old` becomes `<dir>` when the second rename did not happen, else goes too.
+std::string partial_directory(const std::string& dir);
+void commit_directory(const std::string& dir);
+void recover_directory(const std::string& dir);
+
 }  // namespace dcuprl

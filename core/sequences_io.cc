@@ -1,6 +1,7 @@
 #include "core/sequences_io.h"
 
 #include <cstdio>
+#include <set>
 #include <utility>
 
 #include "core/error.h"
@@ -74,6 +75,7 @@ struct SequencesReader::Impl {
   h5::File file;
   SequencesHeader header;
   std::vector<std::string> names;
+  std::set<std::pair<std::string, std::string>> checked_arrays;  // (sequence, field): checked once, not per frame
 };
 
 SequencesReader::SequencesReader(const std::string& path) : impl_(std::make_unique<Impl>()) {
@@ -112,6 +114,7 @@ size_t SequencesReader::frames(const std::string& name) const {
 // The arrays' real shapes and element types against the sequence's frame count and camera size, before a
 // caller's buffer (sized from the header) receives them.
 void SequencesReader::check_frames_array(int64_t group, const std::string& name, const char* field) const {
+  if (impl_->checked_arrays.count({name, field})) return;
   std::array<double, 9> K;
   int64_t W = 0, H = 0;
   camera_of(name, &K, &W, &H);
@@ -120,6 +123,7 @@ void SequencesReader::check_frames_array(int64_t group, const std::string& name,
   std::vector<hsize_t> dims = {T, static_cast<hsize_t>(H), static_cast<hsize_t>(W)};
   if (rgb) dims.push_back(3);
   h5::check_dataset(group, field, dims, rgb ? h5::ElementKind::uint8 : h5::ElementKind::floating, path() + ": " + name);
+  impl_->checked_arrays.insert({name, field});  // only once it passed: a failing array fails every read
 }
 
 void SequencesReader::read_rgb_frame(const std::string& name, size_t t, uint8_t* rgb) const {

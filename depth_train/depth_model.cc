@@ -55,8 +55,7 @@ void DepthModel::predict(const uint8_t* rgb, int64_t n, int frame_width, int fra
     uint8_t* in = m.input.data_ptr<uint8_t>();
     std::memcpy(in, rgb + start * h * w * 3, static_cast<size_t>(count) * frame_bytes);
     std::memset(in + static_cast<size_t>(count) * frame_bytes, 0, static_cast<size_t>(B - count) * frame_bytes);
-    const torch::Tensor x = resize_images(m.input.to(m.device).permute({0, 3, 1, 2}), m.meta.height, m.meta.width);
-    const torch::Tensor disparity = resize_disparity(m.disp->forward(normalize_images(x.contiguous()))[0], h, w);
+    const torch::Tensor disparity = frame_disparity(m.disp, m.input.to(m.device).permute({0, 3, 1, 2}), m.meta.height, m.meta.width);
     torch::Tensor metric = (m.meta.scale / disparity).slice(0, 0, count).to(torch::kCPU).contiguous();
     std::memcpy(depth + start * h * w, metric.data_ptr<float>(), static_cast<size_t>(count * h * w) * sizeof(float));
   }

@@ -102,12 +102,12 @@ EvalSummary run_eval(const EvalRequest& req) {
         for (size_t j = 0; j < obs_gt.size(); ++j) e += std::abs(int(obs_gt[j]) - int(obs_pred[j]));
         obs_error += e / static_cast<double>(obs_gt.size());
         ++summary.frames;
-        if (!req.samples_png.empty() && sample_rows.size() < 4 && frames[start + k] % 20 == 0 &&
-            (sample_rows.empty() || sample_rows.front().rows == H)) {
+        if (!req.samples_png.empty() && sample_rows.size() < 4 && frames[start + k] % 20 == 0) {
           cv::Mat rgb_mat(H, W, CV_8UC3, rgb.data() + k * pixels * 3), bgr, row;
           cv::cvtColor(rgb_mat, bgr, cv::COLOR_RGB2BGR);
           cv::hconcat(std::vector<cv::Mat>{bgr, colorize(gt.data(), W, H), colorize(p, W, H)}, row);
-          sample_rows.push_back(row);
+          // One sheet: rows of one frame size (a store may mix sizes).
+          if (sample_rows.empty() || sample_rows.front().size() == row.size()) sample_rows.push_back(row);
         }
       }
       progress.advance(n);

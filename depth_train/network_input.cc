@@ -26,6 +26,11 @@ torch::Tensor resize_disparity(const torch::Tensor& disparity, int64_t height, i
                                        .align_corners(false));
 }
 
+torch::Tensor frame_disparity(DispResNet& disp, const torch::Tensor& frames, int64_t height, int64_t width) {
+  const torch::Tensor x = resize_images(frames, height, width);
+  return resize_disparity(disp->forward(normalize_images(x.contiguous()))[0], frames.size(2), frames.size(3));
+}
+
 std::array<double, 9> resized_intrinsics(const std::array<double, 9>& K, int64_t frame_width, int64_t frame_height,
                                          int64_t width, int64_t height) {
   const double sx = static_cast<double>(width) / static_cast<double>(frame_width);

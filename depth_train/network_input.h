@@ -8,6 +8,8 @@
 #include <array>
 #include <cstdint>
 
+#include "depth_train/depth_networks.h"
+
 namespace dcuprl {
 
 // images [N,C,h,w] (uint8 or float 0..1) -> float [N,C,height,width] 0..1: bilinear, antialiased when
@@ -17,6 +19,11 @@ torch::Tensor resize_images(const torch::Tensor& images, int64_t height, int64_t
 // disparity [N,1,H,W] -> [N,1,height,width], bilinear (disparity, not depth: the decoder's own upsampling
 // works on disparity, and depth edges stay sharp where a far and a near pixel meet).
 torch::Tensor resize_disparity(const torch::Tensor& disparity, int64_t height, int64_t width);
+
+// DispResNet's disparity for uint8 frames [N,3,h,w] (on the network's device) at the frame size: resized to
+// the network input height x width, normalised, run, and the full-resolution disparity resized back. The
+// one inference path of DepthModel and of the trainer's scale calibration.
+torch::Tensor frame_disparity(DispResNet& disp, const torch::Tensor& frames, int64_t height, int64_t width);
 
 // Row-major 3 x 3 intrinsics of a frame_width x frame_height frame, for the frame resized to width x height.
 std::array<double, 9> resized_intrinsics(const std::array<double, 9>& K, int64_t frame_width, int64_t frame_height,

@@ -113,8 +113,7 @@ double calibrate(const SnippetDataset& data, DispResNet& disp, int max_frames, c
       store.read_depth(static_cast<size_t>(i), t, depth.data());
       // At the frame's size, as DepthModel predicts (network_input.h).
       const torch::Tensor x = torch::from_blob(rgb.data(), {1, seq.height, seq.width, 3}, torch::kByte).permute({0, 3, 1, 2});
-      const torch::Tensor in = normalize_images(resize_images(x, s.height, s.width).contiguous().to(device));
-      const torch::Tensor d = (1.0 / resize_disparity(disp->forward(in)[0], seq.height, seq.width)).to(torch::kCPU).contiguous();
+      const torch::Tensor d = (1.0 / frame_disparity(disp, x.to(device), s.height, s.width)).to(torch::kCPU).contiguous();
       pred.emplace_back(d.data_ptr<float>(), d.data_ptr<float>() + pixels);
       gt.push_back(std::move(depth));
     }
@@ -123,29 +122,16 @@ double calibrate(const SnippetDataset& data, DispResNet& disp, int max_frames, c
   return calibrate_metric_scale(gt, pred, data.stores().front()->far_m());
 }
 
-// The checkpoint is a set (networks, Adam, iteration) and replaced as one: written whole into
-// <dir>.partial, then swapped in by two renames. A kill anywhere leaves one complete set (recover_checkpoint).
+// The checkpoint is a set (networks, Adam, iteration), replaced as one (core/atomic_file.h).
 void save_checkpoint(const fs::path& dir, Networks& nets, torch::optim::Adam& adam, int64_t iteration) {
-  const fs::path partial = dir.string() + ".partial", old = dir.string() + ".old";
+  const fs::path partial = partial_directory(dir.string());
   fs::remove_all(partial);
   fs::create_directories(partial);
   torch::save(nets.disp, (partial / "disp.pt").string());
   torch::save(nets.pose, (partial / "pose.pt").string());
   torch::save(adam, (partial / "adam.pt").string());
   write_file_atomically((partial / "state.json").string(), nlohmann::json{{"iteration", iteration}}.dump());
-  fs::remove_all(old);
-  if (fs::exists(dir)) fs::rename(dir, old);
-  fs::rename(partial, dir);
-  fs::remove_all(old);
-}
-
-// After a kill inside save_checkpoint: between the renames <dir>.old is the last complete set; after the
-// second, <dir> is. A half-written <dir>.partial is never used.
-void recover_checkpoint(const fs::path& dir) {
-  const fs::path partial = dir.string() + ".partial", old = dir.string() + ".old";
-  fs::remove_all(partial);
-  if (fs::exists(old) && !fs::exists(dir)) fs::rename(old, dir);
-  fs::remove_all(old);
+  commit_directory(dir.string());
 }
 
 }  // namespace
@@ -154,7 +140,7 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   if (req.data.empty()) throw InputError("--data: at least one sequences file or KITTI folder");
   if (req.out.empty()) throw InputError("--out is required");
   const fs::path ckpt = req.out + ".ckpt";
-  recover_checkpoint(ckpt);
+  recover_directory(ckpt.string());
   if (fs::exists(req.out) && !req.resume) throw InputError(req.out + ": already exists; pass --resume to keep it, or remove it");
   if (fs::exists(ckpt) && !req.resume) {
     throw InputError(ckpt.string() + ": an interrupted run left a checkpoint here; pass --resume to continue, or remove it");
@@ -224,19 +210,18 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   nets.pose->train();
   Progress progress("depth_train " + s.stage, static_cast<uint64_t>(s.iterations), "it", static_cast<uint64_t>(start));
   const auto t0 = std::chrono::steady_clock::now();
-  // A run that fails with no checkpoint to resume from leaves no metrics CSV behind either.
+  // A run that fails with neither a model nor a checkpoint to resume from leaves no metrics CSV either.
   struct RemoveOrphanCsv {
-    const fs::path& csv, &ckpt;
+    const TrainRequest& req;
+    const fs::path &csv, &ckpt;
     std::ofstream& stream;
-    bool armed = true;
     ~RemoveOrphanCsv() {
       std::error_code ec;
-      if (armed && !fs::exists(ckpt / "state.json", ec)) {
-        stream.close();
-        fs::remove(csv, ec);
-      }
+      if (fs::exists(req.out, ec) || fs::exists(ckpt / "state.json", ec)) return;
+      stream.close();
+      fs::remove(csv, ec);
     }
-  } remove_orphan_csv{csv_path, ckpt, csv};
+  } remove_orphan_csv{req, csv_path, ckpt, csv};
   registry.record_run(run_id, [&] {
     for (int64_t it = start; it < s.iterations; ++it) {
       Rng rng(derive_seed(req.seed, "depth.batch", static_cast<uint64_t>(it)));
@@ -304,7 +289,6 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
     save_depth_model(req.out, nets.disp, nets.pose, meta);
     registry.add_file_artifact(run_id, "depth_model", req.out);
     registry.add_metric(run_id, s.iterations, "metric_scale", meta.scale);
-    remove_orphan_csv.armed = false;  // finished: the CSV belongs to the model now
     fs::remove_all(ckpt);
   });
   return summary;

@@ -160,16 +160,12 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
   if (req.depth_source != "model" && req.depth_source != "groundtruth") {
     throw InputError("--depth-source " + req.depth_source + ": expected model or groundtruth");
   }
-  const fs::path out = req.out, ckpt = out / "checkpoint", ckpt_new = out / "checkpoint.partial", ckpt_old = out / "checkpoint.old";
-  // A kill between the two renames of a save: before the second, checkpoint.old is the last complete one;
-  // after it, checkpoint is, and the old one (which would block every later save's rename) goes.
-  if (fs::exists(ckpt_old) && !fs::exists(ckpt)) fs::rename(ckpt_old, ckpt);
-  if (fs::exists(ckpt_old) && fs::exists(ckpt / "state.json")) fs::remove_all(ckpt_old);
+  const fs::path out = req.out, ckpt = out / "checkpoint", ckpt_new = partial_directory(ckpt.string());
+  recover_directory(ckpt.string());  // a kill inside a save (before: checkpoint.old blocked every later save)
   if (fs::exists(ckpt) && !req.resume) {
     throw InputError(ckpt.string() + ": a run is already here; pass --resume to continue it, or remove " + out.string());
   }
   fs::create_directories(out);
-  fs::remove_all(ckpt_new);
 
   const FrameKind kind = s.method.rgb ? FrameKind::rgb
                          : req.depth_source == "groundtruth" ? FrameKind::groundtruth_depth
@@ -250,10 +246,7 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
       j["depth_model_sha256"] = train_obs.model()->sha256();
     }
     write_file_atomically((ckpt_new / "state.json").string(), j.dump(1));
-    fs::remove_all(ckpt_old);
-    if (fs::exists(ckpt)) fs::rename(ckpt, ckpt_old);
-    fs::rename(ckpt_new, ckpt);
-    fs::remove_all(ckpt_old);
+    commit_directory(ckpt.string());
   };
 
   std::vector<uint64_t> eval_seeds;

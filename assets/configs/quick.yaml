@@ -19,7 +19,7 @@ collect:
 depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
   layers: 18               # ResNet18 encoder (50 for ResNet50)
   width: 96                # network input: the 160 x 128 frames resized (README, depth_train): learns within
-  height: 64               # quick's 600 iterations where 160 x 128 does not, and 2.3 x faster
+  height: 64               # quick's 600 iterations where 160 x 128 does not, and 2.6 x faster (README)
   batch_size: 4
   stride: 4                # snippets (t-4, t, t+4): usable parallax
   scales: 1                # loss at full resolution only, like the released scripts
