@@ -84,7 +84,10 @@ StepResult step_env_velocity(const World& world, EnvState& state, const BodyVelo
     result.crashed = true;
     result.reward = spec.reward.crash_reward;
   } else {
-    result.reward = spec.reward.step_reward;
+    // kind speed: the alive reward paid in proportion to the forward speed, so hovering earns nothing.
+    result.reward = spec.reward.kind == "speed"
+                        ? spec.reward.step_reward * velocity.forward_m_s / spec.vehicle.max_linear_m_s
+                        : spec.reward.step_reward;
     const bool new_cell =
         state.visited_cells.insert(coverage_cell(state.vehicle.x, state.vehicle.y, spec.reward.coverage_cell_m)).second;
     if (spec.reward.kind == "coverage" && new_cell) result.reward += spec.reward.coverage_reward;

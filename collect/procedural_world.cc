@@ -22,12 +22,13 @@ struct Footprint {
 
 }  // namespace
 
-std::shared_ptr<const World> build_procedural_world(uint64_t seed) {
+std::shared_ptr<const World> build_procedural_world(uint64_t seed, const RewardEdit& reward_edit) {
   Rng rng(derive_seed(seed, "procedural_world"));
   WorldSpec spec;
   spec.name = "procedural:" + std::to_string(seed);
   spec.source = spec.name;
   read_world_settings(Config(), spec);  // defaults of every section
+  if (reward_edit) reward_edit(spec.reward);
 
   const float half = static_cast<float>(rng.uniform(4.0, 7.0));  // inner half-size of the arena
   std::vector<Texture> textures;

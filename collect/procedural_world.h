@@ -5,10 +5,10 @@
 #include <cstdint>
 #include <memory>
 
+#include "collect/world.h"
+
 namespace dcuprl {
 
-class World;
-
-std::shared_ptr<const World> build_procedural_world(uint64_t seed);
+std::shared_ptr<const World> build_procedural_world(uint64_t seed, const RewardEdit& reward_edit = {});
 
 }  // namespace dcuprl

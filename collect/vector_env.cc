@@ -1,5 +1,8 @@
 #include "collect/vector_env.h"
 
+#include <algorithm>
+#include <string>
+
 #include "core/error.h"
 
 namespace dcuprl {
@@ -26,6 +29,11 @@ void VectorEnv::reset(const std::vector<int>& envs, const std::vector<uint64_t>&
   });
 }
 
+void VectorEnv::set_action_repeat(int k) {
+  if (k < 1) throw InputError("action repeat must be >= 1, found " + std::to_string(k));
+  action_repeat_ = k;
+}
+
 void VectorEnv::step(const std::vector<float>& actions) {
   std::vector<int> all(states_.size());
   for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
@@ -38,7 +46,15 @@ void VectorEnv::step(const std::vector<float>& actions, const std::vector<int>& 
     const size_t i = static_cast<size_t>(envs[k]);
     EnvState& s = states_.at(i);
     if (s.done()) return;
-    results_[i] = step_env(*world_, s, actions[2 * i], actions[2 * i + 1]);
+    StepResult held = step_env(*world_, s, actions[2 * i], actions[2 * i + 1]);
+    for (int k = 1; k < action_repeat_ && !s.done(); ++k) {
+      const StepResult next = step_env(*world_, s, actions[2 * i], actions[2 * i + 1]);
+      held.reward += next.reward;
+      held.crashed = next.crashed;
+      held.time_limit = next.time_limit;
+      held.clearance_m = std::min(held.clearance_m, next.clearance_m);
+    }
+    results_[i] = held;
     if (rendering_) world_->render(s.vehicle, rgb_.data() + i * frame_pixels_ * 3, depth_.data() + i * frame_pixels_);
   });
 }

@@ -21,6 +21,11 @@ class VectorEnv {
   void reset(const std::vector<int>& envs, const std::vector<uint64_t>& episode_seeds, int64_t max_steps = 0);
   // Off: reset and step skip the renderer (policies that ignore observations); frames keep old contents.
   void set_rendering(bool on) { rendering_ = on; }
+  // Each step() holds the actions for k control periods (CURL's action repeat; fewer, longer decisions)
+  // and renders once after them. last_step() then sums their rewards and keeps the lowest clearance;
+  // EnvState::step still counts control periods.
+  void set_action_repeat(int k);
+  int action_repeat() const { return action_repeat_; }
   // actions: [N,2] normalised; instances whose episode has ended are left as they are.
   void step(const std::vector<float>& actions);
   // Steps only the listed instances (actions [N,2] indexed by instance); the others are left as they are.
@@ -42,6 +47,7 @@ class VectorEnv {
   std::vector<float> depth_;
   WorkerPool pool_;
   bool rendering_ = true;
+  int action_repeat_ = 1;
 };
 
 }  // namespace dcuprl

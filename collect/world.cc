@@ -26,10 +26,12 @@ Texture decode_embedded(const std::vector<uint8_t>& bytes, const std::string& so
   return Texture::from_rgb8(rgb.data, rgb.cols, rgb.rows, source);
 }
 
-std::shared_ptr<const World> load_world_file(const std::string& world_file, const std::string& display_name) {
+std::shared_ptr<const World> load_world_file(const std::string& world_file, const std::string& display_name,
+                                             const RewardEdit& reward_edit) {
   const std::string folder = fs::path(world_file).parent_path().string();
   Config file = Config::load_file(world_file);
   WorldSpec spec = parse_world_spec(file, folder);
+  if (reward_edit) reward_edit(spec.reward);
   std::vector<TriangleMesh> meshes;
   std::vector<Texture> textures;
   std::map<std::string, int> texture_index;
@@ -86,7 +88,7 @@ std::string shipped_world_folder(const std::string& name) {
   return fs::exists(folder / "world.yaml") ? folder.string() : "";
 }
 
-std::shared_ptr<const World> World::load(const std::string& name) {
+std::shared_ptr<const World> World::load(const std::string& name, const RewardEdit& reward_edit) {
   if (name.rfind("procedural:", 0) == 0) {
     const std::string seed_text = name.substr(11);
     char* end = nullptr;
@@ -94,11 +96,11 @@ std::shared_ptr<const World> World::load(const std::string& name) {
     if (seed_text.empty() || *end != '\0') {
       throw InputError("world '" + name + "': expected procedural:<seed> with a non-negative integer seed");
     }
-    return build_procedural_world(seed);
+    return build_procedural_world(seed, reward_edit);
   }
-  if (fs::is_regular_file(name)) return load_world_file(name, "");
+  if (fs::is_regular_file(name)) return load_world_file(name, "", reward_edit);
   if (fs::is_directory(name) && fs::exists(fs::path(name) / "world.yaml")) {
-    return load_world_file((fs::path(name) / "world.yaml").string(), "");
+    return load_world_file((fs::path(name) / "world.yaml").string(), "", reward_edit);
   }
   const std::string folder = shipped_world_folder(name);
   if (folder.empty()) {
@@ -110,7 +112,7 @@ std::shared_ptr<const World> World::load(const std::string& name) {
     throw InputError("unknown world '" + name + "' (shipped: " + known +
                      "; or a path to a world.yaml, or procedural:<seed>)");
   }
-  return load_world_file((fs::path(folder) / "world.yaml").string(), name);
+  return load_world_file((fs::path(folder) / "world.yaml").string(), name, reward_edit);
 }
 
 std::shared_ptr<const World> World::from_parts(WorldSpec spec, std::vector<TriangleMesh> meshes,

@@ -19,7 +19,7 @@ class World {
  public:
   // `name`: a shipped world ("stage1"), a path to a world.yaml or its folder, or "procedural:<seed>".
   // InputError names the world, file and field for anything missing or malformed.
-  static std::shared_ptr<const World> load(const std::string& name);
+  static std::shared_ptr<const World> load(const std::string& name, const RewardEdit& reward_edit = {});
   static std::shared_ptr<const World> from_parts(WorldSpec spec, std::vector<TriangleMesh> meshes,
                                                  std::vector<Texture> textures, std::string sha256);
 

@@ -22,6 +22,28 @@ void require_positive(const Config& c, const std::string& key, double value) {
 
 }  // namespace
 
+void read_reward_spec(const Config& c, const std::string& section, RewardSpec& r) {
+  const std::string p = section + ".";
+  r.kind = c.get<std::string>(p + "kind", r.kind);
+  if (r.kind != "paper" && r.kind != "coverage" && r.kind != "speed") {
+    throw InputError(c.origin() + ": " + p + "kind: expected paper, coverage or speed, found '" + r.kind + "'");
+  }
+  r.step_reward = c.get<double>(p + "step", r.step_reward);
+  r.crash_reward = c.get<double>(p + "crash", r.crash_reward);
+  r.crash_clearance_m = c.get<double>(p + "crash_clearance_m", r.crash_clearance_m);
+  r.coverage_reward = c.get<double>(p + "coverage_per_cell", r.coverage_reward);
+  r.coverage_cell_m = c.get<double>(p + "coverage_cell_m", r.coverage_cell_m);
+  require_positive(c, p + "crash_clearance_m", r.crash_clearance_m);
+  require_positive(c, p + "coverage_cell_m", r.coverage_cell_m);
+}
+
+RewardEdit profile_reward_edit(const Config& profile) {
+  if (!profile.has("rl.reward")) return {};
+  RewardSpec probe;
+  read_reward_spec(profile, "rl.reward", probe);  // bad values fail before any world is loaded
+  return [profile](RewardSpec& r) { read_reward_spec(profile, "rl.reward", r); };
+}
+
 void read_world_settings(const Config& c, WorldSpec& spec) {
   SpawnSpec& s = spec.spawn;
   s.position = vec3(c, "spawn.position", s.position);
@@ -52,17 +74,7 @@ void read_world_settings(const Config& c, WorldSpec& spec) {
   require_positive(c, "vehicle.dt_s", v.dt_s);
   require_positive(c, "vehicle.substep_m", v.substep_m);
 
-  RewardSpec& r = spec.reward;
-  r.kind = c.get<std::string>("reward.kind", r.kind);
-  if (r.kind != "paper" && r.kind != "coverage") {
-    throw InputError(c.origin() + ": reward.kind: expected paper or coverage, found '" + r.kind + "'");
-  }
-  r.step_reward = c.get<double>("reward.step", r.step_reward);
-  r.crash_reward = c.get<double>("reward.crash", r.crash_reward);
-  r.crash_clearance_m = c.get<double>("reward.crash_clearance_m", r.crash_clearance_m);
-  r.coverage_reward = c.get<double>("reward.coverage_per_cell", r.coverage_reward);
-  r.coverage_cell_m = c.get<double>("reward.coverage_cell_m", r.coverage_cell_m);
-  require_positive(c, "reward.coverage_cell_m", r.coverage_cell_m);
+  read_reward_spec(c, "reward", spec.reward);
 
   RenderSpec& rs = spec.render;
   rs.ambient = c.get<double>("render.ambient", rs.ambient);

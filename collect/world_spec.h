@@ -1,6 +1,7 @@
 // Everything a world file (`assets/worlds/<name>/world.yaml`) says, validated: meshes and where they go,
 // spawn and its noise, camera, vehicle, episode limits, reward, lighting. Defaults are the paper's.
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -45,7 +46,7 @@ struct VehicleSpec {
 };
 
 struct RewardSpec {
-  std::string kind = "paper";       // paper | coverage
+  std::string kind = "paper";       // paper | coverage | speed (step reward x forward speed / max)
   double step_reward = 0.01;
   double crash_reward = -1.0;
   double crash_clearance_m = 0.62;  // the paper's c_o
@@ -77,5 +78,13 @@ struct WorldSpec {
 WorldSpec parse_world_spec(const Config& world_file, const std::string& folder);
 // Applies defaults and validation to sections other than meshes (shared with procedural worlds).
 void read_world_settings(const Config& config, WorldSpec& spec);
+// The reward block under `section` ("reward" in a world file, "rl.reward" in a profile): the keys present
+// replace the values in `reward`, the others stay.
+void read_reward_spec(const Config& config, const std::string& section, RewardSpec& reward);
+// Changes a world's reward before the world is built (World::load).
+using RewardEdit = std::function<void(RewardSpec&)>;
+// A profile's task: its rl.reward keys over each world's reward block (rl_train and evaluate), checked now;
+// an empty function when the profile has none.
+RewardEdit profile_reward_edit(const Config& profile);
 
 }  // namespace dcuprl

@@ -33,6 +33,7 @@ void write_header(hid_t root, const EpisodesHeader& h) {
   h5::write_attr(root, "max_steps", h.max_steps);
   h5::write_attr(root, "episodes_total", h.episodes_total);
   h5::write_attr(root, "dt", h.dt_s);
+  h5::write_attr(root, "action_repeat", h.action_repeat);
   h5::write_attr(root, "image_width", static_cast<int64_t>(h.image_width));
   h5::write_attr(root, "image_height", static_cast<int64_t>(h.image_height));
   h5::write_attr(root, "obs_channels", static_cast<int64_t>(h.obs_channels));
@@ -53,6 +54,7 @@ EpisodesHeader read_header(hid_t root, const std::string& path) {
   h.max_steps = h5::read_attr_int(root, "max_steps", path);
   h.episodes_total = h5::read_attr_int(root, "episodes_total", path);
   h.dt_s = h5::read_attr_double(root, "dt", path);
+  h.action_repeat = h5::has_attr(root, "action_repeat") ? h5::read_attr_int(root, "action_repeat", path) : 1;
   h.image_width = static_cast<int>(h5::read_attr_int(root, "image_width", path));
   h.image_height = static_cast<int>(h5::read_attr_int(root, "image_height", path));
   h.obs_channels = static_cast<int>(h5::read_attr_int(root, "obs_channels", path));

@@ -28,7 +28,8 @@ struct EpisodesHeader {
   uint64_t seed = 0;        // evaluation seed
   int64_t max_steps = 0;    // episode step limit
   int64_t episodes_total = 0;  // of the whole evaluation (all shards)
-  double dt_s = 0;
+  double dt_s = 0;           // seconds between recorded steps: the control period x action_repeat
+  int64_t action_repeat = 1;  // control periods per recorded step (the policy's decision); steps count decisions
   int image_width = 0, image_height = 0, obs_channels = 0, obs_size = 0;
 };
 

@@ -145,6 +145,7 @@ class AgentPolicy : public EvalPolicy {
     opt.crop = c.crop;
     opt.device = device;
     stack_ = s.stack;
+    action_repeat_ = s.action_repeat;
     agent_ = std::make_unique<Agent>(opt, 0);
     agent_->load(c.weights_dir);
     obs_bytes_ = static_cast<size_t>(opt.in_channels) * static_cast<size_t>(opt.obs_size) * static_cast<size_t>(opt.obs_size);
@@ -165,6 +166,7 @@ class AgentPolicy : public EvalPolicy {
   FrameKind frame_kind() const override { return kind_; }
   int obs_size() const override { return obs_size_; }
   int stack() const override { return stack_; }
+  int action_repeat() const override { return action_repeat_; }
   void act(const VectorEnv&, const uint8_t* obs, const std::vector<int>& envs, float* actions) override {
     if (static_cast<int>(envs.size()) > batch_) throw std::logic_error("AgentPolicy: more envs than the batch");
     std::copy(obs, obs + envs.size() * obs_bytes_, padded_.begin());
@@ -174,7 +176,7 @@ class AgentPolicy : public EvalPolicy {
   }
 
  private:
-  int batch_, stack_ = 3, obs_size_ = 0;
+  int batch_, stack_ = 3, obs_size_ = 0, action_repeat_ = 1;
   MethodSpec method_;
   FrameKind kind_ = FrameKind::predicted_depth;
   std::unique_ptr<Agent> agent_;

@@ -36,6 +36,7 @@ class EvalPolicy {
   virtual FrameKind frame_kind() const { return FrameKind::groundtruth_depth; }
   virtual int obs_size() const { return 0; }
   virtual int stack() const { return 3; }
+  virtual int action_repeat() const { return 1; }  // control periods an action is held (the agent's training)
   // obs [envs.size(), stack * C, S, S] (null when !observes()) -> actions [envs.size(), 2].
   virtual void act(const VectorEnv& env, const uint8_t* obs, const std::vector<int>& envs, float* actions) = 0;
 };

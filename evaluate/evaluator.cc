@@ -39,6 +39,7 @@ EvaluationSettings read_evaluation_settings(const Config& c) {
   s.max_episode_steps = c.get<int64_t>("evaluate.max_episode_steps", s.max_episode_steps);
   s.frames_episodes = c.get<int>("evaluate.frames_episodes", s.frames_episodes);
   s.episodes = c.get<int64_t>("evaluate.episodes", s.episodes);
+  s.reward_edit = profile_reward_edit(c);
   if (s.batch < 1) throw InputError(c.origin() + ": evaluate.batch must be >= 1");
   if (s.block_episodes < 1) throw InputError(c.origin() + ": evaluate.block_episodes must be >= 1");
   if (s.max_episode_steps < 0) throw InputError(c.origin() + ": evaluate.max_episode_steps must be >= 0");
@@ -55,7 +56,8 @@ namespace {
 
 bool same_evaluation(const EpisodesHeader& a, const EpisodesHeader& b) {
   return a.world == b.world && a.world_sha256 == b.world_sha256 && a.policy == b.policy && a.agent == b.agent &&
-         a.checkpoint == b.checkpoint && a.seed == b.seed && a.max_steps == b.max_steps && a.input == b.input;
+         a.checkpoint == b.checkpoint && a.seed == b.seed && a.max_steps == b.max_steps && a.input == b.input &&
+         a.action_repeat == b.action_repeat;
 }
 
 // The stored outcomes of a complete file holding exactly episodes [begin, end) of this evaluation, or
@@ -96,6 +98,8 @@ json stats_json(const EvalStats& s) {
               {"success_rate", s.success_rate},
               {"crash_rate", s.crash_rate},
               {"success_ci95", {s.success_ci.lo, s.success_ci.hi}},
+              {"moving_success_rate", s.moving_success_rate},
+              {"moving_success_ci95", {s.moving_success_ci.lo, s.moving_success_ci.hi}},
               {"mean_return", s.mean_return},
               {"mean_steps", s.mean_steps},
               {"mean_path_m", s.mean_path_m},
@@ -126,7 +130,9 @@ void record_results(Registry& registry, int64_t run_id, const EvaluationSummary&
   const EvalStats& st = s.stats;
   const std::pair<const char*, double> metrics[] = {
       {"success_rate", st.success_rate}, {"crash_rate", st.crash_rate}, {"success_ci95_lo", st.success_ci.lo},
-      {"success_ci95_hi", st.success_ci.hi}, {"mean_return", st.mean_return}, {"mean_path_m", st.mean_path_m},
+      {"success_ci95_hi", st.success_ci.hi}, {"moving_success_rate", st.moving_success_rate},
+      {"moving_success_ci95_lo", st.moving_success_ci.lo}, {"moving_success_ci95_hi", st.moving_success_ci.hi},
+      {"mean_return", st.mean_return}, {"mean_path_m", st.mean_path_m},
       {"mean_speed_m_s", st.mean_speed_m_s}, {"agent_steps_per_s", s.steps_per_s}};
   for (const auto& [key, value] : metrics) {
     // A run completed from its files has no speed to report; 0 would read as a measurement.
@@ -144,7 +150,7 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
     throw InputError("--episode " + std::to_string(req.episode) + ": the evaluation has episodes 0.." +
                      std::to_string(req.episodes - 1));
   }
-  std::shared_ptr<const World> world = World::load(req.world);
+  std::shared_ptr<const World> world = World::load(req.world, s.reward_edit);
   std::unique_ptr<EvalPolicy> policy;
   EpisodesHeader h;
   std::string depth_model;
@@ -189,7 +195,8 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
   h.created_by = git_revision();
   h.seed = req.seed;
   h.episodes_total = req.episodes;
-  h.dt_s = world->spec().vehicle.dt_s;
+  h.action_repeat = policy->action_repeat();
+  h.dt_s = world->spec().vehicle.dt_s * static_cast<double>(h.action_repeat);
   h.image_width = world->camera().width;
   h.image_height = world->camera().height;
   const int threads = thread_budget();
@@ -200,6 +207,7 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
     h.obs_channels = source->frame_channels();
   }
   VectorEnv env(world, s.batch, threads);
+  env.set_action_repeat(policy->action_repeat());
   EpisodeRunOptions base_options;
   base_options.max_steps = h.max_steps;
   base_options.stack = policy->stack();
@@ -405,11 +413,12 @@ std::string format_evaluation_summary(const EvaluationSummary& s) {
   char line[512];
   std::snprintf(line, sizeof(line),
                 "%s (%s) on %s, episodes %lld..%lld: success %lld/%lld = %.1f%% [%.1f, %.1f] (Wilson 95%%), crash %lld, "
-                "moving success %lld, mean path %.2f m, mean speed %.3f m/s%s, %.1f agent steps/s\n",
+                "moving success %lld [%.1f, %.1f]%%, mean path %.2f m, mean speed %.3f m/s%s, %.1f agent steps/s\n",
                 s.policy.c_str(), s.input.c_str(), s.world.c_str(), static_cast<long long>(s.first_episode),
                 static_cast<long long>(s.end_episode - 1), static_cast<long long>(t.successes),
                 static_cast<long long>(t.episodes), 100 * t.success_rate, 100 * t.success_ci.lo, 100 * t.success_ci.hi,
-                static_cast<long long>(t.crashes), static_cast<long long>(t.moving_successes), t.mean_path_m,
+                static_cast<long long>(t.crashes), static_cast<long long>(t.moving_successes), 100 * t.moving_success_ci.lo,
+                100 * t.moving_success_ci.hi, t.mean_path_m,
                 t.mean_speed_m_s, t.hovering ? " (hovering)" : "", s.steps_per_s);
   return line;
 }

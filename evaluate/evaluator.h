@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "collect/world_spec.h"
 #include "evaluate/statistics.h"
 
 namespace dcuprl {
@@ -19,6 +20,7 @@ struct EvaluationSettings {
   int64_t max_episode_steps = 0;  // 0: the world's limit (the paper: 1000)
   int frames_episodes = 0;        // store RGB and observation frames of the first K episodes
   int64_t episodes = 1000;        // default of --episodes
+  RewardEdit reward_edit;         // the profile's rl.reward over the world's (the agents' training task)
 };
 EvaluationSettings read_evaluation_settings(const Config& config);  // keys evaluate.*
 

@@ -67,6 +67,27 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 std::string pct(double v) { return fmt("%.1f", 100 * v); }
+// The reward and network scale an rl_train run used, against the paper's.
+std::string training_task(const json& config) {
+  const json rl = config.value("rl", json::object());
+  const json reward = rl.value("reward", json::object());
+  const std::string kind = reward.value("kind", std::string("paper"));
+  std::string t = kind == "speed"    ? "reward 'speed' (the alive reward x forward speed / maximum, -1 on a crash; "
+                                       "not the paper's: hovering earns nothing)"
+                  : kind == "coverage" ? "reward 'coverage' (the alive reward + a bonus a new cell; not the paper's)"
+                                       : "the paper's reward (+0.01 a step alive, -1 on a crash)";
+  t += ", action repeat " + std::to_string(rl.value("action_repeat", 1)) + " (paper 1), observations " +
+       std::to_string(rl.value("obs_size", 100)) + " px cropped to " + std::to_string(rl.value("crop", 84)) +
+       " (paper 100 / 84), batch " + std::to_string(rl.value("batch_size", 128)) + " (paper code 128), hidden " +
+       std::to_string(rl.value("hidden", 1024)) + " (paper 1024), initial temperature " +
+       fmt("%g", rl.value("init_temperature", 0.1)) + " (paper 0.1)";
+  return t;
+}
+
+// "rate % [lower, upper]" in percent.
+std::string interval_text(double rate, const Interval& ci) {
+  return pct(rate) + " [" + pct(ci.lo) + ", " + pct(ci.hi) + "]";
+}
 
 // Whether a registry run name is a path inside root (depth_eval names are "<model> on <data>").
 bool inside(const std::string& name, const fs::path& root) {
@@ -334,7 +355,7 @@ ReportResult write_report(const ReportRequest& req) {
   }
 
   // The scale of the runs behind the report, against the paper's.
-  std::set<std::string> profiles, revisions;
+  std::set<std::string> profiles, revisions, tasks;
   int64_t rl_steps = -1, eval_episodes = -1, eval_limit = -1;
   size_t max_seeds = 0;
   for (const auto& [k, s] : seeds) max_seeds = std::max(max_seeds, s.size());
@@ -342,6 +363,7 @@ ReportResult write_report(const ReportRequest& req) {
     if (r.config.contains("profile") && r.config["profile"].is_string()) profiles.insert(r.config["profile"].get<std::string>());
     if (!r.rec.git_rev.empty()) revisions.insert(r.rec.git_rev);
     if (r.rec.stage == "rl_train" && r.config.contains("rl") && r.config["rl"].contains("steps")) rl_steps = r.config["rl"]["steps"];
+    if (r.rec.stage == "rl_train") tasks.insert(training_task(r.config));
   }
   for (const Evaluation& e : evals) {
     eval_episodes = std::max<int64_t>(eval_episodes, e.stats.episodes);
@@ -351,11 +373,12 @@ ReportResult write_report(const ReportRequest& req) {
   for (const auto& p : profiles) profile += (profile.empty() ? "" : ", ") + p;
   std::ostringstream scale;
   scale << "Profile: " << (profile.empty() ? "unknown" : profile) << ". Training steps per agent: "
-        << (rl_steps < 0 ? std::string("none") : std::to_string(rl_steps)) << " (paper 100,000); evaluation episodes per "
+        << (rl_steps < 0 ? std::string("none") : std::to_string(rl_steps)) << " decisions (paper 100,000); evaluation episodes per "
         << "method and world: " << (eval_episodes < 0 ? std::string("none") : std::to_string(eval_episodes))
         << " (paper 1,000); episode step limit: " << (eval_limit < 0 ? std::string("-") : std::to_string(eval_limit))
         << " (paper 1,000); training seeds per method: " << max_seeds << " (paper profile 3). Wilson intervals cover "
         << "evaluation noise only, not the spread between training seeds.";
+  for (const std::string& t : tasks) scale << " Training: " << t << ".";
 
   // Per-world result tables.
   std::map<std::string, std::string> agent_seed;  // rl_train folder -> training seed
@@ -367,6 +390,7 @@ ReportResult write_report(const ReportRequest& req) {
     Table& t = tables[e.world];
     if (t.header.empty()) {
       t.header = {"method", "input", "training seed", "checkpoint", "episodes", "success", "crash", "success rate % [Wilson 95%]", "moving success",
+                  "moving success % [Wilson 95%]",
                   "mean path m", "mean speed m/s", "net displacement m", "cells visited", "note"};
     }
     const EvalStats& s = e.stats;
@@ -381,8 +405,8 @@ ReportResult write_report(const ReportRequest& req) {
     t.rows.push_back({e.policy, e.input, seed == agent_seed.end() ? "-" : seed->second, e.checkpoint.empty() ? "-" : e.checkpoint,
                       std::to_string(s.episodes),
                       std::to_string(s.successes), std::to_string(s.crashes),
-                      pct(s.success_rate) + " [" + pct(s.success_ci.lo) + ", " + pct(s.success_ci.hi) + "]",
-                      std::to_string(s.moving_successes), fmt("%.2f", s.mean_path_m), fmt("%.3f", s.mean_speed_m_s),
+                      interval_text(s.success_rate, s.success_ci),
+                      std::to_string(s.moving_successes), interval_text(s.moving_success_rate, s.moving_success_ci), fmt("%.2f", s.mean_path_m), fmt("%.3f", s.mean_speed_m_s),
                       fmt("%.2f", s.mean_net_displacement_m), fmt("%.1f", s.mean_cells), note});
   }
   for (auto& [world, t] : tables) {

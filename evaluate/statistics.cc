@@ -18,7 +18,7 @@ EvalStats summarize(const std::vector<EpisodeOutcome>& episodes, double dt_s) {
   EvalStats s;
   s.episodes = static_cast<int64_t>(episodes.size());
   if (episodes.empty()) {
-    s.success_ci = wilson_interval(0, 0);
+    s.success_ci = s.moving_success_ci = wilson_interval(0, 0);
     return s;
   }
   double speed = 0;
@@ -37,6 +37,8 @@ EvalStats summarize(const std::vector<EpisodeOutcome>& episodes, double dt_s) {
   s.success_rate = static_cast<double>(s.successes) / n;
   s.crash_rate = static_cast<double>(s.crashes) / n;
   s.success_ci = wilson_interval(s.successes, s.episodes);
+  s.moving_success_rate = static_cast<double>(s.moving_successes) / n;
+  s.moving_success_ci = wilson_interval(s.moving_successes, s.episodes);
   s.mean_return /= n;
   s.mean_steps = static_cast<double>(s.steps) / n;
   s.mean_path_m /= n;

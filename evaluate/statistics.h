@@ -23,8 +23,8 @@ constexpr double kHoveringSpeedMS = 0.05;      // below this mean speed a method
 
 struct EvalStats {
   int64_t episodes = 0, successes = 0, crashes = 0, moving_successes = 0, steps = 0;
-  double success_rate = 0, crash_rate = 0;
-  Interval success_ci;
+  double success_rate = 0, crash_rate = 0, moving_success_rate = 0;
+  Interval success_ci, moving_success_ci;
   double mean_return = 0, mean_steps = 0, mean_path_m = 0, mean_speed_m_s = 0, mean_net_displacement_m = 0,
          mean_cells = 0;
   bool hovering = false;

@@ -52,12 +52,16 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   s.eval_episodes = c.get<int>("rl.eval_episodes", s.eval_episodes);
   s.max_episode_steps = c.get<int64_t>("rl.max_episode_steps", s.max_episode_steps);
   s.checkpoint_every = c.get<int64_t>("rl.checkpoint_every", s.checkpoint_every);
+  s.action_repeat = c.get<int>("rl.action_repeat", s.action_repeat);
   AgentOptions& a = s.agent;
   a.obs_size = c.get<int>("rl.obs_size", a.obs_size);
   a.crop = c.get<int>("rl.crop", a.crop);
   a.feature_dim = c.get<int>("rl.feature_dim", a.feature_dim);
   a.hidden = c.get<int>("rl.hidden", a.hidden);
-  a.discount = c.get<double>("rl.discount", a.discount);
+  // rl.discount is per control period (the paper's 0.99 a 0.2 s step); a decision held for k periods is
+  // discounted by discount^k, so the horizon in seconds, and the balance of a crash against the alive
+  // reward it ends, stay the paper's whatever the action repeat.
+  a.discount = std::pow(c.get<double>("rl.discount", a.discount), s.action_repeat);
   a.init_temperature = c.get<double>("rl.init_temperature", a.init_temperature);
   a.actor_lr = c.get<double>("rl.actor_lr", a.actor_lr);
   a.critic_lr = c.get<double>("rl.critic_lr", a.critic_lr);
@@ -69,6 +73,7 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   a.target_update_every = c.get<int>("rl.target_update_every", a.target_update_every);
   a.curl_update_every = c.get<int>("rl.curl_update_every", a.curl_update_every);
   a.curl = s.method.curl;
+  s.reward_edit = profile_reward_edit(c);
   ReplayOptions& r = s.replay;
   r.capacity = c.get<int64_t>("rl.replay_capacity", r.capacity);
   r.alpha = c.get<double>("rl.per.alpha", r.alpha);
@@ -83,8 +88,8 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   a.in_channels = s.stack * r.frame_channels;
   const std::string& o = c.origin();
   if (s.steps < 1 || s.batch_size < 1 || s.updates_per_step < 0 || s.eval_every < 1 || s.eval_episodes < 1 ||
-      s.checkpoint_every < 1 || s.init_random_steps < 0) {
-    throw InputError(o + ": rl.steps, batch_size, eval_every, eval_episodes, checkpoint_every must be >= 1");
+      s.checkpoint_every < 1 || s.init_random_steps < 0 || s.action_repeat < 1) {
+    throw InputError(o + ": rl.steps, batch_size, eval_every, eval_episodes, checkpoint_every, action_repeat must be >= 1");
   }
   if (a.crop > a.obs_size || a.crop < 15) throw InputError(o + ": rl.crop must be in [15, rl.obs_size]");
   if (a.actor_update_every < 1 || a.target_update_every < 1 || a.curl_update_every < 1) {
@@ -170,7 +175,7 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
   const FrameKind kind = s.method.rgb ? FrameKind::rgb
                          : req.depth_source == "groundtruth" ? FrameKind::groundtruth_depth
                                                              : FrameKind::predicted_depth;
-  std::shared_ptr<const World> world = World::load(req.world);
+  std::shared_ptr<const World> world = World::load(req.world, s.reward_edit);
   const int64_t max_steps = s.max_episode_steps > 0 ? std::min<int64_t>(s.max_episode_steps, world->spec().max_steps)
                                                     : world->spec().max_steps;
   const int threads = thread_budget();
@@ -179,6 +184,8 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
   ObservationSource train_obs(kind, model_path, s.agent.obs_size, 1, req.device);
   ObservationSource eval_obs(kind, model_path, s.agent.obs_size, s.eval_episodes, req.device);
   VectorEnv env(world, 1, threads), eval_env(world, s.eval_episodes, threads);
+  env.set_action_repeat(s.action_repeat);
+  eval_env.set_action_repeat(s.action_repeat);
   AgentOptions agent_opt = s.agent;
   agent_opt.device = req.device;
   Agent agent(agent_opt, derive_seed(req.seed, "rl.init"));
@@ -239,7 +246,8 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
     replay.save((ckpt_new / "replay.h5").string());
     json j{{"format", "dcuprl.rl_checkpoint"}, {"version", 1}, {"method", s.method.name}, {"world", req.world},
            {"seed", req.seed}, {"depth_source", req.depth_source}, {"state", state_json(st)},
-           {"max_episode_steps", max_steps}, {"obs_size", s.agent.obs_size}, {"crop", s.agent.crop},
+           {"max_episode_steps", max_steps}, {"action_repeat", s.action_repeat},
+           {"obs_size", s.agent.obs_size}, {"crop", s.agent.crop},
            {"config", json::parse(config_json)}};
     if (!model_path.empty()) {
       j["depth_model"] = fs::relative(fs::absolute(model_path), fs::absolute(out)).string();

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "collect/world_spec.h"
 #include "rl_train/agent.h"
 #include "rl_train/replay_buffer.h"
 
@@ -31,11 +32,13 @@ struct RlSettings {
   int updates_per_step = 1;
   int64_t eval_every = 1000;
   int eval_episodes = 10;
-  int64_t max_episode_steps = 0;  // 0: the world's limit
+  int64_t max_episode_steps = 0;  // 0: the world's limit (control periods, whatever the action repeat)
+  int action_repeat = 1;          // control periods an action is held (steps, eval_every: decisions)
   int64_t checkpoint_every = 5000;
   int stack = 3;
   AgentOptions agent;
   ReplayOptions replay;
+  RewardEdit reward_edit;  // the profile's rl.reward over the world's reward (none: the world's)
 };
 
 // Keys rl.* of the config (REFERENCE.md defaults); method from --method.

@@ -2,10 +2,10 @@
 # The main job: the whole pipeline on the shipped worlds. Idempotent and resumable: rerunning it after an
 # interrupt continues where it stopped; rerunning it after it finished only checks the outputs (and writes
 # the report again).
-#   tools/pipeline.sh [quick|paper|smoke]   (default quick; outputs in runs/<profile>/)
+#   tools/pipeline.sh [quick|compare|paper|smoke]   (default quick; outputs in runs/<profile>/)
 # Stages: collect (stage1 random-flight sequences, procedural pretraining worlds, a held-out stage1 set) ->
-# depth_train pretrain -> finetune -> eval -> rl_train (4 methods x stage1, stage2) -> evaluate run (each
-# agent and the random/circle/stationary baselines on its world) -> evaluate report.
+# depth_train pretrain -> finetune -> eval -> rl_train (the profile's methods and worlds, below) -> evaluate
+# run (each agent and the random/circle/stationary baselines on its world) -> evaluate report.
 # Environment: DCUPRL_SEEDS (training seeds; default "1", paper "1 2 3"; agents of seeds after the first get
 # a _seed<N> suffix), DCUPRL_EVAL_SEED (default 7), DCUPRL_RUNS_DIR (default runs), DCUPRL_BIN_DIR (use these
 # binaries: no setup, no build; the tests use it).
@@ -18,12 +18,20 @@ config=assets/configs/$profile.yaml
 runs=${DCUPRL_RUNS_DIR:-runs}
 out=$runs/$profile
 registry=$runs/registry.sqlite
-if [ "$profile" = paper ]; then seeds=(${DCUPRL_SEEDS:-1 2 3}); else seeds=(${DCUPRL_SEEDS:-1}); fi
+case "$profile" in paper|compare) seeds=(${DCUPRL_SEEDS:-1 2 3}) ;; *) seeds=(${DCUPRL_SEEDS:-1}) ;; esac
 seed=${seeds[0]}  # data and depth network
 agent_name() { [ "$2" = "$seed" ] && echo "$1" || echo "$1_seed$2"; }  # agent_name METHOD SEED
 eval_seed=${DCUPRL_EVAL_SEED:-7}
-worlds=(stage1 stage2)
-methods=(depth_cuprl curl_depth curl_rgb sac_cnn_prio)
+# What each profile trains: quick only Depth-CUPRL on stage1 (what fits 45 minutes on 2 cores while it
+# learns); compare and paper the four methods on both worlds, plus Depth-CUPRL on ground-truth depth (the
+# upper bound, agent depth_cuprl_groundtruth); smoke all four on both, as a check of every stage.
+case "$profile" in
+  quick) worlds=(stage1); methods=(depth_cuprl); groundtruth_bound=no ;;
+  smoke) worlds=(stage1 stage2); methods=(depth_cuprl curl_depth curl_rgb sac_cnn_prio); groundtruth_bound=no ;;
+  *)     worlds=(stage1 stage2); methods=(depth_cuprl curl_depth curl_rgb sac_cnn_prio); groundtruth_bound=yes ;;
+esac
+agents=("${methods[@]}")
+[ "$groundtruth_bound" = yes ] && agents+=(depth_cuprl_groundtruth)
 baselines=(random circle stationary)
 
 if [ -n "${DCUPRL_BIN_DIR:-}" ]; then
@@ -44,7 +52,7 @@ stage_done() {  # stage_done NAME: the wall time since the previous stage ended
 
 case "$profile" in
   smoke) pre_worlds=procedural:100:2; pre_n=2; pre_len=12; held_n=1; held_len=12 ;;
-  quick) pre_worlds=procedural:100:16; pre_n=32; pre_len=100; held_n=8; held_len=100 ;;
+  quick|compare) pre_worlds=procedural:100:16; pre_n=32; pre_len=100; held_n=8; held_len=100 ;;
   *)     pre_worlds=procedural:100:200; pre_n=400; pre_len=500; held_n=50; held_len=500 ;;
 esac
 common=(--config "$config" --registry "$registry")
@@ -75,12 +83,14 @@ stage_done depth_eval
 
 for world in "${worlds[@]}"; do
   for s in "${seeds[@]}"; do
-    for method in "${methods[@]}"; do
-      name=$(agent_name "$method" "$s")
-      echo "== rl_train: $method on $world, seed $s (depth from the finetuned model; curl_rgb sees RGB) =="
+    for agent in "${agents[@]}"; do
+      name=$(agent_name "$agent" "$s")
+      method=${agent%_groundtruth}
+      source=model; [ "$agent" != "$method" ] && source=groundtruth
+      echo "== rl_train: $method on $world, seed $s, depth source $source (curl_rgb sees RGB) =="
       mkdir -p "$out/rl/$world"
       "$bin/rl_train" "${common[@]}" --method "$method" --world "$world" --depth-model "$out/depth/finetune.pt" \
-        --seed "$s" --out "$out/rl/$world/$name" --resume | tee "$out/rl/$world/$name.txt"
+        --depth-source "$source" --seed "$s" --out "$out/rl/$world/$name" --resume | tee "$out/rl/$world/$name.txt"
       stage_done "rl_train $name $world"
     done
   done
@@ -88,8 +98,8 @@ done
 
 for world in "${worlds[@]}"; do
   for s in "${seeds[@]}"; do
-    for method in "${methods[@]}"; do
-      name=$(agent_name "$method" "$s")
+    for agent in "${agents[@]}"; do
+      name=$(agent_name "$agent" "$s")
       echo "== evaluate: $name on $world =="
       "$bin/evaluate" run "${common[@]}" --agent "$out/rl/$world/$name" --world "$world" --seed "$eval_seed" \
         --out "$out/eval/$world/$name" --resume

@@ -1,5 +1,5 @@
-# quick: the README's first command; minutes on a 2-core machine. Counts are reduced from the paper's
-# and every report says so.
+# quick: the README's first command; under 45 minutes on a 2-core machine, and Depth-CUPRL learns to fly
+# in it. Counts and sizes are reduced from the paper's, and the report's header says which.
 profile: quick
 threads: 0                 # thread budget of each process (0: all cores)
 collect:
@@ -43,22 +43,28 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
     learning_rate: 1.0e-4
     supervision: 0
     pose_warmup: 300       # throughout: PoseNet's own poses do not hold the depth yet at this budget
-rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: reduced counts, same algorithm
-  steps: 600               # paper: 100,000 (quick trains 4 methods x 2 worlds: a pipeline check, not learning)
-  replay_capacity: 10000   # paper: 35,000
-  batch_size: 32           # paper code: 128
-  init_random_steps: 300   # CURL: 1000
+rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: one agent, reduced, same algorithm
+  steps: 8000              # agent decisions (x action_repeat = 32,000 control periods; paper 100,000 periods)
+  action_repeat: 4         # each action held for 4 x 0.2 s (CURL's action repeat; paper 1): a crash is 4 x fewer
+                           # decisions from the turn that avoids it (README, rl_train: 0/10 -> 7/10 in 5,000)
+  replay_capacity: 8000    # paper: 35,000 (all of this run's decisions)
+  batch_size: 64           # paper code: 128
+  init_random_steps: 500   # CURL: 1000
   updates_per_step: 1
-  eval_every: 600          # 10 deterministic episodes, as in the paper; quick: once, at the end (they cost
-                           # as much as the training steps)
+  eval_every: 1000         # 10 deterministic episodes, as in the paper
   eval_episodes: 10
-  max_episode_steps: 200   # paper: 1000 (max return 2.0 instead of 10)
-  checkpoint_every: 300
-  obs_size: 100
-  crop: 84
-evaluate:                  # evaluate run; quick: 25 episodes per method and world (paper: 1000)
-  episodes: 25
-  max_episode_steps: 200   # as in training (paper: 1000)
-  batch: 8                 # env instances = fixed network batch (an instance whose episode ends starts the next)
+  max_episode_steps: 500   # control periods (100 s; paper 1000): 10 m of path needs half the top speed
+  checkpoint_every: 1000
+  obs_size: 32             # 32 x 32 stacks cropped to 28 (paper 100 / 84): 3 x cheaper updates than 48 / 40
+  crop: 28
+  hidden: 256              # paper 1024: 1.7 x cheaper updates at 28 px (README, rl_train)
+  init_temperature: 0.01   # CURL's constructor default; the paper's 0.1 drowns the +0.01-a-step reward
+  reward:                  # the task, over the world's reward block (rl_train and evaluate)
+    kind: speed            # the alive reward x forward speed / maximum: hovering earns nothing (paper: kind
+                           # paper, which stationary wins by hovering; README, rl_train)
+evaluate:                  # evaluate run; quick: 50 episodes per agent and baseline (paper: 1000)
+  episodes: 50
+  max_episode_steps: 500   # as in training (paper: 1000)
+  batch: 10                # env instances = fixed network batch (an instance whose episode ends starts the next)
   block_episodes: 25
   frames_episodes: 2

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "collect/vector_env.h"
+#include "core/error.h"
 #include "test_world.h"
 
 using namespace dcuprl;
@@ -103,4 +104,54 @@ TEST(VectorEnv, AnEpisodeIsTheSameAloneAndInABatch) {
   EXPECT_EQ(alone.state(0).vehicle.yaw, batch.state(1).vehicle.yaw);
   const size_t frame = 160 * 128 * 3;
   EXPECT_TRUE(std::equal(alone.rgb(0), alone.rgb(0) + frame, batch.rgb(1)));
+}
+
+TEST(Episode, SpeedRewardPaysTheAliveRewardInProportionToForwardSpeed) {
+  WorldSpec spec = default_spec("open");
+  spec.spawn.position = {0, 0, 2};
+  spec.vehicle.actuation_noise = 0;
+  spec.reward.kind = "speed";
+  auto world = world_of({wall_at(1000.0f)}, spec);
+  EnvState s;
+  reset_env(*world, s, 3);
+  EXPECT_DOUBLE_EQ(step_env(*world, s, -1, 0.7).reward, 0.0);         // hovering (turning in place) earns nothing
+  EXPECT_DOUBLE_EQ(step_env(*world, s, 1, 0).reward, 0.01);           // full speed: the paper's alive reward
+  EXPECT_DOUBLE_EQ(step_env(*world, s, 0, -0.3).reward, 0.005);       // half speed, half of it
+}
+
+TEST(VectorEnv, ActionRepeatHoldsTheActionAndSumsTheRewards) {
+  auto world = open_field(0.05);
+  VectorEnv once(world, 1, 1), held(world, 1, 1);
+  held.set_action_repeat(4);
+  once.reset({0}, {21});
+  held.reset({0}, {21});
+  double reward = 0;
+  for (int t = 0; t < 4; ++t) {
+    once.step({0.4f, -0.6f});
+    reward += once.last_step(0).reward;
+  }
+  held.step({0.4f, -0.6f});
+  EXPECT_EQ(held.state(0).step, 4);  // control periods, as the episode limit counts them
+  EXPECT_EQ(held.state(0).vehicle.x, once.state(0).vehicle.x);
+  EXPECT_EQ(held.state(0).vehicle.yaw, once.state(0).vehicle.yaw);
+  EXPECT_NEAR(held.last_step(0).reward, reward, 1e-12);
+  EXPECT_NEAR(reward, 0.04, 1e-12);
+  const size_t frame = 160 * 128 * 3;
+  EXPECT_TRUE(std::equal(held.rgb(0), held.rgb(0) + frame, once.rgb(0)));  // rendered after the last period
+  EXPECT_THROW(held.set_action_repeat(0), InputError);
+}
+
+TEST(VectorEnv, ActionRepeatStopsAtTheTimeLimit) {
+  WorldSpec spec = default_spec("open");
+  spec.spawn.position = {0, 0, 2};
+  spec.max_steps = 6;
+  auto world = world_of({wall_at(1000.0f)}, spec);
+  VectorEnv env(world, 1, 1);
+  env.set_action_repeat(4);
+  env.reset({0}, {1});
+  env.step({1.0f, 0.0f});
+  env.step({1.0f, 0.0f});  // 2 of its 4 periods left in the episode
+  EXPECT_EQ(env.state(0).step, 6);
+  EXPECT_TRUE(env.last_step(0).time_limit);
+  EXPECT_NEAR(env.last_step(0).reward, 0.02, 1e-12);
 }

@@ -12,6 +12,7 @@
 #include "collect/mesh_primitives.h"
 #include "collect/obj_writer.h"
 #include "core/build_info.h"
+#include "core/config.h"
 #include "core/error.h"
 
 namespace fs = std::filesystem;
@@ -137,4 +138,21 @@ TEST(World, BadWorldsNameTheCulprit) {
   std::ofstream(dir / "wall.png") << "not a png";
   msg = world_error(dir.string());
   EXPECT_NE(msg.find("wall.png"), std::string::npos) << msg;
+}
+
+TEST(World, AProfileRewardReplacesTheWorldsKeyByKey) {
+  Config profile = Config::from_text("rl:\n  reward: {kind: speed, crash: -2.5}\n", "quick.yaml");
+  auto world = World::load("stage1", profile_reward_edit(profile));
+  EXPECT_EQ(world->spec().reward.kind, "speed");
+  EXPECT_DOUBLE_EQ(world->spec().reward.crash_reward, -2.5);
+  EXPECT_DOUBLE_EQ(world->spec().reward.step_reward, 0.01);          // the world's, not overridden
+  EXPECT_DOUBLE_EQ(world->spec().reward.crash_clearance_m, 0.62);
+  EXPECT_EQ(World::load("stage1")->spec().reward.kind, "paper");     // without the profile, the world's own
+  EXPECT_FALSE(profile_reward_edit(Config::from_text("rl: {steps: 5}\n", "p.yaml")));
+  try {
+    profile_reward_edit(Config::from_text("rl:\n  reward: {kind: fast}\n", "p.yaml"));
+    FAIL() << "an unknown reward kind was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("p.yaml: rl.reward.kind"), std::string::npos) << e.what();
+  }
 }
