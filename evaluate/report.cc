@@ -71,11 +71,13 @@ std::string pct(double v) { return fmt("%.1f", 100 * v); }
 std::string training_task(const json& config) {
   const json rl = config.value("rl", json::object());
   const json reward = rl.value("reward", json::object());
-  const std::string kind = reward.value("kind", std::string("paper"));
-  std::string t = kind == "speed"    ? "reward 'speed' (the alive reward x forward speed / maximum, -1 on a crash; "
-                                       "not the paper's: hovering earns nothing)"
+  const std::string kind = reward.value("kind", std::string());
+  std::string t = kind == "speed"      ? "reward 'speed' (the alive reward x forward speed / maximum, -1 on a crash; "
+                                         "not the paper's: hovering earns nothing)"
                   : kind == "coverage" ? "reward 'coverage' (the alive reward + a bonus a new cell; not the paper's)"
-                                       : "the paper's reward (+0.01 a step alive, -1 on a crash)";
+                  : kind == "paper"    ? "the paper's reward (+0.01 a step alive, -1 on a crash)"
+                                       : "the world's reward block (the shipped worlds': the paper's, +0.01 a step "
+                                         "alive, -1 on a crash)";
   t += ", action repeat " + std::to_string(rl.value("action_repeat", 1)) + " (paper 1), observations " +
        std::to_string(rl.value("obs_size", 100)) + " px cropped to " + std::to_string(rl.value("crop", 84)) +
        " (paper 100 / 84), batch " + std::to_string(rl.value("batch_size", 128)) + " (paper code 128), hidden " +

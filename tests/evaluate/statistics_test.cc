@@ -50,6 +50,10 @@ TEST(Summarize, CountsSuccessesCrashesAndMotion) {
   EXPECT_NEAR(s.mean_speed_m_s, (0.6 + 0.1 + 0 + 0.2 + 0.3) / 5, 1e-12);
   EXPECT_FALSE(s.hovering);
   EXPECT_NEAR(s.success_ci.lo, wilson_interval(3, 5).lo, 1e-15);
+  // Moving success 1 of 5: p = 0.2, centre (0.2 + 0.38416) / 1.76832, half 1.96 sqrt(0.032 + 0.038416) / 1.76832.
+  EXPECT_DOUBLE_EQ(s.moving_success_rate, 0.2);
+  EXPECT_NEAR(s.moving_success_ci.lo, 0.0362, 1e-4);
+  EXPECT_NEAR(s.moving_success_ci.hi, 0.6245, 1e-4);
   const EvalStats still = summarize({ep(false, 100, 0.5)}, 0.2);  // 0.025 m/s
   EXPECT_TRUE(still.hovering);
   EXPECT_EQ(still.moving_successes, 0);
