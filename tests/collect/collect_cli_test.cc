@@ -115,16 +115,22 @@ TEST(CollectCli, KilledRunResumesWithEverySequenceOnceAndIdentical) {
   EXPECT_EQ(reg.runs("collect").back().status, "finished");
 }
 
+// Starts collect (12 sequences of 30 frames into dir/run.h5), sends SIGINT as soon as `path` appears (or
+// after 60 s) and returns its exit code.
+static int interrupt_collect_at(const std::string& dir, const std::string& extra, const std::string& path) {
+  const pid_t pid = start_tool("collect", collect_args(dir, "run.h5", 12, 30, 4, extra), dir + "/run.log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < deadline && !fs::exists(path)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ::kill(pid, SIGINT);
+  return wait_tool(pid);
+}
+
 TEST(CollectCli, SigintStopsCleanlyWithExit130AndResumes) {
   const std::string dir = fresh_dir("collect_sigint");
   const std::string extra = "--threads 1 --set collect.block_sequences=2";
-  const pid_t pid = start_tool("collect", collect_args(dir, "run.h5", 12, 30, 4, extra), dir + "/run.log");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < deadline && !fs::exists(dir + "/run.h5.d/block_0000.h5")) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  ::kill(pid, SIGINT);
-  ASSERT_EQ(wait_tool(pid), 130);
+  ASSERT_EQ(interrupt_collect_at(dir, extra, dir + "/run.h5.d/block_0000.h5"), 130);
   Registry reg(dir + "/registry.sqlite");
   EXPECT_EQ(reg.runs("collect").back().status, "interrupted");
   ASSERT_EQ(run_tool("collect", collect_args(dir, "run.h5", 12, 30, 4, extra + " --resume")).exit_code, 0);
@@ -135,13 +141,7 @@ TEST(CollectCli, SigintStopsCleanlyWithExit130AndResumes) {
 TEST(CollectCli, StoppedBeforeItsFirstBlockItLeavesNothingThatDemandsResume) {
   const std::string dir = fresh_dir("collect_early_stop");
   const std::string extra = "--threads 1 --set collect.block_sequences=12";
-  const pid_t pid = start_tool("collect", collect_args(dir, "run.h5", 12, 30, 4, extra), dir + "/run.log");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (std::chrono::steady_clock::now() < deadline && !fs::exists(dir + "/run.h5.d")) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  ::kill(pid, SIGINT);
-  ASSERT_EQ(wait_tool(pid), 130);
+  ASSERT_EQ(interrupt_collect_at(dir, extra, dir + "/run.h5.d"), 130);
   EXPECT_FALSE(fs::exists(dir + "/run.h5.d")) << "an empty block folder";
   const CommandResult again = run_tool("collect", collect_args(dir, "run.h5", 12, 30, 4, extra));
   EXPECT_EQ(again.exit_code, 0) << again.output;
