@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "core/error.h"
+#include "core/fault_injection.h"
 
 namespace dcuprl {
 
@@ -27,10 +28,12 @@ void PartialFile::commit() {
     ::fsync(fd);
     ::close(fd);
   }
+  kill_point("rename");
   if (std::rename(partial_path_.c_str(), final_path_.c_str()) != 0) {
     throw RunError(final_path_ + ": cannot rename " + partial_path_ + " into place");
   }
   committed_ = true;
+  kill_point("renamed");
 }
 
 void write_file_atomically(const std::string& path, const std::string& contents) {
@@ -63,8 +66,14 @@ void commit_directory(const std::string& dir) {
   namespace fs = std::filesystem;
   const std::string old = dir + ".old";
   fs::remove_all(old);
-  if (fs::exists(dir)) fs::rename(dir, old);
+  if (fs::exists(dir)) {
+    kill_point("rename");
+    fs::rename(dir, old);
+    kill_point("renamed");
+  }
+  kill_point("rename");
   fs::rename(partial_directory(dir), dir);
+  kill_point("renamed");
   fs::remove_all(old);
 }
 

@@ -244,6 +244,12 @@ void Registry::add_metric(int64_t run_id, int64_t step, const std::string& key, 
   s.step();
 }
 
+void Registry::remove_metrics_after(int64_t run_id, int64_t step) {
+  Statement s(db_, "DELETE FROM metrics WHERE run_id=? AND step>?;", path_);
+  s.bind(1, run_id).bind(2, step);
+  s.step();
+}
+
 void Registry::add_artifact(int64_t run_id, const ArtifactRecord& a) {
   Statement s(db_, "INSERT OR REPLACE INTO artifacts(run_id, kind, path, sha256, bytes) VALUES(?,?,?,?,?);", path_);
   s.bind(1, run_id).bind(2, a.kind).bind(3, a.path).bind(4, a.sha256).bind(5, a.bytes);

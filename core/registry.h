@@ -50,6 +50,8 @@ class Registry {
                                const std::string& output_path);
 
   void add_metric(int64_t run_id, int64_t step, const std::string& key, double value);
+  // A resumed run goes on from its checkpoint at `step`: what the killed run recorded after it goes.
+  void remove_metrics_after(int64_t run_id, int64_t step);
   void add_artifact(int64_t run_id, const ArtifactRecord& artifact);  // replaces same run, kind, path
   // The artifact record of a file on disk (sha256 and size computed here); returns its sha256.
   std::string add_file_artifact(int64_t run_id, const std::string& kind, const std::string& path);

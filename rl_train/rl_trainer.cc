@@ -112,35 +112,6 @@ ReplayOptions replay_options_for_run(const RlSettings& s) {
 
 namespace {
 
-struct TrainState {
-  int64_t step = 0, updates = 0, episode = 0;
-  bool episode_open = false;
-  double episode_return = 0;
-  std::vector<float> episode_actions;  // normalised actions of the open episode, to re-fly it on resume
-  std::array<double, 3> pose{};        // x, y, yaw after the last step: checks the re-flown episode
-  double best_eval = -1e300;
-};
-
-json state_json(const TrainState& s) {
-  return json{{"step", s.step},          {"updates", s.updates},
-              {"episode", s.episode},    {"episode_open", s.episode_open},
-              {"episode_return", s.episode_return}, {"episode_actions", s.episode_actions},
-              {"pose", s.pose},          {"best_eval", s.best_eval}};
-}
-
-TrainState state_from(const json& j) {
-  TrainState s;
-  s.step = j.at("step");
-  s.updates = j.at("updates");
-  s.episode = j.at("episode");
-  s.episode_open = j.at("episode_open");
-  s.episode_return = j.at("episode_return");
-  s.episode_actions = j.at("episode_actions").get<std::vector<float>>();
-  s.pose = j.at("pose").get<std::array<double, 3>>();
-  s.best_eval = j.at("best_eval");
-  return s;
-}
-
 // Loss terms averaged between two evaluations.
 struct LossMeans {
   double critic = 0, actor = 0, temperature = 0, curl = 0, alpha = 0, q = 0;
@@ -156,6 +127,58 @@ struct LossMeans {
   static double mean(double sum, int64_t k) { return k ? sum / static_cast<double>(k) : 0.0; }
 };
 
+void to_json(json& j, const LossMeans& m) {
+  j = json{{"critic", m.critic}, {"actor", m.actor}, {"temperature", m.temperature}, {"curl", m.curl},
+           {"alpha", m.alpha},   {"q", m.q},         {"n", m.n},                     {"n_actor", m.n_actor},
+           {"n_curl", m.n_curl}};
+}
+
+void from_json(const json& j, LossMeans& m) {
+  m.critic = j.at("critic"), m.actor = j.at("actor"), m.temperature = j.at("temperature"), m.curl = j.at("curl");
+  m.alpha = j.at("alpha"), m.q = j.at("q"), m.n = j.at("n"), m.n_actor = j.at("n_actor"), m.n_curl = j.at("n_curl");
+}
+
+struct TrainState {
+  int64_t step = 0, updates = 0, episode = 0;
+  bool episode_open = false;
+  double episode_return = 0;
+  std::vector<float> episode_actions;  // normalised actions of the open episode, to re-fly it on resume
+  std::array<double, 3> pose{};        // x, y, yaw after the last step: checks the re-flown episode
+  double best_eval = -1e300;
+  // What the next eval.csv row averages since the last evaluation: a checkpoint between two evaluations
+  // carries it, so that a resumed run writes the row an uninterrupted one would.
+  LossMeans losses;
+  double train_return_sum = 0;
+  int train_episodes = 0;
+};
+
+json state_json(const TrainState& s) {
+  return json{{"step", s.step},          {"updates", s.updates},
+              {"episode", s.episode},    {"episode_open", s.episode_open},
+              {"episode_return", s.episode_return}, {"episode_actions", s.episode_actions},
+              {"pose", s.pose},          {"best_eval", s.best_eval},
+              {"losses", s.losses},      {"train_return_sum", s.train_return_sum},
+              {"train_episodes", s.train_episodes}};
+}
+
+TrainState state_from(const json& j) {
+  TrainState s;
+  s.step = j.at("step");
+  s.updates = j.at("updates");
+  s.episode = j.at("episode");
+  s.episode_open = j.at("episode_open");
+  s.episode_return = j.at("episode_return");
+  s.episode_actions = j.at("episode_actions").get<std::vector<float>>();
+  s.pose = j.at("pose").get<std::array<double, 3>>();
+  s.best_eval = j.at("best_eval");
+  if (j.contains("losses")) {  // older checkpoints start the row's averages afresh
+    s.losses = j.at("losses").get<LossMeans>();
+    s.train_return_sum = j.at("train_return_sum");
+    s.train_episodes = j.at("train_episodes");
+  }
+  return s;
+}
+
 std::array<double, 3> pose_of(const EnvState& st) { return {st.vehicle.x, st.vehicle.y, st.vehicle.yaw}; }
 
 }  // namespace
@@ -166,7 +189,9 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
     throw InputError("--depth-source " + req.depth_source + ": expected model or groundtruth");
   }
   const fs::path out = req.out, ckpt = out / "checkpoint", ckpt_new = partial_directory(ckpt.string());
+  const fs::path best = out / "best", best_new = partial_directory(best.string());
   recover_directory(ckpt.string());  // a kill inside a save (before: checkpoint.old blocked every later save)
+  recover_directory(best.string());
   if (fs::exists(ckpt) && !req.resume) {
     throw InputError(ckpt.string() + ": a run is already here; pass --resume to continue it, or remove " + out.string());
   }
@@ -212,6 +237,8 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
     summary.updates = st.updates;
     summary.episodes = st.episode;
     summary.curve = read_learning_curve((out / "eval.csv").string());
+    // Killed after the last checkpoint's rename: its registry row is what that run had left to finish.
+    Registry(req.registry_path).settle_completed_run("rl_train", out.string(), "rl_state", (ckpt / "state.json").string());
     return summary;
   }
   if (st.episode_open) {  // re-fly the open episode: the env is deterministic given its seed and actions
@@ -229,6 +256,8 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
   registry_config["run"] = {{"method", s.method.name}, {"world", req.world}, {"seed", req.seed},
                             {"depth_source", req.depth_source}, {"depth_model", model_path}};
   const int64_t run_id = registry.start_run("rl_train", out.string(), registry_config.dump(), req.resume, TORCH_VERSION, "");
+  // What a killed run recorded after its checkpoint is recorded again from there (no duplicated metrics).
+  if (req.resume) registry.remove_metrics_after(run_id, st.step);
   if (!model_path.empty()) {
     registry.add_input(run_id, registry.run_of_artifact(model_path), model_path, train_obs.model()->sha256());
   }
@@ -260,9 +289,9 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
   std::vector<uint64_t> eval_seeds;
   for (int k = 0; k < s.eval_episodes; ++k) eval_seeds.push_back(derive_seed(req.seed, "rl.eval_episode", static_cast<uint64_t>(k)));
   std::vector<uint8_t> frame(train_obs.frame_bytes()), obs(replay.stack_bytes());
-  LossMeans losses;
-  double train_return_sum = 0;
-  int train_episodes = 0;
+  LossMeans& losses = st.losses;
+  double& train_return_sum = st.train_return_sum;
+  int& train_episodes = st.train_episodes;
   Progress progress("rl_train " + s.method.name, static_cast<uint64_t>(s.steps), "steps", static_cast<uint64_t>(st.step));
   const auto t0 = std::chrono::steady_clock::now();
 
@@ -359,10 +388,12 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
             {"curl_loss", LossMeans::mean(losses.curl, losses.n_curl)}, {"alpha", losses.alpha},
             {"q_mean", LossMeans::mean(losses.q, losses.n)}, {"steps_per_s", rate}};
         for (const auto& [key, value] : metrics) registry.add_metric(run_id, p.step, key, value);
-        if (p.mean_return > st.best_eval) {
+        if (p.mean_return > st.best_eval) {  // best/ is replaced as a set, like checkpoint/
           st.best_eval = p.mean_return;
-          agent.save((out / "best").string());
-          write_file_atomically((out / "best" / "step.txt").string(), std::to_string(p.step) + "\n");
+          fs::remove_all(best_new);
+          agent.save(best_new.string());
+          write_file_atomically((best_new / "step.txt").string(), std::to_string(p.step) + "\n");
+          commit_directory(best.string());
         }
         losses = LossMeans();
         train_return_sum = 0;

@@ -23,6 +23,11 @@ CommandResult run_tool(const std::string& program, const std::string& args) {
   return run_command(std::string(DCUPRL_BIN_DIR) + "/" + program + " " + args);
 }
 
+CommandResult run_tool_killed_at(const std::string& program, const std::string& args, const std::string& point, int n) {
+  return run_command("DCUPRL_KILL_AT=" + point + ":" + std::to_string(n) + " " + std::string(DCUPRL_BIN_DIR) + "/" +
+                     program + " " + args);
+}
+
 CommandResult run_command(const std::string& command) {
   const std::string cmd = command + " 2>&1";
   CommandResult result;

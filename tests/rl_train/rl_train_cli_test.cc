@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "../cli_runner.h"
+#include "../kill_resume.h"
+#include "core/sha256.h"
 #include "collect/vector_env.h"
 #include "collect/world.h"
 #include "core/rng.h"
@@ -136,6 +138,32 @@ TEST(RlTrainCli, SigintCheckpointsAndResumeFinishes) {
                                                 kTiny + " --registry " + dir + "/registry.sqlite");
   ASSERT_EQ(rest.exit_code, 0) << rest.output;
   EXPECT_EQ(nlohmann::json::parse(read_text(dir + "/run/checkpoint/state.json")).at("state").at("step"), stopped_at + 5);
+}
+
+// Killed at its commits in turn (every 5th, and the last), resumed: the run an uninterrupted one makes.
+// Checkpoints every 10 steps and evaluations every 20 put the checkpoint of step 30 between two evaluations
+// (a kill in the save of step 40 resumes from it, and the row of step 40 averages updates and episodes from
+// both sides), and a kill before a checkpoint's rename leaves registry metrics past the checkpoint that
+// the resumed run must not record twice.
+TEST(RlTrainCli, KilledAtEveryCommitResumesToTheUninterruptedRun) {
+  KillResumeStage stage;
+  stage.program = "rl_train";
+  stage.args = [](const std::string& dir) {
+    return "--out " + dir + "/run --steps 40" + kTiny + " --set rl.checkpoint_every=10 --registry " + dir + "/registry.sqlite";
+  };
+  stage.outputs = [](const std::string& dir) {
+    const std::string run = dir + "/run";
+    std::string out = eval_rows_without_timing(run + "/eval.csv") + read_text(run + "/episodes.csv") +
+                      nlohmann::json::parse(read_text(run + "/checkpoint/state.json")).at("state").dump() + "\n" +
+                      read_text(run + "/best/step.txt");
+    for (const char* f : {"actor.pt", "critic.pt", "critic_target.pt", "scalars.pt"}) {
+      out += std::string(f) + " " + sha256_file(run + "/checkpoint/" + f) + " " + sha256_file(run + "/best/" + f) + "\n";
+    }
+    for (const auto& e : fs::directory_iterator(run)) out += e.path().filename().string() + "\n";  // no leftovers
+    return out;
+  };
+  stage.timing_keys = {"steps_per_s"};
+  EXPECT_GT(check_kill_at_every_rename("rl_kill", stage, 5), 40);
 }
 
 TEST(RlTrainCli, NonFiniteLossStopsAndKeepsTheLastGoodCheckpoint) {
