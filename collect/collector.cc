@@ -223,6 +223,15 @@ bool block_is_complete(const std::string& path, const std::string& config_json, 
   return true;
 }
 
+// The run's summary in the registry; the rate only when this process timed the run (a run settled after
+// a kill has none).
+void record_collect_metrics(Registry& registry, int64_t run_id, const CollectSummary& summary, bool with_rate) {
+  registry.add_metric(run_id, 0, "sequences", static_cast<double>(summary.sequences));
+  registry.add_metric(run_id, 0, "frames", static_cast<double>(summary.frames));
+  registry.add_metric(run_id, 0, "crashed_sequences", static_cast<double>(summary.crashed));
+  if (with_rate) registry.add_metric(run_id, 0, "frames_per_s", summary.frames_per_s);
+}
+
 }  // namespace
 
 CollectSummary run_collect(const CollectSettings& settings, const CollectRequest& req, const std::string& config_json) {
@@ -254,7 +263,11 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
     summary.sha256 = sha256_file(req.out);
     // Killed after the final rename: the blocks and the registry row are what that run had left to tidy.
     fs::remove_all(req.out + ".d");
-    Registry(req.registry_path).settle_completed_run("collect", req.out, "sequences", req.out);
+    Registry registry(req.registry_path);
+    registry.settle_completed_run("collect", req.out, "sequences", req.out, [&](int64_t run_id) {
+      for (const auto& name : existing.names()) summary.crashed += existing.read(name).terminated_by == "crash";
+      record_collect_metrics(registry, run_id, summary, false);
+    });
     return summary;
   }
   if (fs::exists(req.out + ".d") && !req.resume) {
@@ -354,10 +367,7 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     summary.seconds = seconds;
     summary.frames_per_s = seconds > 0 ? static_cast<double>(new_frames) / seconds : 0;
-    registry.add_metric(run_id, 0, "sequences", static_cast<double>(summary.sequences));
-    registry.add_metric(run_id, 0, "frames", static_cast<double>(summary.frames));
-    registry.add_metric(run_id, 0, "crashed_sequences", static_cast<double>(summary.crashed));
-    registry.add_metric(run_id, 0, "frames_per_s", summary.frames_per_s);
+    record_collect_metrics(registry, run_id, summary, true);
   });
   return summary;
 }

@@ -225,7 +225,8 @@ void Registry::finish_run(int64_t run_id, const std::string& status) {
 }
 
 int64_t Registry::settle_completed_run(const std::string& stage, const std::string& name, const std::string& kind,
-                                       const std::string& output_path) {
+                                       const std::string& output_path,
+                                       const std::function<void(int64_t run_id)>& record_rest) {
   Statement find(db_, "SELECT id, status FROM runs WHERE stage=? AND name=? ORDER BY id DESC LIMIT 1;", path_);
   find.bind(1, stage).bind(2, name);
   if (!find.step()) return 0;
@@ -234,6 +235,7 @@ int64_t Registry::settle_completed_run(const std::string& stage, const std::stri
   bool recorded = false;
   for (const ArtifactRecord& a : artifacts(id)) recorded = recorded || (a.kind == kind && a.path == output_path);
   if (!recorded) add_file_artifact(id, kind, output_path);
+  if (record_rest) record_rest(id);
   finish_run(id, "finished");
   return id;
 }
@@ -248,6 +250,13 @@ void Registry::remove_metrics_after(int64_t run_id, int64_t step) {
   Statement s(db_, "DELETE FROM metrics WHERE run_id=? AND step>?;", path_);
   s.bind(1, run_id).bind(2, step);
   s.step();
+}
+
+void Registry::set_metric(int64_t run_id, int64_t step, const std::string& key, double value) {
+  Statement del(db_, "DELETE FROM metrics WHERE run_id=? AND step=? AND key=?;", path_);
+  del.bind(1, run_id).bind(2, step).bind(3, key);
+  del.step();
+  add_metric(run_id, step, key, value);
 }
 
 void Registry::add_artifact(int64_t run_id, const ArtifactRecord& a) {
@@ -276,6 +285,9 @@ void Registry::record_run(int64_t run_id, const std::function<void()>& body) {
 }
 
 void Registry::add_input(int64_t run_id, int64_t input_run_id, const std::string& path, const std::string& sha256) {
+  Statement del(db_, "DELETE FROM run_inputs WHERE run_id=? AND path=?;", path_);
+  del.bind(1, run_id).bind(2, path);
+  del.step();
   Statement s(db_, "INSERT INTO run_inputs(run_id, input_run_id, path, sha256) VALUES(?,?,?,?);", path_);
   s.bind(1, run_id).bind(2, input_run_id).bind(3, path).bind(4, sha256);
   s.step();

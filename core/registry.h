@@ -44,20 +44,26 @@ class Registry {
                     bool resume, const std::string& libtorch = "", const std::string& blas = "");
   void finish_run(int64_t run_id, const std::string& status);  // finished | failed | interrupted
   // A run killed between its output's final rename and its last registry write left its newest row
-  // running (or interrupted) beside a complete output: records the output as its artifact (when missing)
-  // and the row finished. Returns the row, or 0 when the registry has none for this stage and name.
+  // running (or interrupted) beside a complete output: records the output as its artifact (when missing),
+  // calls `record_rest` with the row (what else the run records at its end, e.g. summary metrics; called
+  // only when the row was not finished) and marks the row finished. Returns the row, or 0 when the
+  // registry has none for this stage and name.
   int64_t settle_completed_run(const std::string& stage, const std::string& name, const std::string& kind,
-                               const std::string& output_path);
+                               const std::string& output_path,
+                               const std::function<void(int64_t run_id)>& record_rest = {});
 
   void add_metric(int64_t run_id, int64_t step, const std::string& key, double value);
   // A resumed run goes on from its checkpoint at `step`: what the killed run recorded after it goes.
   void remove_metrics_after(int64_t run_id, int64_t step);
+  // A metric a run records once, whenever it (re)starts: replaces the row of the same step and key.
+  void set_metric(int64_t run_id, int64_t step, const std::string& key, double value);
   void add_artifact(int64_t run_id, const ArtifactRecord& artifact);  // replaces same run, kind, path
   // The artifact record of a file on disk (sha256 and size computed here); returns its sha256.
   std::string add_file_artifact(int64_t run_id, const std::string& kind, const std::string& path);
   // Runs body and records how the run ended: finished, interrupted (an Interrupted exception) or failed
   // (any other exception, rethrown).
   void record_run(int64_t run_id, const std::function<void()>& body);
+  // Replaces the run's input of the same path (a resumed run records its inputs again).
   void add_input(int64_t run_id, int64_t input_run_id, const std::string& path, const std::string& sha256);
 
   RunRecord run(int64_t run_id) const;

@@ -154,7 +154,10 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
     spdlog::info("{}: already complete ({} iterations)", req.out, meta.iterations);
     // Killed after the model's rename: the checkpoint and the registry row are what that run had left to tidy.
     fs::remove_all(ckpt);
-    Registry(req.registry_path).settle_completed_run("depth_" + s.stage, req.out, "depth_model", req.out);
+    Registry registry(req.registry_path);
+    registry.settle_completed_run("depth_" + s.stage, req.out, "depth_model", req.out, [&](int64_t run_id) {
+      registry.set_metric(run_id, meta.iterations, "metric_scale", meta.scale);
+    });
     return summary;
   }
   at::set_num_threads(thread_budget());
@@ -188,9 +191,11 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   for (const std::string& d : req.data) {
     if (fs::is_regular_file(d)) registry.add_input(run_id, registry.run_of_artifact(d), d, sha256_file(d));
   }
-  registry.add_metric(run_id, 0, "snippets_train", static_cast<double>(data.train().size()));
-  registry.add_metric(run_id, 0, "snippets_dropped_static", static_cast<double>(data.dropped_static()));
-  registry.add_metric(run_id, 0, "snippets_dropped_rotation", static_cast<double>(data.dropped_rotation()));
+  // What a killed run recorded after its checkpoint is recorded again from there (no duplicated metrics).
+  if (req.resume) registry.remove_metrics_after(run_id, start);
+  registry.set_metric(run_id, 0, "snippets_train", static_cast<double>(data.train().size()));
+  registry.set_metric(run_id, 0, "snippets_dropped_static", static_cast<double>(data.dropped_static()));
+  registry.set_metric(run_id, 0, "snippets_dropped_rotation", static_cast<double>(data.dropped_rotation()));
   // Metrics CSV beside the checkpoint; rows after the checkpoint of a resumed run are dropped.
   const fs::path csv_path = req.out + ".metrics.csv";
   keep_csv_rows_through(csv_path.string(), "iteration,total,photometric,smoothness,geometry,iterations_per_s,supervision,pose", start);
@@ -288,7 +293,7 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
     nets.pose->to(torch::kCPU);
     save_depth_model(req.out, nets.disp, nets.pose, meta);
     registry.add_file_artifact(run_id, "depth_model", req.out);
-    registry.add_metric(run_id, s.iterations, "metric_scale", meta.scale);
+    registry.set_metric(run_id, s.iterations, "metric_scale", meta.scale);
     fs::remove_all(ckpt);
   });
   return summary;

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -109,9 +110,14 @@ json stats_json(const EvalStats& s) {
               {"hovering", s.hovering}};
 }
 
+// In episode order: the sums behind the statistics then do not depend on the order the episodes finished
+// in (a resumed run reads its finished blocks first), to the last bit.
 std::vector<EpisodeOutcome> outcomes_of(const std::vector<EpisodeRecord>& records) {
+  std::vector<const EpisodeRecord*> sorted;
+  for (const EpisodeRecord& r : records) sorted.push_back(&r);
+  std::sort(sorted.begin(), sorted.end(), [](const EpisodeRecord* a, const EpisodeRecord* b) { return a->episode < b->episode; });
   std::vector<EpisodeOutcome> out;
-  for (const EpisodeRecord& r : records) out.push_back(r.outcome);
+  for (const EpisodeRecord* r : sorted) out.push_back(r->outcome);
   return out;
 }
 

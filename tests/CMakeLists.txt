@@ -15,7 +15,7 @@ target_compile_definitions(collect_tests PRIVATE DCUPRL_TEST_TMP="${CMAKE_BINARY
 gtest_discover_tests(collect_tests DISCOVERY_TIMEOUT 60)
 
 # Integration tests: the executables, run as a user runs them.
-add_executable(collect_cli_tests collect/collect_cli_test.cc tools/dataset_tools_test.cc cli_runner.cc)
+add_executable(collect_cli_tests collect/collect_cli_test.cc tools/dataset_tools_test.cc cli_runner.cc kill_resume.cc)
 target_link_libraries(collect_cli_tests PRIVATE dcuprl_world GTest::gtest_main opencv_core opencv_imgcodecs)
 target_compile_definitions(collect_cli_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
   DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp" DCUPRL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -25,7 +25,7 @@ gtest_discover_tests(collect_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 3
 # The depth network: warping, losses, networks, learning checks.
 add_executable(depth_tests depth_train/warp_test.cc depth_train/losses_test.cc depth_train/overfit_test.cc
   depth_train/metrics_test.cc depth_train/data_test.cc depth_train/depth_train_cli_test.cc
-  depth_train/self_supervised_test.cc cli_runner.cc)
+  depth_train/self_supervised_test.cc cli_runner.cc kill_resume.cc)
 target_link_libraries(depth_tests PRIVATE dcuprl_depth GTest::gtest_main)
 target_compile_definitions(depth_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
   DCUPRL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -56,7 +56,7 @@ target_link_libraries(eval_unit_tests PRIVATE dcuprl_eval GTest::gtest_main)
 target_compile_definitions(eval_unit_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
 gtest_discover_tests(eval_unit_tests DISCOVERY_TIMEOUT 120)
 
-add_executable(evaluate_tests evaluate/evaluate_cli_test.cc cli_runner.cc)
+add_executable(evaluate_tests evaluate/evaluate_cli_test.cc cli_runner.cc kill_resume.cc)
 target_link_libraries(evaluate_tests PRIVATE dcuprl_eval GTest::gtest_main)
 target_compile_definitions(evaluate_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
   DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp" DCUPRL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -33,7 +33,11 @@ std::string registry_dump(const std::string& registry_path, const std::string& d
   add("run", "SELECT stage, name, status FROM runs");
   add("input", "SELECT r.stage, r.name, i.path, i.sha256 FROM run_inputs i JOIN runs r ON r.id = i.run_id");
   add("metric", "SELECT r.stage, m.step, m.key, m.value FROM metrics m JOIN runs r ON r.id = m.run_id", 2);
-  add("artifact", "SELECT r.stage, a.kind, a.path, a.sha256, a.bytes FROM artifacts a JOIN runs r ON r.id = a.run_id");
+  for (const auto& row : registry.query("SELECT r.stage, a.kind, a.path, a.sha256, a.bytes FROM artifacts a JOIN runs r ON r.id = a.run_id")) {
+    const bool timed = timing_keys.count(row[1]) > 0;  // a file holding a duration: its hash differs run to run
+    lines.push_back(replace_all("artifact | " + row[0] + " | " + row[1] + " | " + row[2] + (timed ? "" : " | " + row[3] + " | " + row[4]),
+                                dir, "<dir>"));
+  }
   add("episode",
       "SELECT r.stage, e.episode, e.seed, e.success, e.crashed, e.steps, e.return, e.path_length_m, e.min_clearance_m "
       "FROM episodes e JOIN runs r ON r.id = e.run_id");

@@ -9,8 +9,9 @@
 
 namespace dcuprl::testing {
 
-// The registry's rows as sorted text, `dir` written as <dir> and the metrics named in `timing_keys`
-// (durations, rates) left out: two runs of the same work under different folders compare equal.
+// The registry's rows as sorted text, `dir` written as <dir>, the metrics named in `timing_keys`
+// (durations, rates) left out and so are the hashes of artifacts of a kind named there (files that hold
+// a duration): two runs of the same work under different folders compare equal.
 std::string registry_dump(const std::string& registry_path, const std::string& dir,
                           const std::set<std::string>& timing_keys = {});
 

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "../cli_runner.h"
+#include "../kill_resume.h"
 #include "core/registry.h"
 #include "core/sequences_io.h"
 #include "core/sha256.h"
@@ -113,6 +114,20 @@ TEST(CollectCli, KilledRunResumesWithEverySequenceOnceAndIdentical) {
   Registry reg(dir + "/registry.sqlite");
   EXPECT_EQ(reg.runs("collect").size(), 2u);  // ref and run
   EXPECT_EQ(reg.runs("collect").back().status, "finished");
+}
+
+// Killed at each of its commits (every block, the joined file) and resumed: the same file and registry rows.
+TEST(CollectCli, KilledAtEveryCommitResumesToTheUninterruptedRun) {
+  KillResumeStage stage;
+  stage.program = "collect";
+  stage.args = [](const std::string& dir) { return collect_args(dir, "run.h5", 6, 8, 9, "--threads 1 --set collect.block_sequences=2"); };
+  stage.outputs = [](const std::string& dir) {
+    std::string out = sha256_file(dir + "/run.h5") + "\n";
+    for (const auto& e : fs::directory_iterator(dir)) out += e.path().filename().string() + "\n";  // no leftovers
+    return out;
+  };
+  stage.timing_keys = {"frames_per_s"};
+  EXPECT_GE(check_kill_at_every_rename("collect_kill", stage), 4);  // 3 blocks and the joined file
 }
 
 // Starts collect (12 sequences of 30 frames into dir/run.h5), sends SIGINT as soon as `path` appears (or

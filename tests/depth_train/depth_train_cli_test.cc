@@ -5,9 +5,12 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "../cli_runner.h"
+#include "../kill_resume.h"
+#include "core/sha256.h"
 #include "core/h5.h"
 #include "core/registry.h"
 
@@ -68,6 +71,40 @@ TEST(DepthTrainCli, TrainsResumesAfterSigintEvaluatesAndPredicts) {
   ASSERT_EQ(registry.runs("depth_pretrain").size(), 1u);
   EXPECT_EQ(registry.runs("depth_pretrain")[0].status, "finished");
   EXPECT_EQ(registry.runs("depth_eval").size(), 1u);
+}
+
+// metrics.csv without its iterations_per_s column (a rate).
+std::string metrics_rows_without_rate(const std::string& path) {
+  std::stringstream in(read_text(path));
+  std::string line, out;
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    std::string cell;
+    for (int c = 0; std::getline(row, cell, ','); ++c) out += c == 5 ? "," : cell + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+// Killed at each of its commits (every checkpoint file and folder, the model), resumed: the same model,
+// metrics and registry rows as an uninterrupted run.
+TEST(DepthTrainCli, KilledAtEveryCommitResumesToTheUninterruptedRun) {
+  const std::string data = fresh_dir("depth_kill_data") + "/seq.h5";
+  ASSERT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 12 --seed 4 --out " + data + " --registry " +
+                                    fs::path(data).parent_path().string() + "/registry.sqlite").exit_code, 0);
+  KillResumeStage stage;
+  stage.program = "depth_train";
+  stage.args = [data](const std::string& dir) {
+    return "pretrain --data " + data + " --out " + dir + "/m.pt --iterations 4 --batch-size 1 --threads 1 --registry " + dir +
+           "/registry.sqlite --set depth.checkpoint_every=2 --set depth.log_every=1 --set depth.calibration_frames=4";
+  };
+  stage.outputs = [](const std::string& dir) {
+    std::string out = sha256_file(dir + "/m.pt") + "\n" + metrics_rows_without_rate(dir + "/m.pt.metrics.csv");
+    for (const auto& e : fs::directory_iterator(dir)) out += e.path().filename().string() + "\n";  // no leftovers
+    return out;
+  };
+  stage.timing_keys = {"iterations_per_s"};
+  EXPECT_GE(check_kill_at_every_rename("depth_kill", stage, 2), 4);
 }
 
 TEST(DepthTrainCli, BadInputExitsTwo) {

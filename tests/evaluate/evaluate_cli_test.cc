@@ -12,7 +12,11 @@
 #include <sstream>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "../cli_runner.h"
+#include "../kill_resume.h"
+#include "core/sha256.h"
 #include "core/h5.h"
 #include "core/registry.h"
 #include "evaluate/episodes_file.h"
@@ -209,6 +213,26 @@ TEST(EvaluateCli, AResumeAfterAKillPastTheEpisodesRenameRecordsTheMetricsOnce) {
   ASSERT_FALSE(rows.empty());
   for (const auto& row : rows) EXPECT_EQ(row[1], "1") << row[0];
   EXPECT_EQ(reg.runs("evaluate").back().status, "finished");
+}
+
+// Killed at each of its commits (every block, episodes.h5, summary.json), resumed: the same files and
+// registry rows (episodes once each) as an uninterrupted run.
+TEST(EvaluateCli, KilledAtEveryCommitResumesToTheUninterruptedRun) {
+  KillResumeStage stage;
+  stage.program = "evaluate";
+  stage.args = [](const std::string& dir) {
+    return "run --policy random --world stage1 --episodes 7 --seed 3 --set evaluate.max_episode_steps=40"
+           " --set evaluate.block_episodes=2 --set evaluate.batch=3 --registry " + dir + "/registry.sqlite --out " + dir + "/run";
+  };
+  stage.outputs = [](const std::string& dir) {
+    nlohmann::json summary = nlohmann::json::parse(read_text(dir + "/run/summary.json"));
+    for (const char* timing : {"seconds", "agent_steps_per_s", "created_by"}) summary.erase(timing);
+    std::string out = sha256_file(dir + "/run/episodes.h5") + "\n" + summary.dump() + "\n";
+    for (const auto& e : fs::directory_iterator(dir + "/run")) out += e.path().filename().string() + "\n";  // no leftovers
+    return out;
+  };
+  stage.timing_keys = {"agent_steps_per_s", "seconds", "eval_summary"};
+  EXPECT_GE(check_kill_at_every_rename("eval_kill", stage), 6);  // 4 blocks, episodes.h5, summary.json
 }
 
 TEST(EvaluateCli, InterruptedEvaluationResumes) {
