@@ -15,6 +15,7 @@
 
 #include "collect/world.h"
 #include "core/atomic_file.h"
+#include "core/disk_space.h"
 #include "core/build_info.h"
 #include "core/config.h"
 #include "core/error.h"
@@ -349,6 +350,9 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
 
     // Assemble the output from the blocks (chunks are copied, not recompressed).
     {
+      std::vector<std::string> block_paths;
+      for (const Block& block : all) block_paths.push_back(block_file_path(req.out, block.id));
+      require_free_space(req.out, total_file_size(block_paths) + (1 << 20));
       PartialFile file(req.out);
       SequencesWriter writer(file.partial_path(), header, settings.deflate_level);
       for (const Block& block : all) {

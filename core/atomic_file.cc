@@ -41,7 +41,8 @@ void write_file_atomically(const std::string& path, const std::string& contents)
   {
     std::ofstream out(file.partial_path(), std::ios::binary);
     out << contents;
-    if (!out) throw RunError(path + ": write failed");
+    out.close();  // a full disk shows at the flush, not at the <<
+    if (!out) throw RunError(path + ": write failed (disk full or not writable?)");
   }
   file.commit();
 }
@@ -75,6 +76,21 @@ void commit_directory(const std::string& dir) {
   fs::rename(partial_directory(dir), dir);
   kill_point("renamed");
   fs::remove_all(old);
+}
+
+void write_directory(const std::string& dir, const std::function<void(const std::string& partial_dir)>& write) {
+  namespace fs = std::filesystem;
+  const std::string partial = partial_directory(dir);
+  fs::remove_all(partial);
+  fs::create_directories(partial);
+  try {
+    write(partial);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove_all(partial, ec);
+    throw;
+  }
+  commit_directory(dir);
 }
 
 void recover_directory(const std::string& dir) {

@@ -39,5 +39,8 @@ void make_parent_dirs(const std::string& path);
 std::string partial_directory(const std::string& dir);
 void commit_directory(const std::string& dir);
 void recover_directory(const std::string& dir);
+// The whole cycle: write(partial) fills a fresh `<dir>.partial`, then commit_directory. A write that
+// throws (a full disk) leaves no `.partial` behind.
+void write_directory(const std::string& dir, const std::function<void(const std::string& partial_dir)>& write);
 
 }  // namespace dcuprl

@@ -2,6 +2,8 @@
 
 #include <cstdio>
 
+#include <hdf5.h>
+
 #include "core/error.h"
 #include "core/signals.h"
 #include "core/threads.h"
@@ -27,6 +29,10 @@ Config load_config(const CommonOptions& options) {
 }
 
 int run_cli(CLI::App& app, int argc, char** argv, const std::function<void()>& body) {
+  // HDF5 1.10 closes files left open at exit and crashes in it (SIGSEGV in H5F__close_cb) when one of them
+  // failed a write (a full disk): without its exit handler a failed stage ends with its own error and exit
+  // status. Every file the stages write is closed before a normal exit, and a failed one is removed.
+  H5dont_atexit();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

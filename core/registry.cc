@@ -284,6 +284,15 @@ void Registry::record_run(int64_t run_id, const std::function<void()>& body) {
   finish_run(run_id, "finished");
 }
 
+void Registry::guard_run(int64_t run_id, const std::function<void()>& body) {
+  try {
+    body();
+  } catch (...) {
+    finish_run(run_id, "failed");
+    throw;
+  }
+}
+
 void Registry::add_input(int64_t run_id, int64_t input_run_id, const std::string& path, const std::string& sha256) {
   Statement del(db_, "DELETE FROM run_inputs WHERE run_id=? AND path=?;", path_);
   del.bind(1, run_id).bind(2, path);

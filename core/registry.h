@@ -63,6 +63,9 @@ class Registry {
   // Runs body and records how the run ended: finished, interrupted (an Interrupted exception) or failed
   // (any other exception, rethrown).
   void record_run(int64_t run_id, const std::function<void()>& body);
+  // Runs body (what a stage does between start_run and record_run: its folders, its CSV files): an
+  // exception marks the row failed and propagates; otherwise the row stays running.
+  void guard_run(int64_t run_id, const std::function<void()>& body);
   // Replaces the run's input of the same path (a resumed run records its inputs again).
   void add_input(int64_t run_id, int64_t input_run_id, const std::string& path, const std::string& sha256);
 

@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "depth_train/torch_file.h"
 
 namespace dcuprl {
 namespace {
@@ -51,9 +52,7 @@ void save_depth_model(const std::string& path, DispResNet& disp, PoseResNet& pos
   root.write("disp", disp_archive);
   root.write("pose", pose_archive);
   root.write("meta", c10::IValue(j.dump()));
-  PartialFile file(path);
-  root.save_to(file.partial_path());
-  file.commit();
+  save_torch_archive(root, path);
 }
 
 DepthModelMeta read_depth_model_meta(const std::string& path) {

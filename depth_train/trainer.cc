@@ -27,6 +27,7 @@
 #include "depth_train/snippet_dataset.h"
 #include "depth_train/snippet_objective.h"
 #include "depth_train/torch_device.h"
+#include "depth_train/torch_file.h"
 
 namespace fs = std::filesystem;
 
@@ -124,14 +125,13 @@ double calibrate(const SnippetDataset& data, DispResNet& disp, int max_frames, c
 
 // The checkpoint is a set (networks, Adam, iteration), replaced as one (core/atomic_file.h).
 void save_checkpoint(const fs::path& dir, Networks& nets, torch::optim::Adam& adam, int64_t iteration) {
-  const fs::path partial = partial_directory(dir.string());
-  fs::remove_all(partial);
-  fs::create_directories(partial);
-  torch::save(nets.disp, (partial / "disp.pt").string());
-  torch::save(nets.pose, (partial / "pose.pt").string());
-  torch::save(adam, (partial / "adam.pt").string());
-  write_file_atomically((partial / "state.json").string(), nlohmann::json{{"iteration", iteration}}.dump());
-  commit_directory(dir.string());
+  write_directory(dir.string(), [&](const std::string& partial_dir) {
+    const fs::path partial(partial_dir);
+    save_torch_file(nets.disp, (partial / "disp.pt").string());
+    save_torch_file(nets.pose, (partial / "pose.pt").string());
+    save_torch_file(adam, (partial / "adam.pt").string());
+    write_file_atomically((partial / "state.json").string(), nlohmann::json{{"iteration", iteration}}.dump());
+  });
 }
 
 }  // namespace
@@ -198,8 +198,12 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   registry.set_metric(run_id, 0, "snippets_dropped_rotation", static_cast<double>(data.dropped_rotation()));
   // Metrics CSV beside the checkpoint; rows after the checkpoint of a resumed run are dropped.
   const fs::path csv_path = req.out + ".metrics.csv";
-  keep_csv_rows_through(csv_path.string(), "iteration,total,photometric,smoothness,geometry,iterations_per_s,supervision,pose", start);
-  std::ofstream csv(csv_path, std::ios::app);
+  std::ofstream csv;
+  registry.guard_run(run_id, [&] {
+    keep_csv_rows_through(csv_path.string(), "iteration,total,photometric,smoothness,geometry,iterations_per_s,supervision,pose", start);
+    csv.open(csv_path, std::ios::app);
+    if (!csv) throw RunError(csv_path.string() + ": cannot write (read-only folder?)");
+  });
 
   LossWeights weights;
   weights.photometric = s.photometric_weight;

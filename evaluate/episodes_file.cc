@@ -5,6 +5,7 @@
 #include <set>
 
 #include "core/atomic_file.h"
+#include "core/disk_space.h"
 #include "core/error.h"
 #include "core/h5.h"
 
@@ -188,6 +189,7 @@ void join_episodes(const std::vector<std::string>& parts, const std::string& out
     }
   }
   make_parent_dirs(out);
+  require_free_space(out, total_file_size(parts) + (1 << 20));
   write_with(out, [&](const std::string& partial) {
     h5::File file = h5::File::create(partial);
     write_header(file.id(), readers.front()->header());

@@ -270,10 +270,10 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
   if (!req.resume && (fs::exists(episodes_path) || fs::exists(blocks_dir))) {
     throw InputError(req.out + ": an evaluation is already here; pass --resume to continue or check it, or remove " + req.out);
   }
-  fs::create_directories(out);
   Registry registry(req.registry_path);
   const int64_t run_id = registry.start_run("evaluate", req.out, h.config_json, req.resume, "", "");
   summary.run_id = run_id;
+  registry.guard_run(run_id, [&] { fs::create_directories(out); });
   if (!req.agent.empty()) {
     const std::string state = req.agent + "/checkpoint/state.json";
     registry.add_input(run_id, registry.run_of_artifact(state), state, sha256_file(state));

@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "depth_train/torch_file.h"
 #include "rl_train/crops.h"
 #include "rl_train/networks.h"
 #include "rl_train/sac_losses.h"
@@ -175,17 +176,15 @@ UpdateStats Agent::update(const ReplayBatch& batch, int64_t step, Rng& rng) {
 void Agent::save(const std::string& dir) const {
   fs::create_directories(dir);
   const Impl& m = *impl_;
-  auto save = [&](const char* name, const std::function<void(const std::string&)>& writer) {
-    write_with((fs::path(dir) / name).string(), writer);
-  };
-  save("actor.pt", [&](const std::string& p) { torch::save(m.actor, p); });
-  save("critic.pt", [&](const std::string& p) { torch::save(m.critic, p); });
-  save("critic_target.pt", [&](const std::string& p) { torch::save(m.critic_target, p); });
-  save("scalars.pt", [&](const std::string& p) { torch::save(std::vector<torch::Tensor>{m.log_alpha, m.curl_W}, p); });
-  save("actor_opt.pt", [&](const std::string& p) { torch::save(*m.actor_opt, p); });
-  save("critic_opt.pt", [&](const std::string& p) { torch::save(*m.critic_opt, p); });
-  save("alpha_opt.pt", [&](const std::string& p) { torch::save(*m.alpha_opt, p); });
-  save("curl_opt.pt", [&](const std::string& p) { torch::save(*m.curl_opt, p); });
+  const fs::path d(dir);
+  save_torch_file(m.actor, (d / "actor.pt").string());
+  save_torch_file(m.critic, (d / "critic.pt").string());
+  save_torch_file(m.critic_target, (d / "critic_target.pt").string());
+  save_torch_file(std::vector<torch::Tensor>{m.log_alpha, m.curl_W}, (d / "scalars.pt").string());
+  save_torch_file(*m.actor_opt, (d / "actor_opt.pt").string());
+  save_torch_file(*m.critic_opt, (d / "critic_opt.pt").string());
+  save_torch_file(*m.alpha_opt, (d / "alpha_opt.pt").string());
+  save_torch_file(*m.curl_opt, (d / "curl_opt.pt").string());
 }
 
 void Agent::load(const std::string& dir) {

@@ -188,14 +188,12 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
   if (req.depth_source != "model" && req.depth_source != "groundtruth") {
     throw InputError("--depth-source " + req.depth_source + ": expected model or groundtruth");
   }
-  const fs::path out = req.out, ckpt = out / "checkpoint", ckpt_new = partial_directory(ckpt.string());
-  const fs::path best = out / "best", best_new = partial_directory(best.string());
+  const fs::path out = req.out, ckpt = out / "checkpoint", best = out / "best";
   recover_directory(ckpt.string());  // a kill inside a save (before: checkpoint.old blocked every later save)
   recover_directory(best.string());
   if (fs::exists(ckpt) && !req.resume) {
     throw InputError(ckpt.string() + ": a run is already here; pass --resume to continue it, or remove " + out.string());
   }
-  fs::create_directories(out);
 
   const FrameKind kind = s.method.rgb ? FrameKind::rgb
                          : req.depth_source == "groundtruth" ? FrameKind::groundtruth_depth
@@ -265,25 +263,31 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
       "step,eval_mean_return,eval_best_return,eval_successes,eval_episodes,train_mean_return,train_episodes,"
       "critic_loss,actor_loss,temperature_loss,curl_loss,alpha,q_mean,steps_per_s";
   const std::string episode_header = "step,episode,return,steps,crashed,path_length_m";
-  keep_csv_rows_through((out / "eval.csv").string(), eval_header, st.step);
-  keep_csv_rows_through((out / "episodes.csv").string(), episode_header, st.step);
-  std::ofstream eval_csv(out / "eval.csv", std::ios::app), episode_csv(out / "episodes.csv", std::ios::app);
+  std::ofstream eval_csv, episode_csv;
+  registry.guard_run(run_id, [&] {
+    fs::create_directories(out);
+    keep_csv_rows_through((out / "eval.csv").string(), eval_header, st.step);
+    keep_csv_rows_through((out / "episodes.csv").string(), episode_header, st.step);
+    eval_csv.open(out / "eval.csv", std::ios::app);
+    episode_csv.open(out / "episodes.csv", std::ios::app);
+    if (!eval_csv || !episode_csv) throw RunError(out.string() + ": cannot write eval.csv or episodes.csv (read-only folder?)");
+  });
 
   auto save_checkpoint = [&] {
-    fs::remove_all(ckpt_new);
-    agent.save(ckpt_new.string());
-    replay.save((ckpt_new / "replay.h5").string());
-    json j{{"format", "dcuprl.rl_checkpoint"}, {"version", 1}, {"method", s.method.name}, {"world", req.world},
-           {"seed", req.seed}, {"depth_source", req.depth_source}, {"state", state_json(st)},
-           {"max_episode_steps", max_steps}, {"action_repeat", s.action_repeat},
-           {"obs_size", s.agent.obs_size}, {"crop", s.agent.crop},
-           {"config", json::parse(config_json)}};
-    if (!model_path.empty()) {
-      j["depth_model"] = fs::relative(fs::absolute(model_path), fs::absolute(out)).string();
-      j["depth_model_sha256"] = train_obs.model()->sha256();
-    }
-    write_file_atomically((ckpt_new / "state.json").string(), j.dump(1));
-    commit_directory(ckpt.string());
+    write_directory(ckpt.string(), [&](const std::string& dir) {
+      agent.save(dir);
+      replay.save(dir + "/replay.h5");
+      json j{{"format", "dcuprl.rl_checkpoint"}, {"version", 1}, {"method", s.method.name}, {"world", req.world},
+             {"seed", req.seed}, {"depth_source", req.depth_source}, {"state", state_json(st)},
+             {"max_episode_steps", max_steps}, {"action_repeat", s.action_repeat},
+             {"obs_size", s.agent.obs_size}, {"crop", s.agent.crop},
+             {"config", json::parse(config_json)}};
+      if (!model_path.empty()) {
+        j["depth_model"] = fs::relative(fs::absolute(model_path), fs::absolute(out)).string();
+        j["depth_model_sha256"] = train_obs.model()->sha256();
+      }
+      write_file_atomically(dir + "/state.json", j.dump(1));
+    });
   };
 
   std::vector<uint64_t> eval_seeds;
@@ -390,10 +394,10 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
         for (const auto& [key, value] : metrics) registry.add_metric(run_id, p.step, key, value);
         if (p.mean_return > st.best_eval) {  // best/ is replaced as a set, like checkpoint/
           st.best_eval = p.mean_return;
-          fs::remove_all(best_new);
-          agent.save(best_new.string());
-          write_file_atomically((best_new / "step.txt").string(), std::to_string(p.step) + "\n");
-          commit_directory(best.string());
+          write_directory(best.string(), [&](const std::string& partial) {
+            agent.save(partial);
+            write_file_atomically(partial + "/step.txt", std::to_string(p.step) + "\n");
+          });
         }
         losses = LossMeans();
         train_return_sum = 0;

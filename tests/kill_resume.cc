@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/mount.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
 #include <vector>
 
 #include "cli_runner.h"
@@ -18,6 +23,15 @@ std::string replace_all(std::string s, const std::string& from, const std::strin
 }
 
 }  // namespace
+
+std::string folder_listing(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  std::string out;
+  for (const auto& n : names) out += n + "\n";
+  return out;
+}
 
 std::string registry_dump(const std::string& registry_path, const std::string& dir, const std::set<std::string>& timing_keys) {
   const Registry registry(registry_path);
@@ -52,7 +66,8 @@ std::string registry_dump(const std::string& registry_path, const std::string& d
 int check_kill_at_every_rename(const std::string& name, const KillResumeStage& stage, int stride) {
   const std::string straight = fresh_dir(name + "_straight");
   if (stage.prepare) stage.prepare(straight);
-  const CommandResult ref = run_tool(stage.program, stage.args(straight));
+  const auto args = [&](const std::string& dir) { return stage.args(dir) + " --registry " + dir + "/registry.sqlite"; };
+  const CommandResult ref = run_tool(stage.program, args(straight));
   EXPECT_EQ(ref.exit_code, 0) << ref.output;
   const std::string want_files = stage.outputs(straight);
   const std::string want_rows = registry_dump(straight + "/registry.sqlite", straight, stage.timing_keys);
@@ -60,11 +75,11 @@ int check_kill_at_every_rename(const std::string& name, const KillResumeStage& s
   auto kill_and_resume = [&](const std::string& point, int n) {
     const std::string dir = fresh_dir(name + "_killed");
     if (stage.prepare) stage.prepare(dir);
-    const CommandResult killed = run_tool_killed_at(stage.program, stage.args(dir), point, n);
+    const CommandResult killed = run_tool_killed_at(stage.program, args(dir), point, n);
     if (killed.exit_code == 0) return false;
     const std::string where = "killed at " + point + " " + std::to_string(n);
     EXPECT_EQ(killed.exit_code, 137) << where << ":\n" << killed.output;
-    const CommandResult resumed = run_tool(stage.program, stage.args(dir) + stage.resume_flag);
+    const CommandResult resumed = run_tool(stage.program, args(dir) + stage.resume_flag);
     EXPECT_EQ(resumed.exit_code, 0) << where << ", then resumed:\n" << resumed.output;
     EXPECT_EQ(stage.outputs(dir), want_files) << where;
     EXPECT_EQ(registry_dump(dir + "/registry.sqlite", dir, stage.timing_keys), want_rows) << where;
@@ -81,6 +96,41 @@ int check_kill_at_every_rename(const std::string& name, const KillResumeStage& s
     EXPECT_TRUE(kill_and_resume("renamed", commits)) << "no kill just after commit " << commits;
   }
   return commits;
+}
+
+void check_full_disk(const std::string& name, const KillResumeStage& stage, int64_t bytes,
+                     const std::vector<std::string>& final_outputs, bool read_only) {
+  const std::string top = fresh_dir(name), disk = top + "/disk", registry = top + "/registry.sqlite";
+  std::filesystem::create_directories(disk);
+  const std::string options = "size=" + std::to_string(bytes);
+  if (::mount("tmpfs", disk.c_str(), "tmpfs", read_only ? MS_RDONLY : 0, options.c_str()) != 0) {
+    GTEST_SKIP() << "cannot mount a tmpfs at " << disk << " (" << std::strerror(errno) << "): run as root";
+  }
+  struct Unmount {
+    std::string path;
+    ~Unmount() { ::umount2(path.c_str(), MNT_DETACH); }
+  } unmount{disk};
+  const std::string args = stage.args(disk) + " --registry " + registry;
+  if (stage.prepare) stage.prepare(disk);
+  const CommandResult failed = run_tool(stage.program, args);
+  EXPECT_EQ(failed.exit_code, 1) << failed.output;
+  EXPECT_NE(failed.output.find(disk + "/"), std::string::npos) << "the error names no path under " << disk << ":\n" << failed.output;
+  EXPECT_EQ(failed.output.find("terminate called"), std::string::npos) << failed.output;
+  const auto rows = Registry(registry).runs();
+  ASSERT_FALSE(rows.empty());
+  EXPECT_EQ(rows.back().status, "failed");
+  for (const std::string& f : final_outputs) EXPECT_FALSE(std::filesystem::exists(disk + "/" + f)) << f << " after a failed write";
+  if (read_only) return;
+
+  const std::string straight = fresh_dir(name + "_straight");
+  if (stage.prepare) stage.prepare(straight);
+  const CommandResult ref = run_tool(stage.program, stage.args(straight) + " --registry " + top + "/straight.sqlite");
+  ASSERT_EQ(ref.exit_code, 0) << ref.output;
+  ASSERT_EQ(::mount("tmpfs", disk.c_str(), "tmpfs", MS_REMOUNT, "size=1073741824"), 0) << std::strerror(errno);
+  const CommandResult resumed = run_tool(stage.program, args + stage.resume_flag);
+  ASSERT_EQ(resumed.exit_code, 0) << "after space was freed:\n" << resumed.output;
+  EXPECT_EQ(stage.outputs(disk), stage.outputs(straight));
+  EXPECT_EQ(Registry(registry).runs().back().status, "finished");
 }
 
 }  // namespace dcuprl::testing

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "core/atomic_file.h"
+#include "core/disk_space.h"
 #include "core/cli.h"
 #include "core/error.h"
 #include "core/sequences_io.h"
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
                      inputs.front().c_str());
       }
     }
+    require_free_space(out, total_file_size(inputs) + (1 << 20));  // HDF5 crashes copying into a full disk
     PartialFile file(out);
     {
       SequencesWriter writer(file.partial_path(), readers.front()->header(), 1);

@@ -116,19 +116,32 @@ TEST(CollectCli, KilledRunResumesWithEverySequenceOnceAndIdentical) {
   EXPECT_EQ(reg.runs("collect").back().status, "finished");
 }
 
-// Killed at each of its commits (every block, the joined file) and resumed: the same file and registry rows.
-TEST(CollectCli, KilledAtEveryCommitResumesToTheUninterruptedRun) {
+// Six sequences in blocks of two: three block files and the joined one.
+static KillResumeStage collect_stage() {
   KillResumeStage stage;
   stage.program = "collect";
-  stage.args = [](const std::string& dir) { return collect_args(dir, "run.h5", 6, 8, 9, "--threads 1 --set collect.block_sequences=2"); };
+  stage.args = [](const std::string& dir) {
+    return "--world stage1 --sequences 6 --length 8 --seed 9 --threads 1 --set collect.block_sequences=2 --out " + dir + "/run.h5";
+  };
   stage.outputs = [](const std::string& dir) {
     std::string out = sha256_file(dir + "/run.h5") + "\n";
-    for (const auto& e : fs::directory_iterator(dir)) out += e.path().filename().string() + "\n";  // no leftovers
+    out += folder_listing(dir);  // no leftovers
     return out;
   };
   stage.timing_keys = {"frames_per_s"};
-  EXPECT_GE(check_kill_at_every_rename("collect_kill", stage), 4);  // 3 blocks and the joined file
+  return stage;
 }
+
+// Killed at each of its commits (every block, the joined file) and resumed: the same file and registry rows.
+TEST(CollectCli, KilledAtEveryCommitResumesToTheUninterruptedRun) {
+  EXPECT_GE(check_kill_at_every_rename("collect_kill", collect_stage()), 4);  // 3 blocks and the joined file
+}
+
+// A disk that fills after the first block (each is about 0.45 MB), then a read-only folder.
+TEST(CollectCli, FullDiskFailsCleanlyAndResumesOnceThereIsSpace) {
+  check_full_disk("collect_full", collect_stage(), 700 * 1024, {"run.h5"});
+}
+TEST(CollectCli, ReadOnlyFolderFailsCleanly) { check_full_disk("collect_ro", collect_stage(), 1 << 20, {"run.h5"}, true); }
 
 // Starts collect (12 sequences of 30 frames into dir/run.h5), sends SIGINT as soon as `path` appears (or
 // after 60 s) and returns its exit code.

@@ -88,24 +88,36 @@ std::string metrics_rows_without_rate(const std::string& path) {
 
 // Killed at each of its commits (every checkpoint file and folder, the model), resumed: the same model,
 // metrics and registry rows as an uninterrupted run.
-TEST(DepthTrainCli, KilledAtEveryCommitResumesToTheUninterruptedRun) {
-  const std::string data = fresh_dir("depth_kill_data") + "/seq.h5";
-  ASSERT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 12 --seed 4 --out " + data + " --registry " +
+static KillResumeStage depth_stage(const std::string& name) {
+  const std::string data = fresh_dir(name + "_data") + "/seq.h5";
+  EXPECT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 12 --seed 4 --out " + data + " --registry " +
                                     fs::path(data).parent_path().string() + "/registry.sqlite").exit_code, 0);
   KillResumeStage stage;
   stage.program = "depth_train";
   stage.args = [data](const std::string& dir) {
-    return "pretrain --data " + data + " --out " + dir + "/m.pt --iterations 4 --batch-size 1 --threads 1 --registry " + dir +
-           "/registry.sqlite --set depth.checkpoint_every=2 --set depth.log_every=1 --set depth.calibration_frames=4";
+    return "pretrain --data " + data + " --out " + dir + "/m.pt --iterations 4 --batch-size 1 --threads 1"
+           " --set depth.checkpoint_every=2 --set depth.log_every=1 --set depth.calibration_frames=4"
+           " --set depth.width=64 --set depth.height=64";
   };
   stage.outputs = [](const std::string& dir) {
     std::string out = sha256_file(dir + "/m.pt") + "\n" + metrics_rows_without_rate(dir + "/m.pt.metrics.csv");
-    for (const auto& e : fs::directory_iterator(dir)) out += e.path().filename().string() + "\n";  // no leftovers
+    out += folder_listing(dir);  // no leftovers
     return out;
   };
   stage.timing_keys = {"iterations_per_s"};
-  EXPECT_GE(check_kill_at_every_rename("depth_kill", stage, 2), 4);
+  return stage;
 }
+
+TEST(DepthTrainCli, KilledAtEveryCommitResumesToTheUninterruptedRun) {
+  EXPECT_GE(check_kill_at_every_rename("depth_kill", depth_stage("depth_kill"), 4), 4);
+}
+
+// A disk too small for the first checkpoint (LibTorch's own writer would end in std::terminate), a
+// read-only folder.
+TEST(DepthTrainCli, FullDiskFailsCleanlyAndResumesOnceThereIsSpace) {
+  check_full_disk("depth_full", depth_stage("depth_full"), 3 << 20, {"m.pt", "m.pt.metrics.csv", "m.pt.ckpt"});
+}
+TEST(DepthTrainCli, ReadOnlyFolderFailsCleanly) { check_full_disk("depth_ro", depth_stage("depth_ro"), 1 << 20, {"m.pt"}, true); }
 
 TEST(DepthTrainCli, BadInputExitsTwo) {
   const std::string dir = fresh_dir("depth_train_bad");

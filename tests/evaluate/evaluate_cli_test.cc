@@ -217,22 +217,33 @@ TEST(EvaluateCli, AResumeAfterAKillPastTheEpisodesRenameRecordsTheMetricsOnce) {
 
 // Killed at each of its commits (every block, episodes.h5, summary.json), resumed: the same files and
 // registry rows (episodes once each) as an uninterrupted run.
-TEST(EvaluateCli, KilledAtEveryCommitResumesToTheUninterruptedRun) {
+static KillResumeStage evaluate_stage() {
   KillResumeStage stage;
   stage.program = "evaluate";
   stage.args = [](const std::string& dir) {
     return "run --policy random --world stage1 --episodes 7 --seed 3 --set evaluate.max_episode_steps=40"
-           " --set evaluate.block_episodes=2 --set evaluate.batch=3 --registry " + dir + "/registry.sqlite --out " + dir + "/run";
+           " --set evaluate.block_episodes=2 --set evaluate.batch=3 --out " + dir + "/run";
   };
   stage.outputs = [](const std::string& dir) {
     nlohmann::json summary = nlohmann::json::parse(read_text(dir + "/run/summary.json"));
     for (const char* timing : {"seconds", "agent_steps_per_s", "created_by"}) summary.erase(timing);
     std::string out = sha256_file(dir + "/run/episodes.h5") + "\n" + summary.dump() + "\n";
-    for (const auto& e : fs::directory_iterator(dir + "/run")) out += e.path().filename().string() + "\n";  // no leftovers
+    out += folder_listing(dir + "/run");  // no leftovers
     return out;
   };
   stage.timing_keys = {"agent_steps_per_s", "seconds", "eval_summary"};
-  EXPECT_GE(check_kill_at_every_rename("eval_kill", stage), 6);  // 4 blocks, episodes.h5, summary.json
+  return stage;
+}
+
+TEST(EvaluateCli, KilledAtEveryCommitResumesToTheUninterruptedRun) {
+  EXPECT_GE(check_kill_at_every_rename("eval_kill", evaluate_stage()), 6);  // 4 blocks, episodes.h5, summary.json
+}
+
+TEST(EvaluateCli, FullDiskFailsCleanlyAndResumesOnceThereIsSpace) {
+  check_full_disk("eval_full", evaluate_stage(), 64 * 1024, {"run/episodes.h5", "run/summary.json"});
+}
+TEST(EvaluateCli, ReadOnlyFolderFailsCleanly) {
+  check_full_disk("eval_ro", evaluate_stage(), 1 << 20, {"run/episodes.h5", "run/summary.json"}, true);
 }
 
 TEST(EvaluateCli, InterruptedEvaluationResumes) {

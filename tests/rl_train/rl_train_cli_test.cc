@@ -145,11 +145,11 @@ TEST(RlTrainCli, SigintCheckpointsAndResumeFinishes) {
 // (a kill in the save of step 40 resumes from it, and the row of step 40 averages updates and episodes from
 // both sides), and a kill before a checkpoint's rename leaves registry metrics past the checkpoint that
 // the resumed run must not record twice.
-TEST(RlTrainCli, KilledAtEveryCommitResumesToTheUninterruptedRun) {
+static KillResumeStage rl_stage() {
   KillResumeStage stage;
   stage.program = "rl_train";
   stage.args = [](const std::string& dir) {
-    return "--out " + dir + "/run --steps 40" + kTiny + " --set rl.checkpoint_every=10 --registry " + dir + "/registry.sqlite";
+    return "--out " + dir + "/run --steps 40" + kTiny + " --set rl.checkpoint_every=10";
   };
   stage.outputs = [](const std::string& dir) {
     const std::string run = dir + "/run";
@@ -159,12 +159,20 @@ TEST(RlTrainCli, KilledAtEveryCommitResumesToTheUninterruptedRun) {
     for (const char* f : {"actor.pt", "critic.pt", "critic_target.pt", "scalars.pt"}) {
       out += std::string(f) + " " + sha256_file(run + "/checkpoint/" + f) + " " + sha256_file(run + "/best/" + f) + "\n";
     }
-    for (const auto& e : fs::directory_iterator(run)) out += e.path().filename().string() + "\n";  // no leftovers
+    out += folder_listing(run);  // no leftovers
     return out;
   };
   stage.timing_keys = {"steps_per_s"};
-  EXPECT_GT(check_kill_at_every_rename("rl_kill", stage, 5), 40);
+  return stage;
 }
+
+TEST(RlTrainCli, KilledAtEveryCommitResumesToTheUninterruptedRun) {
+  EXPECT_GT(check_kill_at_every_rename("rl_kill", rl_stage(), 5), 40);
+}
+
+// A disk that fills in a checkpoint (LibTorch's own writer would end in std::terminate), a read-only folder.
+TEST(RlTrainCli, FullDiskFailsCleanlyAndResumesOnceThereIsSpace) { check_full_disk("rl_full", rl_stage(), 3 << 20, {}); }
+TEST(RlTrainCli, ReadOnlyFolderFailsCleanly) { check_full_disk("rl_ro", rl_stage(), 1 << 20, {"run/checkpoint"}, true); }
 
 TEST(RlTrainCli, NonFiniteLossStopsAndKeepsTheLastGoodCheckpoint) {
   const std::string dir = fresh_dir("rl_nan");
