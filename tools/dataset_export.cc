@@ -48,81 +48,88 @@ int main(int argc, char** argv) {
     SequencesReader reader(path);
     std::vector<std::string> names = reader.names();
     if (max_sequences > 0 && names.size() > static_cast<size_t>(max_sequences)) names.resize(static_cast<size_t>(max_sequences));
-    fs::create_directories(out);
+    // The export appears whole or not at all: written as <out>.partial/, renamed when complete.
+    if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out))) {
+      throw InputError(out + ": already exists and is not an empty folder; remove it or choose another --out");
+    }
+    if (fs::exists(out)) fs::remove(out);
+    recover_directory(out);  // a killed export's .partial goes
     std::vector<std::string> train, val;
     Rng split(derive_seed(seed, "dataset_export.split"));
     size_t frames = 0;
-    for (const std::string& name : names) {
-      const Sequence s = reader.read(name);
-      const int H = static_cast<int>(s.height), W = static_cast<int>(s.width);
-      const fs::path dir = fs::path(out) / name;
-      const size_t pixels = static_cast<size_t>(H) * W;
-      if (format == "png") {
-        fs::create_directories(dir / "rgb");
-        fs::create_directories(dir / "depth");
-      } else {
-        fs::create_directories(dir);
-        std::string cam;
-        char line[128];
-        const std::array<double, 9> K = kitti_from_our_intrinsics(s.camera_K);
-        for (int r = 0; r < 3; ++r) {
-          std::snprintf(line, sizeof(line), "%.6f %.6f %.6f\n", K[3 * r], K[3 * r + 1], K[3 * r + 2]);
-          cam += line;
-        }
-        write_file_atomically((dir / "cam.txt").string(), cam);
-        (split.uniform() < val_fraction ? val : train).push_back(name);
-      }
-      for (size_t t = 0; t < s.frames(); ++t) {
-        cv::Mat rgb(H, W, CV_8UC3, const_cast<uint8_t*>(s.rgb.data() + t * pixels * 3)), bgr;
-        cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-        char file[32];
-        if (format == "kitti") {
-          std::snprintf(file, sizeof(file), "%010zu.jpg", t);
-          write_image(dir / file, bgr, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality});
-          continue;
-        }
-        std::snprintf(file, sizeof(file), "%06zu.png", t);
-        write_image(dir / "rgb" / file, bgr);
-        cv::Mat depth_mm(H, W, CV_16U);
-        for (int i = 0; i < H; ++i) {
-          for (int j = 0; j < W; ++j) {
-            const float d = s.depth[t * pixels + static_cast<size_t>(i) * W + j];
-            const bool valid = std::isfinite(d) && d > 0 && d < reader.header().far_m && d * 1000.0f < 65535.0f;
-            depth_mm.at<uint16_t>(i, j) = valid ? static_cast<uint16_t>(std::lround(d * 1000.0f)) : 0;
+    write_directory(out, [&](const std::string& partial) {
+      for (const std::string& name : names) {
+        const Sequence s = reader.read(name);
+        const int H = static_cast<int>(s.height), W = static_cast<int>(s.width);
+        const fs::path dir = fs::path(partial) / name;
+        const size_t pixels = static_cast<size_t>(H) * W;
+        if (format == "png") {
+          fs::create_directories(dir / "rgb");
+          fs::create_directories(dir / "depth");
+        } else {
+          fs::create_directories(dir);
+          std::string cam;
+          char line[128];
+          const std::array<double, 9> K = kitti_from_our_intrinsics(s.camera_K);
+          for (int r = 0; r < 3; ++r) {
+            std::snprintf(line, sizeof(line), "%.6f %.6f %.6f\n", K[3 * r], K[3 * r + 1], K[3 * r + 2]);
+            cam += line;
           }
+          write_file_atomically((dir / "cam.txt").string(), cam);
+          (split.uniform() < val_fraction ? val : train).push_back(name);
         }
-        write_image(dir / "depth" / file, depth_mm);
-      }
-      frames += s.frames();
-      if (!sheet.empty() && name == names.front()) {
-        std::vector<cv::Mat> rows;
-        for (size_t t = 0; t < s.frames(); t += static_cast<size_t>(std::max(1, sheet_every))) {
-          cv::Mat rgb(H, W, CV_8UC3, const_cast<uint8_t*>(s.rgb.data() + t * pixels * 3)), bgr, row;
+        for (size_t t = 0; t < s.frames(); ++t) {
+          cv::Mat rgb(H, W, CV_8UC3, const_cast<uint8_t*>(s.rgb.data() + t * pixels * 3)), bgr;
           cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-          cv::Mat depth(H, W, CV_32F, const_cast<float*>(s.depth.data() + t * pixels)), depth8, colored;
-          depth.convertTo(depth8, CV_8U, -255.0 / 10.0, 255.0);  // near bright, 10 m and sky dark
-          cv::applyColorMap(depth8, colored, cv::COLORMAP_INFERNO);
-          cv::hconcat(bgr, colored, row);
-          rows.push_back(row);
+          char file[32];
+          if (format == "kitti") {
+            std::snprintf(file, sizeof(file), "%010zu.jpg", t);
+            write_image(dir / file, bgr, {cv::IMWRITE_JPEG_QUALITY, jpeg_quality});
+            continue;
+          }
+          std::snprintf(file, sizeof(file), "%06zu.png", t);
+          write_image(dir / "rgb" / file, bgr);
+          cv::Mat depth_mm(H, W, CV_16U);
+          for (int i = 0; i < H; ++i) {
+            for (int j = 0; j < W; ++j) {
+              const float d = s.depth[t * pixels + static_cast<size_t>(i) * W + j];
+              const bool valid = std::isfinite(d) && d > 0 && d < reader.header().far_m && d * 1000.0f < 65535.0f;
+              depth_mm.at<uint16_t>(i, j) = valid ? static_cast<uint16_t>(std::lround(d * 1000.0f)) : 0;
+            }
+          }
+          write_image(dir / "depth" / file, depth_mm);
         }
-        cv::Mat all;
-        cv::vconcat(rows, all);
-        write_image(sheet, all);
+        frames += s.frames();
+        if (!sheet.empty() && name == names.front()) {
+          std::vector<cv::Mat> rows;
+          for (size_t t = 0; t < s.frames(); t += static_cast<size_t>(std::max(1, sheet_every))) {
+            cv::Mat rgb(H, W, CV_8UC3, const_cast<uint8_t*>(s.rgb.data() + t * pixels * 3)), bgr, row;
+            cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+            cv::Mat depth(H, W, CV_32F, const_cast<float*>(s.depth.data() + t * pixels)), depth8, colored;
+            depth.convertTo(depth8, CV_8U, -255.0 / 10.0, 255.0);  // near bright, 10 m and sky dark
+            cv::applyColorMap(depth8, colored, cv::COLORMAP_INFERNO);
+            cv::hconcat(bgr, colored, row);
+            rows.push_back(row);
+          }
+          cv::Mat all;
+          cv::vconcat(rows, all);
+          write_image(sheet, all);
+        }
       }
-    }
-    if (format == "kitti") {
-      if (val.empty() && train.size() > 1) {  // keep at least one validation sequence
-        val.push_back(train.back());
-        train.pop_back();
+      if (format == "kitti") {
+        if (val.empty() && train.size() > 1) {  // keep at least one validation sequence
+          val.push_back(train.back());
+          train.pop_back();
+        }
+        auto list = [](const std::vector<std::string>& v) {
+          std::string text;
+          for (const auto& n : v) text += n + "\n";
+          return text;
+        };
+        write_file_atomically((fs::path(partial) / "train.txt").string(), list(train));
+        write_file_atomically((fs::path(partial) / "val.txt").string(), list(val));
       }
-      auto list = [](const std::vector<std::string>& v) {
-        std::string text;
-        for (const auto& n : v) text += n + "\n";
-        return text;
-      };
-      write_file_atomically((fs::path(out) / "train.txt").string(), list(train));
-      write_file_atomically((fs::path(out) / "val.txt").string(), list(val));
-    }
+    });
     std::printf("%s: %zu sequences, %zu frames exported as %s\n", out.c_str(), names.size(), frames, format.c_str());
   });
 }

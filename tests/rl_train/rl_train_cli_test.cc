@@ -71,6 +71,11 @@ TEST(RlTrainCli, BadInputIsNamed) {
   r = run_tool("rl_train", "--out " + dir + "/x --depth-model " + dir + "/missing.pt");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("missing.pt"), std::string::npos) << r.output;
+  std::ofstream(dir + "/bad.pt") << "not a model";
+  r = run_tool("rl_train", "--out " + dir + "/x --depth-model " + dir + "/bad.pt");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.pt"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/x")) << "a run refused for its input leaves no folder";
 }
 
 TEST(RlTrainCli, ResumeContinuesExactly) {

@@ -103,7 +103,12 @@ TEST(DatasetTools, ExportWritesFramesDepthInMillimetresAndKittiLayout) {
     EXPECT_EQ(depth.at<uint16_t>(i, j), expected) << i << "," << j;
   }
 
+  // Killed half way, an export leaves nothing under its name; the next one starts afresh and completes.
+  EXPECT_EQ(run_tool_killed_at("dataset_export", seq + " --out " + dir + "/kitti --format kitti", "rename", 3).exit_code, 137);
+  EXPECT_FALSE(fs::exists(dir + "/kitti"));
   ASSERT_EQ(run_tool("dataset_export", seq + " --out " + dir + "/kitti --format kitti").exit_code, 0);
+  EXPECT_FALSE(fs::exists(dir + "/kitti.partial"));
+  EXPECT_EQ(run_tool("dataset_export", seq + " --out " + dir + "/kitti --format kitti").exit_code, 2);  // not over an export
   EXPECT_TRUE(fs::exists(dir + "/kitti/seq_000001/0000000005.jpg"));
   std::ifstream cam(dir + "/kitti/seq_000000/cam.txt");
   double k[9];
