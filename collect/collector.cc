@@ -239,7 +239,8 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
   if (req.sequences <= 0) throw InputError("--sequences must be positive");
   if (req.length <= 0) throw InputError("--length must be positive");
   if (req.out.empty()) throw InputError("--out is required");
-  const auto [begin, end] = shard_range(req.sequences, req.shard_index, req.shard_count);
+  const std::pair<int64_t, int64_t> shard = shard_range(req.sequences, req.shard_index, req.shard_count);
+  const int64_t begin = shard.first, end = shard.second;  // plain names: lambdas capture them
   WorldCache worlds(expand_world_names(req.world));
   auto first_world = worlds.for_sequence(begin);  // fails early on a bad world
 

@@ -36,8 +36,11 @@ std::vector<PathPart> split_path(const std::string& path) {
     }
     if (path[i] == '[') {
       size_t close = path.find(']', i);
-      if (close == std::string::npos) throw std::logic_error("bad config path " + path);
-      parts.push_back({"", std::stoul(path.substr(i + 1, close - i - 1))});
+      const std::string index = close == std::string::npos ? "" : path.substr(i + 1, close - i - 1);
+      if (index.empty() || index.size() > 9 || index.find_first_not_of("0123456789") != std::string::npos) {
+        throw InputError("key '" + path + "': a list index is written [N] with N a non-negative integer");
+      }
+      parts.push_back({"", std::stoul(index)});
       i = close + 1;
       continue;
     }
@@ -49,7 +52,18 @@ std::vector<PathPart> split_path(const std::string& path) {
   return parts;
 }
 
-YAML::Node find_node(const YAML::Node& root, const std::string& path) {
+// `reward: 5` where `reward.kind` is looked up is the file's error, named here (yaml-cpp would say
+// "operator[] call on a scalar").
+[[noreturn]] void throw_not_a_mapping(const std::string& origin, const std::string& path, const PathPart& part,
+                                      const YAML::Node& node) {
+  const std::string parent = path.substr(0, path.rfind("." + part.key) == std::string::npos ? 0 : path.rfind("." + part.key));
+  throw InputError(origin + ": " + (parent.empty() ? std::string("the top level") : parent) +
+                   ": expected a mapping of keys (for '" + part.key + "'), found " +
+                   (node.IsSequence() ? "a list" : "'" + (node.IsScalar() ? node.Scalar() : std::string()) + "'") +
+                   (node.Mark().line >= 0 ? " (line " + std::to_string(node.Mark().line + 1) + ")" : ""));
+}
+
+YAML::Node find_node(const YAML::Node& root, const std::string& path, const std::string& origin) {
   YAML::Node node;
   node.reset(root);
   for (const PathPart& part : split_path(path)) {
@@ -58,7 +72,8 @@ YAML::Node find_node(const YAML::Node& root, const std::string& path) {
       YAML::Node next = node[part.index];
       node.reset(next);
     } else {
-      if (!node.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+      if (node.IsNull()) return YAML::Node(YAML::NodeType::Undefined);
+      if (!node.IsMap()) throw_not_a_mapping(origin, path, part, node);
       const YAML::Node& const_node = node;
       YAML::Node next = const_node[part.key];
       if (!next.IsDefined()) return next;
@@ -69,14 +84,18 @@ YAML::Node find_node(const YAML::Node& root, const std::string& path) {
 }
 
 // Walks to `path`, creating maps on the way; list elements must exist already.
-YAML::Node make_node(YAML::Node root, const std::string& path) {
+YAML::Node make_node(YAML::Node root, const std::string& path, const std::string& origin) {
   YAML::Node node;
   node.reset(root);
   for (const PathPart& part : split_path(path)) {
     YAML::Node next;
     if (part.key.empty()) {
+      if (node.IsDefined() && !node.IsNull() && !node.IsSequence()) {
+        throw InputError(origin + ": " + path + ": expected a list before [" + std::to_string(part.index) + "]");
+      }
       next.reset(node[part.index]);
     } else {
+      if (node.IsDefined() && !node.IsNull() && !node.IsMap()) throw_not_a_mapping(origin, path, part, node);
       next.reset(node[part.key]);
     }
     node.reset(next);
@@ -178,12 +197,12 @@ Config Config::from_text(const std::string& yaml_text, const std::string& origin
 }
 
 bool Config::has(const std::string& path) const {
-  YAML::Node node = find_node(nodes_->root, path);
+  YAML::Node node = find_node(nodes_->root, path, origin_);
   return node.IsDefined() && !node.IsNull();
 }
 
 size_t Config::list_size(const std::string& path) const {
-  YAML::Node node = find_node(nodes_->root, path);
+  YAML::Node node = find_node(nodes_->root, path, origin_);
   if (!node.IsDefined() || node.IsNull()) return 0;
   if (!node.IsSequence()) throw InputError(origin_ + ": " + path + ": expected a list");
   read_paths_.insert(path);
@@ -193,9 +212,9 @@ size_t Config::list_size(const std::string& path) const {
 template <class T>
 T Config::get(const std::string& path, const T& fallback) const {
   read_paths_.insert(path);
-  YAML::Node node = find_node(nodes_->root, path);
+  YAML::Node node = find_node(nodes_->root, path, origin_);
   if (!node.IsDefined() || node.IsNull()) {
-    make_node(nodes_->resolved, path) = fallback;
+    make_node(nodes_->resolved, path, origin_) = fallback;
     return fallback;
   }
   return convert<T>(node, origin_, path);
@@ -204,7 +223,7 @@ T Config::get(const std::string& path, const T& fallback) const {
 template <class T>
 T Config::require(const std::string& path) const {
   read_paths_.insert(path);
-  YAML::Node node = find_node(nodes_->root, path);
+  YAML::Node node = find_node(nodes_->root, path, origin_);
   if (!node.IsDefined() || node.IsNull()) throw InputError(origin_ + ": " + path + ": required key is missing");
   return convert<T>(node, origin_, path);
 }
@@ -233,8 +252,8 @@ void Config::set_override(const std::string& assignment) {
   } catch (const YAML::Exception& e) {
     throw InputError("--set " + assignment + ": value is not valid YAML: " + e.msg);
   }
-  make_node(nodes_->root, path) = value;
-  make_node(nodes_->resolved, path) = YAML::Clone(value);
+  make_node(nodes_->root, path, "--set " + assignment) = value;
+  make_node(nodes_->resolved, path, "--set " + assignment) = YAML::Clone(value);
 }
 
 void Config::allow_subtree(const std::string& path) { allowed_subtrees_.insert(path); }
@@ -252,7 +271,11 @@ void Config::check_all_keys_known() const {
                                                                        const std::string& path) {
     if (node.IsMap()) {
       for (const auto& entry : node) {
-        const std::string key = entry.first.as<std::string>();
+        if (!entry.first.IsScalar()) {  // YAML allows a list or a mapping as a key (`? [a, b]: 1`); we do not
+          throw InputError(origin_ + ": " + (path.empty() ? std::string("the top level") : "'" + path + "'") +
+                           " has a key that is not a plain name (line " + std::to_string(entry.first.Mark().line + 1) + ")");
+        }
+        const std::string key = entry.first.Scalar();
         walk(entry.second, path.empty() ? key : path + "." + key);
       }
       return;
@@ -316,7 +339,7 @@ nlohmann::json to_json(const YAML::Node& node) {
 
 std::string Config::resolved_json(const std::string& subtree) const {
   if (subtree.empty()) return to_json(nodes_->resolved).dump();
-  const YAML::Node node = find_node(nodes_->resolved, subtree);
+  const YAML::Node node = find_node(nodes_->resolved, subtree, origin_);
   return node.IsDefined() ? to_json(node).dump() : std::string("{}");
 }
 

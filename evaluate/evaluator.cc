@@ -261,7 +261,8 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
     return summary;
   }
 
-  const auto [begin, end] = shard_range(req.episodes, req.shard_index, req.shard_count);
+  const std::pair<int64_t, int64_t> shard = shard_range(req.episodes, req.shard_index, req.shard_count);
+  const int64_t begin = shard.first, end = shard.second;  // plain names: lambdas capture them
   summary.first_episode = begin;
   summary.end_episode = end;
   const std::string episodes_path = (out / "episodes.h5").string();

@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev
   libopenblas0-openmp libtcmalloc-minimal4
+  clang libclang-rt-14-dev  # the libFuzzer targets of tools/test.sh --sanitize
 )
 
 missing=()

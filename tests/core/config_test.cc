@@ -78,3 +78,22 @@ TEST(Config, NonFiniteNumbersAndNegativeUnsignedValuesAreErrors) {
   EXPECT_EQ(c.get<int64_t>("d", 1), -5);
   EXPECT_DOUBLE_EQ(c.get<double>("e", 0.0), 2500.0);
 }
+
+// Found by the fuzz target (tests/fuzz): YAML's complex keys and a scalar where a section belongs ended in
+// yaml-cpp's own exceptions ("bad conversion", "operator[] call on a scalar"), not an error naming the file.
+TEST(Config, ComplexKeysAndScalarSectionsAreNamedErrors) {
+  std::string msg = dcuprl::testing::input_error_of(
+      [] { Config::from_text("collect:\n  ? [a, b]\n  : 1\n", "w.yaml").check_all_keys_known(); });
+  EXPECT_NE(msg.find("w.yaml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("collect"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("not a plain name"), std::string::npos) << msg;
+  msg = dcuprl::testing::input_error_of([] { Config::from_text("reward: 5\n", "w.yaml").get<double>("reward.step", 0.01); });
+  EXPECT_NE(msg.find("w.yaml: reward: expected a mapping"), std::string::npos) << msg;
+  msg = dcuprl::testing::input_error_of([] { Config::from_text("meshes: 5\n", "w.yaml").get<double>("meshes[0].scale", 1.0); });
+  EXPECT_NE(msg.find("w.yaml"), std::string::npos) << msg;
+  Config c = Config::from_text("reward: 5\n", "w.yaml");
+  msg = dcuprl::testing::input_error_of([&] { c.set_override("reward.kind=speed"); });
+  EXPECT_NE(msg.find("--set reward.kind=speed"), std::string::npos) << msg;
+  msg = dcuprl::testing::input_error_of([&] { c.set_override("meshes[x].scale=2"); });
+  EXPECT_NE(msg.find("meshes[x]"), std::string::npos) << msg;
+}

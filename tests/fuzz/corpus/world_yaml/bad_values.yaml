@@ -1,0 +1,2 @@
+reward: {kind: speed, step: .nan}
+spawn: {position: [1, 2]}

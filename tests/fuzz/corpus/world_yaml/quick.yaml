@@ -1,0 +1,70 @@
+# quick: the README's first command; under 45 minutes on a 2-core machine, and Depth-CUPRL learns to fly
+# in it. Counts and sizes are reduced from the paper's, and the report's header says which.
+profile: quick
+threads: 0                 # thread budget of each process (0: all cores)
+collect:
+  sequences: 32            # finetune/eval data on the navigation world
+  length: 200              # frames per sequence at most (a crash ends one earlier)
+  block_sequences: 16      # sequences per resumable block file
+  deflate_level: 1         # HDF5 deflate (0..9); 1 is fast and about 5x smaller than raw
+  speed_scale: 3.0         # random flight up to 3 x 0.22 m/s: enough parallax for self-supervised depth
+  yaw_scale: 0.4           # yaw rate up to 0.4 x 0.25 rad/s: rotation flow below the parallax (README, collect)
+  lateral_m_s: 0.3         # sideways speed up to this
+  forward_mean: 0.3        # OU mean of the normalised forward command
+  ou_theta: 0.5            # 1/s, mean reversion of the OU process
+  ou_sigma: 0.6            # per sqrt(s)
+  avoid_clearance_m: 1.0   # brake and slide along the obstacle below this clearance (0: pure random flight)
+  avoid_escape_m_s: 0.3    # the reflex's speed away from the obstacle at the crash clearance
+  avoid_slide_m_s: 0.3     # and along it, at least (sideways motion: parallax)
+depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
+  layers: 18               # ResNet18 encoder (50 for ResNet50)
+  width: 96                # network input: the 160 x 128 frames resized (README, depth_train): learns within
+  height: 64               # quick's 600 iterations where 160 x 128 does not, and 2.6 x faster (README)
+  batch_size: 4
+  stride: 4                # snippets (t-4, t, t+4): usable parallax
+  scales: 1                # loss at full resolution only, like the released scripts
+  val_fraction: 0.1        # sequences held out of training
+  checkpoint_every: 100
+  log_every: 10
+  augment: true            # flip + scale-crop, intrinsics adjusted
+  scale: gt_median         # finetune's metric scale: gt_median | none | fixed
+  select:                  # snippet selection by the stored poses (0: off)
+    min_translation_m: 0.05  # both pairs translate at least this (a static-frame filter)
+    max_rotation_rad: 0.1    # and rotate at most this
+  pose_warmup_translation_scale: 0.1  # the warm start's translations in 10 m units (the network's initial scale)
+  pretrain:
+    iterations: 300        # quick: far below the paper's scale (200,000)
+    learning_rate: 1.0e-4
+    supervision: 0         # no depth labels (the paper's objective)
+    pose_warmup: 300       # throughout: the true poses drive the warp, PoseNet regresses them (README, depth_train;
+                           # handed to PoseNet after 150, the depth fell back to the constant's level)
+  finetune:
+    iterations: 300
+    learning_rate: 1.0e-4
+    supervision: 0
+    pose_warmup: 300       # throughout: PoseNet's own poses do not hold the depth yet at this budget
+rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: one agent, reduced, same algorithm
+  steps: 8000              # agent decisions (x action_repeat = 32,000 control periods; paper 100,000 periods)
+  action_repeat: 4         # each action held for 4 x 0.2 s (CURL's action repeat; paper 1): a crash is 4 x fewer
+                           # decisions from the turn that avoids it (README, rl_train: 0/10 -> 7/10 in 5,000)
+  replay_capacity: 8000    # paper: 35,000 (all of this run's decisions)
+  batch_size: 64           # paper code: 128
+  init_random_steps: 500   # CURL: 1000
+  updates_per_step: 1
+  eval_every: 1000         # 10 deterministic episodes, as in the paper
+  eval_episodes: 10
+  max_episode_steps: 500   # control periods (100 s; paper 1000): 10 m of path needs half the top speed
+  checkpoint_every: 1000
+  obs_size: 32             # 32 x 32 stacks cropped to 28 (paper 100 / 84): 3 x cheaper updates than 48 / 40
+  crop: 28
+  hidden: 256              # paper 1024: 1.7 x cheaper updates at 28 px (README, rl_train)
+  init_temperature: 0.01   # CURL's constructor default; the paper's 0.1 drowns the +0.01-a-step reward
+  reward:                  # the task, over the world's reward block (rl_train and evaluate)
+    kind: speed            # the alive reward x forward speed / maximum: hovering earns nothing (paper: kind
+                           # paper, which stationary wins by hovering; README, rl_train)
+evaluate:                  # evaluate run; quick: 50 episodes per agent and baseline (paper: 1000)
+  episodes: 50
+  max_episode_steps: 500   # as in training (paper: 1000)
+  batch: 10                # env instances = fixed network batch (an instance whose episode ends starts the next)
+  block_episodes: 25
+  frames_episodes: 2
