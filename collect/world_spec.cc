@@ -1,6 +1,7 @@
 #include "collect/world_spec.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/config.h"
 #include "core/error.h"
@@ -8,16 +9,29 @@
 namespace dcuprl {
 namespace {
 
+std::string format_number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
 Eigen::Vector3d vec3(const Config& c, const std::string& key, const Eigen::Vector3d& fallback) {
   std::vector<double> v = c.get<std::vector<double>>(key, {fallback.x(), fallback.y(), fallback.z()});
   if (v.size() != 3) throw InputError(c.origin() + ": " + key + ": expected a list of 3 numbers");
   return {v[0], v[1], v[2]};
 }
 
-void require_positive(const Config& c, const std::string& key, double value) {
-  if (!(value > 0) || !std::isfinite(value)) {
-    throw InputError(c.origin() + ": " + key + ": must be a positive number, found " + std::to_string(value));
+// The stated range of a world number: outside it (NaN never gets here: the config rejects it) is an error
+// naming the file, the key and the value.
+void require_range(const Config& c, const std::string& key, double value, double lo, double hi, bool lo_open = false) {
+  if (value > hi || value < lo || (lo_open && value == lo)) {
+    throw InputError(c.origin() + ": " + key + ": must be in " + (lo_open ? "(" : "[") + format_number(lo) + ", " +
+                     format_number(hi) + "], found " + format_number(value));
   }
+}
+
+void require_range(const Config& c, const std::string& key, const Eigen::Vector3d& v, double lo, double hi, bool lo_open = false) {
+  for (int i = 0; i < 3; ++i) require_range(c, key + "[" + std::to_string(i) + "]", v[i], lo, hi, lo_open);
 }
 
 }  // namespace
@@ -33,8 +47,11 @@ void read_reward_spec(const Config& c, const std::string& section, RewardSpec& r
   r.crash_clearance_m = c.get<double>(p + "crash_clearance_m", r.crash_clearance_m);
   r.coverage_reward = c.get<double>(p + "coverage_per_cell", r.coverage_reward);
   r.coverage_cell_m = c.get<double>(p + "coverage_cell_m", r.coverage_cell_m);
-  require_positive(c, p + "crash_clearance_m", r.crash_clearance_m);
-  require_positive(c, p + "coverage_cell_m", r.coverage_cell_m);
+  require_range(c, p + "step", r.step_reward, -1e3, 1e3);
+  require_range(c, p + "crash", r.crash_reward, -1e6, 1e6);
+  require_range(c, p + "crash_clearance_m", r.crash_clearance_m, 0, 100, true);
+  require_range(c, p + "coverage_per_cell", r.coverage_reward, -1e3, 1e3);
+  require_range(c, p + "coverage_cell_m", r.coverage_cell_m, 0, 1e3, true);
 }
 
 RewardEdit profile_reward_edit(const Config& profile) {
@@ -51,6 +68,11 @@ void read_world_settings(const Config& c, WorldSpec& spec) {
   s.position_noise_m = c.get<double>("spawn.position_noise_m", s.position_noise_m);
   s.yaw_noise_rad = c.get<double>("spawn.yaw_noise_rad", s.yaw_noise_rad);
   s.min_clearance_m = c.get<double>("spawn.min_clearance_m", s.min_clearance_m);
+  require_range(c, "spawn.position", s.position, -1e4, 1e4);
+  require_range(c, "spawn.yaw_rad", s.yaw_rad, -2 * M_PI, 2 * M_PI);
+  require_range(c, "spawn.position_noise_m", s.position_noise_m, 0, 100);
+  require_range(c, "spawn.yaw_noise_rad", s.yaw_noise_rad, 0, M_PI + 1e-6);
+  require_range(c, "spawn.min_clearance_m", s.min_clearance_m, 0, 100);
 
   CameraSpec& cam = spec.camera;
   cam.width = c.get<int>("camera.width", cam.width);
@@ -60,8 +82,10 @@ void read_world_settings(const Config& c, WorldSpec& spec) {
   if (cam.width <= 0 || cam.height <= 0 || cam.width % 8 != 0) {
     throw InputError(c.origin() + ": camera.width/height: must be positive, width a multiple of 8");
   }
+  require_range(c, "camera.width", cam.width, 8, 4096);
+  require_range(c, "camera.height", cam.height, 1, 4096);
   if (!(cam.hfov_deg > 1 && cam.hfov_deg < 179)) throw InputError(c.origin() + ": camera.hfov_deg: must be in (1, 179)");
-  require_positive(c, "camera.far_m", cam.far_m);
+  require_range(c, "camera.far_m", cam.far_m, 0, 1e5, true);
 
   VehicleSpec& v = spec.vehicle;
   v.altitude_m = c.get<double>("vehicle.altitude_m", v.altitude_m);
@@ -71,19 +95,31 @@ void read_world_settings(const Config& c, WorldSpec& spec) {
   v.substep_m = c.get<double>("vehicle.substep_m", v.substep_m);
   v.actuation_noise = c.get<double>("vehicle.actuation_noise", v.actuation_noise);
   v.collision_box_m = vec3(c, "vehicle.collision_box_m", v.collision_box_m);
-  require_positive(c, "vehicle.dt_s", v.dt_s);
-  require_positive(c, "vehicle.substep_m", v.substep_m);
+  require_range(c, "vehicle.altitude_m", v.altitude_m, -1e4, 1e4);
+  require_range(c, "vehicle.max_linear_m_s", v.max_linear_m_s, 0, 100, true);
+  require_range(c, "vehicle.max_yaw_rate_rad_s", v.max_yaw_rate_rad_s, 0, 10, true);
+  require_range(c, "vehicle.dt_s", v.dt_s, 0, 10, true);
+  require_range(c, "vehicle.substep_m", v.substep_m, 0, 1, true);
+  require_range(c, "vehicle.actuation_noise", v.actuation_noise, 0, 10);
+  require_range(c, "vehicle.collision_box_m", v.collision_box_m, 0, 100, true);
 
   read_reward_spec(c, "reward", spec.reward);
 
   RenderSpec& rs = spec.render;
   rs.ambient = c.get<double>("render.ambient", rs.ambient);
-  rs.light_dir = vec3(c, "render.light_dir", rs.light_dir).normalized();
+  require_range(c, "render.ambient", rs.ambient, 0, 1);
+  const Eigen::Vector3d light = vec3(c, "render.light_dir", rs.light_dir);
+  require_range(c, "render.light_dir", light, -1e6, 1e6);
+  if (!(light.norm() > 1e-9)) throw InputError(c.origin() + ": render.light_dir: must not be the zero vector");
+  rs.light_dir = light.normalized();
   rs.sky_horizon = vec3(c, "render.sky_horizon", rs.sky_horizon);
   rs.sky_zenith = vec3(c, "render.sky_zenith", rs.sky_zenith);
+  require_range(c, "render.sky_horizon", rs.sky_horizon, 0, 1);
+  require_range(c, "render.sky_zenith", rs.sky_zenith, 0, 1);
 
   spec.max_steps = c.get<int>("episode.max_steps", spec.max_steps);
   if (spec.max_steps <= 0) throw InputError(c.origin() + ": episode.max_steps: must be positive");
+  require_range(c, "episode.max_steps", spec.max_steps, 1, 1e8);
 }
 
 WorldSpec parse_world_spec(const Config& c, const std::string& folder) {
@@ -107,7 +143,9 @@ WorldSpec parse_world_spec(const Config& c, const std::string& folder) {
     m.position = vec3(c, p + "position", m.position);
     m.yaw_rad = c.get<double>(p + "yaw_deg", 0.0) * M_PI / 180.0;
     m.scale = c.get<double>(p + "scale", 1.0);
-    require_positive(c, p + "scale", m.scale);
+    require_range(c, p + "position", m.position, -1e4, 1e4);
+    require_range(c, p + "yaw_deg", m.yaw_rad * 180.0 / M_PI, -3600, 3600);
+    require_range(c, p + "scale", m.scale, 0, 1e4, true);
     spec.meshes.push_back(m);
   }
   read_world_settings(c, spec);

@@ -1,5 +1,6 @@
 // world_check: a world's obstacle list, start clearance and narrowest passage, and a preview render
 // (RGB | depth) from the start pose.
+#include <cmath>
 #include <cstdio>
 #include <limits>
 
@@ -38,6 +39,25 @@ int main(int argc, char** argv) {
     const ClearanceQuery start = world->clearance(sp.position);
     std::printf("start (%.2f, %.2f, %.2f): clearance %.3f m to %s\n", sp.position.x(), sp.position.y(),
                 sp.position.z(), start.clearance_m, start.mesh >= 0 ? meshes[static_cast<size_t>(start.mesh)].name.c_str() : "-");
+    // The spawn disc on a polar grid: the share of it that env's reset can draw from (clear by
+    // spawn.min_clearance_m, outside every obstacle). None clear: every episode would fail to start.
+    int clear = 0, samples = 0;
+    for (int ring = 0; ring <= 10; ++ring) {
+      const double r = sp.position_noise_m * ring / 10.0;
+      const int around = ring == 0 ? 1 : 8 * ring;
+      for (int k = 0; k < around; ++k, ++samples) {
+        const double a = 2 * M_PI * k / around;
+        const Eigen::Vector3d p = sp.position + Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0);
+        clear += world->clearance(p).clearance_m >= sp.min_clearance_m && !world->inside_obstacle(p);
+      }
+    }
+    std::printf("spawn disc (radius %.2f m): %d of %d points clear by >= %.2f m%s\n", sp.position_noise_m, clear, samples,
+                sp.min_clearance_m, start.clearance_m < sp.min_clearance_m ? "; the start itself is NOT clear" : "");
+    if (clear == 0) {
+      throw RunError(world->spec().source + ": spawn: no point of the spawn disc is clear by spawn.min_clearance_m " +
+                     std::to_string(sp.min_clearance_m) + " m (closest obstacle at the start: " +
+                     std::to_string(start.clearance_m) + " m)");
+    }
     // Touching pieces (gap ~0) form one obstacle; the narrowest passage is the smallest gap above that.
     double narrowest = std::numeric_limits<double>::infinity();
     std::string between;

@@ -140,6 +140,37 @@ TEST(World, BadWorldsNameTheCulprit) {
   EXPECT_NE(msg.find("wall.png"), std::string::npos) << msg;
 }
 
+// Every number of a world file has a stated range: out of it, an error names the file, the key and the
+// value (one field of each section; the world file's own NaN and inf are the config's errors).
+TEST(World, NumbersOutOfTheirRangeNameFileKeyAndValue) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"spawn: {position: [0, 0, 2], position_noise_m: -1}\n", "spawn.position_noise_m"},
+      {"camera: {far_m: 0}\n", "camera.far_m"},
+      {"vehicle: {max_linear_m_s: -0.2}\n", "vehicle.max_linear_m_s"},
+      {"vehicle: {collision_box_m: [0.47, 0, 0.09]}\n", "vehicle.collision_box_m[1]"},
+      {"reward: {crash_clearance_m: 1e9}\n", "reward.crash_clearance_m"},
+      {"render: {ambient: 3}\n", "render.ambient"},
+      {"render: {light_dir: [0, 0, 0]}\n", "render.light_dir"},
+      {"episode: {max_steps: 0}\n", "episode.max_steps"},
+      {"vehicle: {dt_s: .nan}\n", "vehicle.dt_s"},
+      {"spawn: {position: [0, .inf, 2]}\n", "spawn.position"},
+  };
+  int k = 0;
+  for (const auto& [yaml, key] : cases) {
+    // The small world's own spawn line comes first; a later spawn key is a duplicate, so spawn cases
+    // rewrite the file whole.
+    fs::path dir = write_small_world("range_" + std::to_string(k++), yaml.rfind("spawn", 0) == 0 ? "" : yaml);
+    if (yaml.rfind("spawn", 0) == 0) {
+      std::ofstream(dir / "world.yaml") << "format: dcuprl.world\nversion: 1\nname: small\nmeshes:\n"
+                                           "  - {name: wall, file: wall.obj, obstacle: true, position: [3, 0, 0]}\n"
+                                        << yaml;
+    }
+    const std::string msg = world_error(dir.string());
+    EXPECT_NE(msg.find(key), std::string::npos) << yaml << " -> " << msg;
+    EXPECT_NE(msg.find("world.yaml"), std::string::npos) << yaml << " -> " << msg;
+  }
+}
+
 TEST(World, AProfileRewardReplacesTheWorldsKeyByKey) {
   Config profile = Config::from_text("rl:\n  reward: {kind: speed, crash: -2.5}\n", "quick.yaml");
   auto world = World::load("stage1", profile_reward_edit(profile));
