@@ -7,17 +7,18 @@
 
 namespace dcuprl {
 
+// Each in a stated range (an error names the file, the key and the value).
 RandomFlightSpec read_random_flight_spec(const Config& c) {
   RandomFlightSpec s;
-  s.speed_scale = c.get<double>("collect.speed_scale", s.speed_scale);
-  s.yaw_scale = c.get<double>("collect.yaw_scale", s.yaw_scale);
-  s.lateral_m_s = c.get<double>("collect.lateral_m_s", s.lateral_m_s);
-  s.forward_mean = c.get<double>("collect.forward_mean", s.forward_mean);
-  s.ou_theta = c.get<double>("collect.ou_theta", s.ou_theta);
-  s.ou_sigma = c.get<double>("collect.ou_sigma", s.ou_sigma);
-  s.avoid_clearance_m = c.get<double>("collect.avoid_clearance_m", s.avoid_clearance_m);
-  s.avoid_escape_m_s = c.get<double>("collect.avoid_escape_m_s", s.avoid_escape_m_s);
-  s.avoid_slide_m_s = c.get<double>("collect.avoid_slide_m_s", s.avoid_slide_m_s);
+  s.speed_scale = c.get_in_range<double>("collect.speed_scale", s.speed_scale, 0, 100, true);
+  s.yaw_scale = c.get_in_range<double>("collect.yaw_scale", s.yaw_scale, 0, 100);
+  s.lateral_m_s = c.get_in_range<double>("collect.lateral_m_s", s.lateral_m_s, 0, 100);
+  s.forward_mean = c.get_in_range<double>("collect.forward_mean", s.forward_mean, -1, 1);
+  s.ou_theta = c.get_in_range<double>("collect.ou_theta", s.ou_theta, 0, 100);
+  s.ou_sigma = c.get_in_range<double>("collect.ou_sigma", s.ou_sigma, 0, 100);
+  s.avoid_clearance_m = c.get_in_range<double>("collect.avoid_clearance_m", s.avoid_clearance_m, 0, 100);
+  s.avoid_escape_m_s = c.get_in_range<double>("collect.avoid_escape_m_s", s.avoid_escape_m_s, 0, 100);
+  s.avoid_slide_m_s = c.get_in_range<double>("collect.avoid_slide_m_s", s.avoid_slide_m_s, 0, 100);
   return s;
 }
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -227,6 +228,21 @@ T Config::require(const std::string& path) const {
   if (!node.IsDefined() || node.IsNull()) throw InputError(origin_ + ": " + path + ": required key is missing");
   return convert<T>(node, origin_, path);
 }
+
+template <class T>
+T Config::get_in_range(const std::string& path, const T& fallback, double lo, double hi, bool lo_open) const {
+  const T value = get<T>(path, fallback);
+  const double v = static_cast<double>(value);
+  if (v > hi || v < lo || (lo_open && v == lo)) {
+    char text[160];
+    std::snprintf(text, sizeof text, ": must be in %s%g, %g], found %g", lo_open ? "(" : "[", lo, hi, v);
+    throw InputError(origin_ + ": " + path + text);
+  }
+  return value;
+}
+template double Config::get_in_range<double>(const std::string&, const double&, double, double, bool) const;
+template int Config::get_in_range<int>(const std::string&, const int&, double, double, bool) const;
+template int64_t Config::get_in_range<int64_t>(const std::string&, const int64_t&, double, double, bool) const;
 
 #define DCUPRL_CONFIG_TYPE(T)                                             \
   template T Config::get<T>(const std::string&, const T&) const; \

@@ -30,6 +30,10 @@ class Config {
   T get(const std::string& path, const T& fallback) const;
   template <class T>
   T require(const std::string& path) const;
+  // get() within a stated range [lo, hi] ((lo, hi] with lo_open): outside it, an InputError naming the
+  // file, the key, the range and the value.
+  template <class T>
+  T get_in_range(const std::string& path, const T& fallback, double lo, double hi, bool lo_open = false) const;
 
   // Replaces or adds a value from the command line ("collect.length=200"), parsed as YAML.
   void set_override(const std::string& assignment);

@@ -234,6 +234,10 @@ TEST(CollectCli, BadInputExitsTwoNamingTheCulprit) {
   r = run_tool("collect", "--world stage1 --sequences -5 --length 2 --out " + dir + "/n.h5 --registry " + dir + "/r.sqlite");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("--sequences"), std::string::npos) << r.output;
+  r = run_tool("collect", "--world stage1 --sequences 1 --length 2 --set collect.forward_mean=3 --out " + dir +
+                              "/range.h5 --registry " + dir + "/r.sqlite");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("collect.forward_mean: must be in [-1, 1], found 3"), std::string::npos) << r.output;
   r = run_tool("collect", "--world stage1 --sequences 1 --length 2 --set collect.speed_scale=.nan --out " + dir +
                               "/n.h5 --registry " + dir + "/r.sqlite");
   EXPECT_EQ(r.exit_code, 2);

@@ -131,6 +131,13 @@ TEST(DepthTrainCli, BadInputExitsTwo) {
   r = run_tool("depth_train", "pretrain --data " + dir + "/none.h5 --out " + dir + "/m.pt --iterations -3");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("--iterations"), std::string::npos) << r.output;
+  // Numbers out of their stated range name the key, the range and the value.
+  r = run_tool("depth_train", "pretrain --data " + dir + "/none.h5 --out " + dir + "/m.pt --set depth.pretrain.learning_rate=-1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("depth.pretrain.learning_rate: must be in (0, 1], found -1"), std::string::npos) << r.output;
+  r = run_tool("depth_train", "pretrain --data " + dir + "/none.h5 --out " + dir + "/m.pt --set depth.smoothness_weight=1e9");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("depth.smoothness_weight"), std::string::npos) << r.output;
 
   // A failure at the first batch (labels asked of a KITTI folder, which has none) leaves no model, no
   // checkpoint and no metrics CSV: nothing that a later run would take for progress.

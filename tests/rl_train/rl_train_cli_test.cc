@@ -71,6 +71,11 @@ TEST(RlTrainCli, BadInputIsNamed) {
   r = run_tool("rl_train", "--out " + dir + "/x --depth-model " + dir + "/missing.pt");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("missing.pt"), std::string::npos) << r.output;
+  for (const char* bad : {"rl.discount=1.5", "rl.per.alpha=-0.1", "rl.critic_tau=0", "rl.action_repeat=0"}) {
+    r = run_tool("rl_train", "--out " + dir + "/x --depth-source groundtruth --set " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.output.find(std::string(bad).substr(0, std::string(bad).find('=')) + ": must be in"), std::string::npos) << r.output;
+  }
   std::ofstream(dir + "/bad.pt") << "not a model";
   r = run_tool("rl_train", "--out " + dir + "/x --depth-model " + dir + "/bad.pt");
   EXPECT_EQ(r.exit_code, 2) << r.output;
