@@ -1,7 +1,6 @@
 #include "collect/world_spec.h"
 
 #include <cmath>
-#include <cstdio>
 
 #include "core/config.h"
 #include "core/error.h"
@@ -9,29 +8,15 @@
 namespace dcuprl {
 namespace {
 
-std::string format_number(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", v);
-  return text;
-}
-
 Eigen::Vector3d vec3(const Config& c, const std::string& key, const Eigen::Vector3d& fallback) {
   std::vector<double> v = c.get<std::vector<double>>(key, {fallback.x(), fallback.y(), fallback.z()});
   if (v.size() != 3) throw InputError(c.origin() + ": " + key + ": expected a list of 3 numbers");
   return {v[0], v[1], v[2]};
 }
 
-// The stated range of a world number: outside it (NaN never gets here: the config rejects it) is an error
-// naming the file, the key and the value.
-void require_range(const Config& c, const std::string& key, double value, double lo, double hi, bool lo_open = false) {
-  if (value > hi || value < lo || (lo_open && value == lo)) {
-    throw InputError(c.origin() + ": " + key + ": must be in " + (lo_open ? "(" : "[") + format_number(lo) + ", " +
-                     format_number(hi) + "], found " + format_number(value));
-  }
-}
-
+// Each component in the stated range: require_in_range's error (file, key[i], range, value).
 void require_range(const Config& c, const std::string& key, const Eigen::Vector3d& v, double lo, double hi, bool lo_open = false) {
-  for (int i = 0; i < 3; ++i) require_range(c, key + "[" + std::to_string(i) + "]", v[i], lo, hi, lo_open);
+  for (int i = 0; i < 3; ++i) require_in_range(c.origin(), key + "[" + std::to_string(i) + "]", v[i], lo, hi, lo_open);
 }
 
 }  // namespace
@@ -42,16 +27,11 @@ void read_reward_spec(const Config& c, const std::string& section, RewardSpec& r
   if (r.kind != "paper" && r.kind != "coverage" && r.kind != "speed") {
     throw InputError(c.origin() + ": " + p + "kind: expected paper, coverage or speed, found '" + r.kind + "'");
   }
-  r.step_reward = c.get<double>(p + "step", r.step_reward);
-  r.crash_reward = c.get<double>(p + "crash", r.crash_reward);
-  r.crash_clearance_m = c.get<double>(p + "crash_clearance_m", r.crash_clearance_m);
-  r.coverage_reward = c.get<double>(p + "coverage_per_cell", r.coverage_reward);
-  r.coverage_cell_m = c.get<double>(p + "coverage_cell_m", r.coverage_cell_m);
-  require_range(c, p + "step", r.step_reward, -1e3, 1e3);
-  require_range(c, p + "crash", r.crash_reward, -1e6, 1e6);
-  require_range(c, p + "crash_clearance_m", r.crash_clearance_m, 0, 100, true);
-  require_range(c, p + "coverage_per_cell", r.coverage_reward, -1e3, 1e3);
-  require_range(c, p + "coverage_cell_m", r.coverage_cell_m, 0, 1e3, true);
+  r.step_reward = c.get_in_range<double>(p + "step", r.step_reward, -1e3, 1e3);
+  r.crash_reward = c.get_in_range<double>(p + "crash", r.crash_reward, -1e6, 1e6);
+  r.crash_clearance_m = c.get_in_range<double>(p + "crash_clearance_m", r.crash_clearance_m, 0, 100, true);
+  r.coverage_reward = c.get_in_range<double>(p + "coverage_per_cell", r.coverage_reward, -1e3, 1e3);
+  r.coverage_cell_m = c.get_in_range<double>(p + "coverage_cell_m", r.coverage_cell_m, 0, 1e3, true);
 }
 
 RewardEdit profile_reward_edit(const Config& profile) {
@@ -64,50 +44,36 @@ RewardEdit profile_reward_edit(const Config& profile) {
 void read_world_settings(const Config& c, WorldSpec& spec) {
   SpawnSpec& s = spec.spawn;
   s.position = vec3(c, "spawn.position", s.position);
-  s.yaw_rad = c.get<double>("spawn.yaw_rad", s.yaw_rad);
-  s.position_noise_m = c.get<double>("spawn.position_noise_m", s.position_noise_m);
-  s.yaw_noise_rad = c.get<double>("spawn.yaw_noise_rad", s.yaw_noise_rad);
-  s.min_clearance_m = c.get<double>("spawn.min_clearance_m", s.min_clearance_m);
+  s.yaw_rad = c.get_in_range<double>("spawn.yaw_rad", s.yaw_rad, -2 * M_PI, 2 * M_PI);
+  s.position_noise_m = c.get_in_range<double>("spawn.position_noise_m", s.position_noise_m, 0, 100);
+  s.yaw_noise_rad = c.get_in_range<double>("spawn.yaw_noise_rad", s.yaw_noise_rad, 0, M_PI + 1e-6);
+  s.min_clearance_m = c.get_in_range<double>("spawn.min_clearance_m", s.min_clearance_m, 0, 100);
   require_range(c, "spawn.position", s.position, -1e4, 1e4);
-  require_range(c, "spawn.yaw_rad", s.yaw_rad, -2 * M_PI, 2 * M_PI);
-  require_range(c, "spawn.position_noise_m", s.position_noise_m, 0, 100);
-  require_range(c, "spawn.yaw_noise_rad", s.yaw_noise_rad, 0, M_PI + 1e-6);
-  require_range(c, "spawn.min_clearance_m", s.min_clearance_m, 0, 100);
 
   CameraSpec& cam = spec.camera;
-  cam.width = c.get<int>("camera.width", cam.width);
-  cam.height = c.get<int>("camera.height", cam.height);
+  cam.width = c.get_in_range<int>("camera.width", cam.width, 8, 4096);
+  cam.height = c.get_in_range<int>("camera.height", cam.height, 1, 4096);
   cam.hfov_deg = c.get<double>("camera.hfov_deg", cam.hfov_deg);
-  cam.far_m = c.get<double>("camera.far_m", cam.far_m);
+  cam.far_m = c.get_in_range<double>("camera.far_m", cam.far_m, 0, 1e5, true);
   if (cam.width <= 0 || cam.height <= 0 || cam.width % 8 != 0) {
     throw InputError(c.origin() + ": camera.width/height: must be positive, width a multiple of 8");
   }
-  require_range(c, "camera.width", cam.width, 8, 4096);
-  require_range(c, "camera.height", cam.height, 1, 4096);
   if (!(cam.hfov_deg > 1 && cam.hfov_deg < 179)) throw InputError(c.origin() + ": camera.hfov_deg: must be in (1, 179)");
-  require_range(c, "camera.far_m", cam.far_m, 0, 1e5, true);
 
   VehicleSpec& v = spec.vehicle;
-  v.altitude_m = c.get<double>("vehicle.altitude_m", v.altitude_m);
-  v.max_linear_m_s = c.get<double>("vehicle.max_linear_m_s", v.max_linear_m_s);
-  v.max_yaw_rate_rad_s = c.get<double>("vehicle.max_yaw_rate_rad_s", v.max_yaw_rate_rad_s);
-  v.dt_s = c.get<double>("vehicle.dt_s", v.dt_s);
-  v.substep_m = c.get<double>("vehicle.substep_m", v.substep_m);
-  v.actuation_noise = c.get<double>("vehicle.actuation_noise", v.actuation_noise);
+  v.altitude_m = c.get_in_range<double>("vehicle.altitude_m", v.altitude_m, -1e4, 1e4);
+  v.max_linear_m_s = c.get_in_range<double>("vehicle.max_linear_m_s", v.max_linear_m_s, 0, 100, true);
+  v.max_yaw_rate_rad_s = c.get_in_range<double>("vehicle.max_yaw_rate_rad_s", v.max_yaw_rate_rad_s, 0, 10, true);
+  v.dt_s = c.get_in_range<double>("vehicle.dt_s", v.dt_s, 0, 10, true);
+  v.substep_m = c.get_in_range<double>("vehicle.substep_m", v.substep_m, 0, 1, true);
+  v.actuation_noise = c.get_in_range<double>("vehicle.actuation_noise", v.actuation_noise, 0, 10);
   v.collision_box_m = vec3(c, "vehicle.collision_box_m", v.collision_box_m);
-  require_range(c, "vehicle.altitude_m", v.altitude_m, -1e4, 1e4);
-  require_range(c, "vehicle.max_linear_m_s", v.max_linear_m_s, 0, 100, true);
-  require_range(c, "vehicle.max_yaw_rate_rad_s", v.max_yaw_rate_rad_s, 0, 10, true);
-  require_range(c, "vehicle.dt_s", v.dt_s, 0, 10, true);
-  require_range(c, "vehicle.substep_m", v.substep_m, 0, 1, true);
-  require_range(c, "vehicle.actuation_noise", v.actuation_noise, 0, 10);
   require_range(c, "vehicle.collision_box_m", v.collision_box_m, 0, 100, true);
 
   read_reward_spec(c, "reward", spec.reward);
 
   RenderSpec& rs = spec.render;
-  rs.ambient = c.get<double>("render.ambient", rs.ambient);
-  require_range(c, "render.ambient", rs.ambient, 0, 1);
+  rs.ambient = c.get_in_range<double>("render.ambient", rs.ambient, 0, 1);
   const Eigen::Vector3d light = vec3(c, "render.light_dir", rs.light_dir);
   require_range(c, "render.light_dir", light, -1e6, 1e6);
   if (!(light.norm() > 1e-9)) throw InputError(c.origin() + ": render.light_dir: must not be the zero vector");
@@ -117,9 +83,7 @@ void read_world_settings(const Config& c, WorldSpec& spec) {
   require_range(c, "render.sky_horizon", rs.sky_horizon, 0, 1);
   require_range(c, "render.sky_zenith", rs.sky_zenith, 0, 1);
 
-  spec.max_steps = c.get<int>("episode.max_steps", spec.max_steps);
-  if (spec.max_steps <= 0) throw InputError(c.origin() + ": episode.max_steps: must be positive");
-  require_range(c, "episode.max_steps", spec.max_steps, 1, 1e8);
+  spec.max_steps = c.get_in_range<int>("episode.max_steps", spec.max_steps, 1, 1e8);
 }
 
 WorldSpec parse_world_spec(const Config& c, const std::string& folder) {
@@ -141,11 +105,9 @@ WorldSpec parse_world_spec(const Config& c, const std::string& folder) {
     m.texture = c.get<std::string>(p + "texture", "");
     m.obstacle = c.get<bool>(p + "obstacle", false);
     m.position = vec3(c, p + "position", m.position);
-    m.yaw_rad = c.get<double>(p + "yaw_deg", 0.0) * M_PI / 180.0;
-    m.scale = c.get<double>(p + "scale", 1.0);
+    m.yaw_rad = c.get_in_range<double>(p + "yaw_deg", 0.0, -3600, 3600) * M_PI / 180.0;
+    m.scale = c.get_in_range<double>(p + "scale", 1.0, 0, 1e4, true);
     require_range(c, p + "position", m.position, -1e4, 1e4);
-    require_range(c, p + "yaw_deg", m.yaw_rad * 180.0 / M_PI, -3600, 3600);
-    require_range(c, p + "scale", m.scale, 0, 1e4, true);
     spec.meshes.push_back(m);
   }
   read_world_settings(c, spec);

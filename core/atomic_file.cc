@@ -36,8 +36,8 @@ void PartialFile::commit() {
   kill_point("renamed");
 }
 
-void write_file_atomically(const std::string& path, const std::string& contents) {
-  PartialFile file(path);
+void write_file_atomically(const std::string& path, const std::string& contents, bool durable) {
+  PartialFile file(path, durable);
   {
     std::ofstream out(file.partial_path(), std::ios::binary);
     out << contents;

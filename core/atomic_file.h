@@ -26,7 +26,9 @@ class PartialFile {
   bool committed_ = false;
 };
 
-void write_file_atomically(const std::string& path, const std::string& contents);
+// durable as PartialFile's; a file inside a folder committed as a set needs no fsync of its own
+// (checkpoints: the set is what a kill must not split).
+void write_file_atomically(const std::string& path, const std::string& contents, bool durable = true);
 // write(partial_path) produces the file (e.g. torch::save); it appears under `path` only if write returns.
 void write_with(const std::string& path, const std::function<void(const std::string& partial_path)>& write,
                 bool durable = false);

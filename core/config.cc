@@ -229,15 +229,19 @@ T Config::require(const std::string& path) const {
   return convert<T>(node, origin_, path);
 }
 
+void require_in_range(const std::string& origin, const std::string& key, double value, double lo, double hi,
+                      bool lo_open) {
+  if (value > hi || value < lo || (lo_open && value == lo)) {
+    char text[160];
+    std::snprintf(text, sizeof text, ": must be in %s%g, %g], found %g", lo_open ? "(" : "[", lo, hi, value);
+    throw InputError(origin + ": " + key + text);
+  }
+}
+
 template <class T>
 T Config::get_in_range(const std::string& path, const T& fallback, double lo, double hi, bool lo_open) const {
   const T value = get<T>(path, fallback);
-  const double v = static_cast<double>(value);
-  if (v > hi || v < lo || (lo_open && v == lo)) {
-    char text[160];
-    std::snprintf(text, sizeof text, ": must be in %s%g, %g], found %g", lo_open ? "(" : "[", lo, hi, v);
-    throw InputError(origin_ + ": " + path + text);
-  }
+  require_in_range(origin_, path, static_cast<double>(value), lo, hi, lo_open);
   return value;
 }
 template double Config::get_in_range<double>(const std::string&, const double&, double, double, bool) const;

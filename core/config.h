@@ -30,8 +30,7 @@ class Config {
   T get(const std::string& path, const T& fallback) const;
   template <class T>
   T require(const std::string& path) const;
-  // get() within a stated range [lo, hi] ((lo, hi] with lo_open): outside it, an InputError naming the
-  // file, the key, the range and the value.
+  // get() within a stated range [lo, hi] ((lo, hi] with lo_open): outside it, require_in_range's error.
   template <class T>
   T get_in_range(const std::string& path, const T& fallback, double lo, double hi, bool lo_open = false) const;
 
@@ -56,5 +55,10 @@ class Config {
   mutable std::set<std::string> read_paths_;
   std::set<std::string> allowed_subtrees_;
 };
+
+// The error of a number outside its stated range, naming the file (origin), the key, the range and the
+// value: "<origin>: <key>: must be in [lo, hi], found v" ("(lo, hi]" with lo_open).
+void require_in_range(const std::string& origin, const std::string& key, double value, double lo, double hi,
+                      bool lo_open = false);
 
 }  // namespace dcuprl

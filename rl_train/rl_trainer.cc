@@ -124,7 +124,13 @@ struct LossMeans {
     if (u.actor_updated) actor += u.actor_loss, temperature += u.temperature_loss, ++n_actor;
     if (u.curl_updated) curl += u.curl_loss, ++n_curl;
   }
-  static double mean(double sum, int64_t k) { return k ? sum / static_cast<double>(k) : 0.0; }
+  struct Means {
+    double critic, actor, temperature, curl, alpha, q;
+  };
+  Means means() const {
+    auto mean = [](double sum, int64_t k) { return k ? sum / static_cast<double>(k) : 0.0; };
+    return {mean(critic, n), mean(actor, n_actor), mean(temperature, n_actor), mean(curl, n_curl), alpha, mean(q, n)};
+  }
 };
 
 void to_json(json& j, const LossMeans& m) {
@@ -293,9 +299,6 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
   std::vector<uint64_t> eval_seeds;
   for (int k = 0; k < s.eval_episodes; ++k) eval_seeds.push_back(derive_seed(req.seed, "rl.eval_episode", static_cast<uint64_t>(k)));
   std::vector<uint8_t> frame(train_obs.frame_bytes()), obs(replay.stack_bytes());
-  LossMeans& losses = st.losses;
-  double& train_return_sum = st.train_return_sum;
-  int& train_episodes = st.train_episodes;
   Progress progress("rl_train " + s.method.name, static_cast<uint64_t>(s.steps), "steps", static_cast<uint64_t>(st.step));
   const auto t0 = std::chrono::steady_clock::now();
 
@@ -334,8 +337,8 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
         episode_csv << st.step << "," << st.episode << "," << st.episode_return << "," << ep_steps << ","
                     << (r.crashed ? 1 : 0) << "," << es.path_length_m << "\n";
         registry.add_metric(run_id, st.step, "train_return", st.episode_return);
-        train_return_sum += st.episode_return;
-        ++train_episodes;
+        st.train_return_sum += st.episode_return;
+        ++st.train_episodes;
         ++st.episode;
         st.episode_open = false;
       }
@@ -353,7 +356,7 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
             }
           }
           replay.update_priorities(batch.slot, stats.mean_abs_td);
-          losses.add(stats);
+          st.losses.add(stats);
           ++st.updates;
         }
       }
@@ -370,27 +373,23 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
           p.best_return = std::max(p.best_return, e.episode_return);
           p.successes += e.success ? 1 : 0;
         }
-        p.train_episodes = train_episodes;
-        p.train_mean_return = train_episodes ? train_return_sum / train_episodes : 0;
+        p.train_episodes = st.train_episodes;
+        p.train_mean_return = st.train_episodes ? st.train_return_sum / st.train_episodes : 0;
         summary.curve.push_back(p);
         const double rate = progress.rate_per_s();
+        const LossMeans::Means m = st.losses.means();
         char row[512];
         std::snprintf(row, sizeof(row), "%lld,%.4f,%.4f,%d,%d,%.4f,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.3f",
                       static_cast<long long>(p.step), p.mean_return, p.best_return, p.successes, p.episodes,
-                      p.train_mean_return, p.train_episodes, LossMeans::mean(losses.critic, losses.n),
-                      LossMeans::mean(losses.actor, losses.n_actor), LossMeans::mean(losses.temperature, losses.n_actor),
-                      LossMeans::mean(losses.curl, losses.n_curl), losses.alpha, LossMeans::mean(losses.q, losses.n), rate);
+                      p.train_mean_return, p.train_episodes, m.critic, m.actor, m.temperature, m.curl, m.alpha, m.q, rate);
         eval_csv << row << "\n";
         eval_csv.flush();
         episode_csv.flush();
         const std::pair<const char*, double> metrics[] = {
             {"eval_mean_return", p.mean_return}, {"eval_best_return", p.best_return},
             {"eval_successes", p.successes}, {"train_mean_return", p.train_mean_return},
-            {"critic_loss", LossMeans::mean(losses.critic, losses.n)},
-            {"actor_loss", LossMeans::mean(losses.actor, losses.n_actor)},
-            {"temperature_loss", LossMeans::mean(losses.temperature, losses.n_actor)},
-            {"curl_loss", LossMeans::mean(losses.curl, losses.n_curl)}, {"alpha", losses.alpha},
-            {"q_mean", LossMeans::mean(losses.q, losses.n)}, {"steps_per_s", rate}};
+            {"critic_loss", m.critic}, {"actor_loss", m.actor}, {"temperature_loss", m.temperature},
+            {"curl_loss", m.curl}, {"alpha", m.alpha}, {"q_mean", m.q}, {"steps_per_s", rate}};
         for (const auto& [key, value] : metrics) registry.add_metric(run_id, p.step, key, value);
         if (p.mean_return > st.best_eval) {  // best/ is replaced as a set, like checkpoint/
           st.best_eval = p.mean_return;
@@ -399,9 +398,9 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
             write_file_atomically(partial + "/step.txt", std::to_string(p.step) + "\n");
           });
         }
-        losses = LossMeans();
-        train_return_sum = 0;
-        train_episodes = 0;
+        st.losses = LossMeans();
+        st.train_return_sum = 0;
+        st.train_episodes = 0;
       }
       if (st.step % s.checkpoint_every == 0 || st.step == s.steps || stop_requested()) save_checkpoint();
       throw_if_stop_requested("rl_train");
