@@ -4,6 +4,8 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "core/error.h"
@@ -40,7 +42,11 @@ std::vector<LoadedMesh> load_mesh_file(const std::string& path, const Eigen::Aff
       path, aiProcess_Triangulate | aiProcess_PreTransformVertices | aiProcess_JoinIdenticalVertices |
                 aiProcess_SortByPType);
   if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || scene->mNumMeshes == 0) {
-    throw InputError(context + ": " + path + ": cannot load mesh: " + importer.GetErrorString());
+    // assimp leaves its error empty for a file it parsed without finding geometry.
+    std::string reason = importer.GetErrorString();
+    if (reason.empty()) reason = !scene ? "assimp gave no reason" : scene->mNumMeshes == 0 ? "the file holds no meshes"
+                                                                                           : "the scene is incomplete";
+    throw InputError(context + ": " + path + ": cannot load mesh: " + reason);
   }
   std::vector<LoadedMesh> out;
   for (unsigned mi = 0; mi < scene->mNumMeshes; ++mi) {
@@ -51,6 +57,12 @@ std::vector<LoadedMesh> load_mesh_file(const std::string& path, const Eigen::Aff
     m.positions.reserve(src->mNumVertices);
     for (unsigned v = 0; v < src->mNumVertices; ++v) {
       const aiVector3D& p = src->mVertices[v];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) ||
+          std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}) > 1e6f) {
+        throw InputError(context + ": " + path + ": mesh " + std::to_string(mi) + " vertex " + std::to_string(v) +
+                         ": coordinates must be finite and within 1e6, found (" + std::to_string(p.x) + ", " +
+                         std::to_string(p.y) + ", " + std::to_string(p.z) + ")");
+      }
       m.positions.push_back((world_from_file * Eigen::Vector3d(p.x, p.y, p.z)).cast<float>());
       if (src->HasTextureCoords(0)) m.uvs.emplace_back(src->mTextureCoords[0][v].x, src->mTextureCoords[0][v].y);
     }

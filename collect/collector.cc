@@ -32,10 +32,8 @@ namespace dcuprl {
 CollectSettings read_collect_settings(const Config& c) {
   CollectSettings s;
   s.flight = read_random_flight_spec(c);
-  s.block_sequences = c.get<int>("collect.block_sequences", s.block_sequences);
-  s.deflate_level = c.get<int>("collect.deflate_level", s.deflate_level);
-  if (s.block_sequences <= 0) throw InputError(c.origin() + ": collect.block_sequences: must be positive");
-  if (s.deflate_level < 0 || s.deflate_level > 9) throw InputError(c.origin() + ": collect.deflate_level: 0..9");
+  s.block_sequences = c.get_in_range<int>("collect.block_sequences", s.block_sequences, 1, 1e6);
+  s.deflate_level = c.get_in_range<int>("collect.deflate_level", s.deflate_level, 0, 9);
   return s;
 }
 

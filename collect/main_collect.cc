@@ -35,8 +35,8 @@ int main(int argc, char** argv) {
     config.get<std::string>("profile", "custom");
     const CollectSettings settings = read_collect_settings(config);
     // The command line wins over the profile; both keys are read so that neither is reported unknown.
-    const int64_t config_sequences = config.get<int64_t>("collect.sequences", 8);
-    const int64_t config_length = config.get<int64_t>("collect.length", 100);
+    const int64_t config_sequences = config.get_in_range<int64_t>("collect.sequences", 8, 1, 1e8);
+    const int64_t config_length = config.get_in_range<int64_t>("collect.length", 100, 1, 1e8);
     if (req.sequences == 0) req.sequences = config_sequences;
     if (req.length == 0) req.length = config_length;
     config.check_all_keys_known();

@@ -53,12 +53,11 @@ void read_world_settings(const Config& c, WorldSpec& spec) {
   CameraSpec& cam = spec.camera;
   cam.width = c.get_in_range<int>("camera.width", cam.width, 8, 4096);
   cam.height = c.get_in_range<int>("camera.height", cam.height, 1, 4096);
-  cam.hfov_deg = c.get<double>("camera.hfov_deg", cam.hfov_deg);
+  cam.hfov_deg = c.get_in_range<double>("camera.hfov_deg", cam.hfov_deg, 1, 179, true);
   cam.far_m = c.get_in_range<double>("camera.far_m", cam.far_m, 0, 1e5, true);
   if (cam.width <= 0 || cam.height <= 0 || cam.width % 8 != 0) {
     throw InputError(c.origin() + ": camera.width/height: must be positive, width a multiple of 8");
   }
-  if (!(cam.hfov_deg > 1 && cam.hfov_deg < 179)) throw InputError(c.origin() + ": camera.hfov_deg: must be in (1, 179)");
 
   VehicleSpec& v = spec.vehicle;
   v.altitude_m = c.get_in_range<double>("vehicle.altitude_m", v.altitude_m, -1e4, 1e4);

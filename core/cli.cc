@@ -22,7 +22,7 @@ void add_common_options(CLI::App& app, CommonOptions& options, bool with_config)
 Config load_config(const CommonOptions& options) {
   Config config = options.config_path.empty() ? Config() : Config::load_file(options.config_path);
   for (const std::string& assignment : options.overrides) config.set_override(assignment);
-  const int from_config = config.get<int>("threads", 0);  // read either way: the key is known even when the flag wins
+  const int from_config = config.get_in_range<int>("threads", 0, 0, 4096);  // read either way: the key is known even when the flag wins
   const int threads = options.threads > 0 ? options.threads : from_config;
   set_thread_budget(threads);
   return config;

@@ -157,6 +157,7 @@ Config::~Config() = default;
 Config::Config(const Config& other)
     : nodes_(std::make_unique<Nodes>()),
       origin_(other.origin_),
+      overridden_paths_(other.overridden_paths_),
       read_paths_(other.read_paths_),
       allowed_subtrees_(other.allowed_subtrees_) {
   nodes_->root = YAML::Clone(other.nodes_->root);
@@ -167,6 +168,7 @@ Config& Config::operator=(const Config& other) {
     Config copy(other);
     std::swap(nodes_, copy.nodes_);
     origin_ = other.origin_;
+    overridden_paths_ = other.overridden_paths_;
     read_paths_ = other.read_paths_;
     allowed_subtrees_ = other.allowed_subtrees_;
   }
@@ -218,7 +220,7 @@ T Config::get(const std::string& path, const T& fallback) const {
     make_node(nodes_->resolved, path, origin_) = fallback;
     return fallback;
   }
-  return convert<T>(node, origin_, path);
+  return convert<T>(node, origin_of(path), path);
 }
 
 template <class T>
@@ -226,7 +228,7 @@ T Config::require(const std::string& path) const {
   read_paths_.insert(path);
   YAML::Node node = find_node(nodes_->root, path, origin_);
   if (!node.IsDefined() || node.IsNull()) throw InputError(origin_ + ": " + path + ": required key is missing");
-  return convert<T>(node, origin_, path);
+  return convert<T>(node, origin_of(path), path);
 }
 
 void require_in_range(const std::string& origin, const std::string& key, double value, double lo, double hi,
@@ -241,7 +243,7 @@ void require_in_range(const std::string& origin, const std::string& key, double 
 template <class T>
 T Config::get_in_range(const std::string& path, const T& fallback, double lo, double hi, bool lo_open) const {
   const T value = get<T>(path, fallback);
-  require_in_range(origin_, path, static_cast<double>(value), lo, hi, lo_open);
+  require_in_range(origin_of(path), path, static_cast<double>(value), lo, hi, lo_open);
   return value;
 }
 template double Config::get_in_range<double>(const std::string&, const double&, double, double, bool) const;
@@ -262,6 +264,13 @@ DCUPRL_CONFIG_TYPE(std::vector<int>)
 DCUPRL_CONFIG_TYPE(std::vector<std::string>)
 #undef DCUPRL_CONFIG_TYPE
 
+std::string Config::origin_of(const std::string& path) const {
+  for (const std::string& set : overridden_paths_) {
+    if (path == set || path.rfind(set + ".", 0) == 0 || path.rfind(set + "[", 0) == 0) return "--set";
+  }
+  return origin_;
+}
+
 void Config::set_override(const std::string& assignment) {
   size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) throw InputError("--set " + assignment + ": expected KEY=VALUE");
@@ -274,6 +283,7 @@ void Config::set_override(const std::string& assignment) {
   }
   make_node(nodes_->root, path, "--set " + assignment) = value;
   make_node(nodes_->resolved, path, "--set " + assignment) = YAML::Clone(value);
+  overridden_paths_.insert(path);
 }
 
 void Config::allow_subtree(const std::string& path) { allowed_subtrees_.insert(path); }

@@ -23,6 +23,9 @@ class Config {
   static Config from_text(const std::string& yaml_text, const std::string& origin);
 
   const std::string& origin() const { return origin_; }
+  // Where the value at path came from: "--set" when the command line set it (or a section above it), else
+  // origin(). Errors about a value name this, so a bad --set is not blamed on the file.
+  std::string origin_of(const std::string& path) const;
   bool has(const std::string& path) const;
   size_t list_size(const std::string& path) const;  // 0 when absent
 
@@ -52,6 +55,7 @@ class Config {
   struct Nodes;
   std::unique_ptr<Nodes> nodes_;
   std::string origin_;
+  std::set<std::string> overridden_paths_;
   mutable std::set<std::string> read_paths_;
   std::set<std::string> allowed_subtrees_;
 };

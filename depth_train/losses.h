@@ -22,6 +22,10 @@ struct LossWeights {
   // snippet_objective warps with the true relative poses and adds this weight x PoseNet's L1 against them;
   // 0 keeps the paper's objective.
   double pose_supervision = 0.0;
+  // During the warm start, whether PoseNet runs and is regressed at all (depth.warmup_trains_pose_net). A
+  // profile whose warm start covers every iteration never uses PoseNet's poses, and its four passes are
+  // about a third of an iteration (README, depth_train).
+  bool warmup_trains_pose = true;
 };
 
 // (1 - SSIM) / 2, clamped to [0, 1], over 3x3 windows with reflection padding; [B,C,H,W].

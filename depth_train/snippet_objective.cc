@@ -11,30 +11,28 @@ SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::T
     for (const auto& d : disp->forward(image)) depths.push_back(1.0 / d);
     return depths;
   };
-  const std::vector<torch::Tensor> target_depths = depths_of(target);
-  std::vector<std::vector<torch::Tensor>> reference_depths;
-  std::vector<torch::Tensor> poses, poses_inv;
-  for (const auto& ref : references) {
-    reference_depths.push_back(depths_of(ref));
-    poses.push_back(pose->forward(target, ref));
-    poses_inv.push_back(pose->forward(ref, target));
-  }
   // Pose warm start: the warp uses the true poses (the depth network learns from the photometric loss as
   // if PoseNet were right) while PoseNet regresses them; afterwards PoseNet's own poses drive the warp.
   const bool warm_start = weights.pose_supervision > 0 && ref_from_target.defined() && target_from_ref.defined();
-  std::vector<torch::Tensor> warp_poses = poses, warp_poses_inv = poses_inv;
-  if (warm_start) {
-    for (size_t r = 0; r < poses.size(); ++r) {
-      warp_poses[r] = ref_from_target[static_cast<int64_t>(r)];
-      warp_poses_inv[r] = target_from_ref[static_cast<int64_t>(r)];
+  const bool run_pose = !warm_start || weights.warmup_trains_pose;
+  const std::vector<torch::Tensor> target_depths = depths_of(target);
+  std::vector<std::vector<torch::Tensor>> reference_depths;
+  std::vector<torch::Tensor> poses, poses_inv, warp_poses, warp_poses_inv;
+  for (size_t r = 0; r < references.size(); ++r) {
+    reference_depths.push_back(depths_of(references[r]));
+    if (run_pose) {
+      poses.push_back(pose->forward(target, references[r]));
+      poses_inv.push_back(pose->forward(references[r], target));
     }
+    warp_poses.push_back(warm_start ? ref_from_target[static_cast<int64_t>(r)] : poses[r]);
+    warp_poses_inv.push_back(warm_start ? target_from_ref[static_cast<int64_t>(r)] : poses_inv[r]);
   }
   SnippetLoss loss = snippet_loss(target, references, target_depths, reference_depths, warp_poses, warp_poses_inv, K, weights);
   if (weights.supervision > 0 && target_gt.defined()) {
     loss.supervision = log_depth_l1(target_depths[0], target_gt, far_m);
     loss.total = loss.total + weights.supervision * loss.supervision;
   }
-  if (warm_start) {
+  if (warm_start && run_pose) {
     torch::Tensor l1 = torch::zeros({}, target.options());
     for (size_t r = 0; r < poses.size(); ++r) {
       const int64_t k = static_cast<int64_t>(r);

@@ -15,7 +15,8 @@ namespace dcuprl {
 // target_gt [B,1,H,W] (metres; far or non-finite = no label) adds weights.supervision * log_depth_l1. With
 // weights.pose_supervision > 0 (the pose warm start), the true poses [2,B,6] (SnippetBatch) drive the warp
 // instead of PoseNet's, and weights.pose_supervision * the mean L1 of PoseNet's outputs against them (both
-// directions of both pairs) is added, so PoseNet learns them meanwhile.
+// directions of both pairs) is added, so PoseNet learns them meanwhile (unless weights.warmup_trains_pose is
+// false: then PoseNet is not run).
 SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::Tensor& target,
                               const std::vector<torch::Tensor>& references, const torch::Tensor& K,
                               const LossWeights& weights, const torch::Tensor& target_gt = {}, double far_m = 100.0,

@@ -37,43 +37,45 @@ TrainSettings read_train_settings(const Config& c, const std::string& stage) {
   TrainSettings s;
   s.stage = stage;
   const std::string p = "depth." + stage + ".";
-  s.iterations = c.get<int64_t>(p + "iterations", s.iterations);
+  s.iterations = c.get_in_range<int64_t>(p + "iterations", s.iterations, 1, 1e9);
   s.learning_rate = c.get_in_range<double>(p + "learning_rate", s.learning_rate, 0, 1, true);
-  s.batch_size = c.get<int>("depth.batch_size", s.batch_size);
+  s.batch_size = c.get_in_range<int>("depth.batch_size", s.batch_size, 1, 4096);
   s.stride = c.get_in_range<int>("depth.stride", s.stride, 1, 1000);
-  s.scales = c.get<int>("depth.scales", s.scales);
+  s.scales = c.get_in_range<int>("depth.scales", s.scales, 1, 4);
   s.layers = c.get<int>("depth.layers", s.layers);
   s.width = c.get_in_range<int>("depth.width", s.width, 32, 4096);
   s.height = c.get_in_range<int>("depth.height", s.height, 32, 4096);
   s.val_fraction = c.get_in_range<double>("depth.val_fraction", s.val_fraction, 0, 0.9);
-  s.checkpoint_every = c.get<int64_t>("depth.checkpoint_every", s.checkpoint_every);
-  s.log_every = c.get<int64_t>("depth.log_every", s.log_every);
+  s.checkpoint_every = c.get_in_range<int64_t>("depth.checkpoint_every", s.checkpoint_every, 1, 1e9);
+  s.log_every = c.get_in_range<int64_t>("depth.log_every", s.log_every, 1, 1e9);
   s.augment = c.get<bool>("depth.augment", s.augment);
   s.photometric_weight = c.get_in_range<double>("depth.photometric_weight", s.photometric_weight, 0, 1e3);
   s.smoothness_weight = c.get_in_range<double>("depth.smoothness_weight", s.smoothness_weight, 0, 1e3);
   s.geometry_weight = c.get_in_range<double>("depth.geometry_weight", s.geometry_weight, 0, 1e3);
   s.supervision_weight = c.get_in_range<double>(p + "supervision", s.supervision_weight, 0, 1e3);
-  s.pose_warmup = c.get<int64_t>(p + "pose_warmup", s.pose_warmup);
-  if (s.pose_warmup < 0) throw InputError(c.origin() + ": " + p + "pose_warmup must be >= 0 (iterations; 0 = off)");
-  s.pose_warmup_translation_scale = c.get<double>("depth.pose_warmup_translation_scale", s.pose_warmup_translation_scale);
-  if (!(s.pose_warmup_translation_scale > 0 && s.pose_warmup_translation_scale <= 1e3)) {
-    throw InputError(c.origin() + ": depth.pose_warmup_translation_scale must be in (0, 1000]");
+  s.pose_warmup = c.get_in_range<int64_t>(p + "pose_warmup", s.pose_warmup, 0, 1e9);  // iterations; 0 = off
+  s.pose_warmup_translation_scale =
+      c.get_in_range<double>("depth.pose_warmup_translation_scale", s.pose_warmup_translation_scale, 0, 1e3, true);
+  s.warmup_trains_pose_net = c.get<bool>("depth.warmup_trains_pose_net", s.warmup_trains_pose_net);
+  if (!s.warmup_trains_pose_net && s.pose_warmup < s.iterations) {
+    throw InputError(c.origin_of("depth.warmup_trains_pose_net") + ": depth.warmup_trains_pose_net: false needs " + p +
+                     "pose_warmup >= " + p + "iterations (" + std::to_string(s.iterations) +
+                     "): after the warm start PoseNet drives the warp, and it would be untrained");
   }
   s.scale = c.get<std::string>("depth.scale", s.scale);
   s.fixed_scale = c.get_in_range<double>("depth.fixed_scale", s.fixed_scale, 0, 1e4, true);
-  s.calibration_frames = c.get<int>("depth.calibration_frames", s.calibration_frames);
-  s.selection.min_translation_m = c.get<double>("depth.select.min_translation_m", s.selection.min_translation_m);
-  s.selection.max_rotation_rad = c.get<double>("depth.select.max_rotation_rad", s.selection.max_rotation_rad);
-  if (!(s.selection.min_translation_m >= 0) || !(s.selection.max_rotation_rad >= 0)) {
-    throw InputError(c.origin() + ": depth.select.min_translation_m and max_rotation_rad must be >= 0 (0 = off)");
+  s.calibration_frames = c.get_in_range<int>("depth.calibration_frames", s.calibration_frames, 1, 1e7);
+  // 0 = off
+  s.selection.min_translation_m = c.get_in_range<double>("depth.select.min_translation_m", s.selection.min_translation_m, 0, 1e3);
+  s.selection.max_rotation_rad = c.get_in_range<double>("depth.select.max_rotation_rad", s.selection.max_rotation_rad, 0, 10);
+  if (s.layers != 18 && s.layers != 50) throw InputError(c.origin_of("depth.layers") + ": depth.layers: 18 or 50");
+  if (s.width % 32 != 0 || s.height % 32 != 0) {
+    throw InputError(c.origin_of("depth.width") + ": depth.width/height: multiples of 32, found " + std::to_string(s.width) +
+                     " x " + std::to_string(s.height));
   }
-  if (s.layers != 18 && s.layers != 50) throw InputError(c.origin() + ": depth.layers: 18 or 50");
-  if (s.width % 32 != 0 || s.height % 32 != 0) throw InputError(c.origin() + ": depth.width/height: multiples of 32");
-  if (s.scales < 1 || s.scales > 4) throw InputError(c.origin() + ": depth.scales: 1..4");
   if (s.scale != "gt_median" && s.scale != "none" && s.scale != "fixed") {
-    throw InputError(c.origin() + ": depth.scale: gt_median, none or fixed, found '" + s.scale + "'");
+    throw InputError(c.origin_of("depth.scale") + ": depth.scale: gt_median, none or fixed, found '" + s.scale + "'");
   }
-  if (s.batch_size < 1 || s.iterations < 1) throw InputError(c.origin() + ": depth.batch_size and iterations must be >= 1");
   return s;
 }
 
@@ -209,10 +211,12 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   weights.smoothness = s.smoothness_weight;
   weights.geometry = s.geometry_weight;
   weights.supervision = s.supervision_weight;
+  weights.warmup_trains_pose = s.warmup_trains_pose_net;
   if (weights.supervision > 0) spdlog::info("ground-truth depth supervision, weight {} (not in the paper's objective)", weights.supervision);
   if (s.pose_warmup > 0) {
-    spdlog::info("pose warm start: the first {} iterations also regress PoseNet on the true poses (not in the paper's "
-                 "objective; no depth labels)", s.pose_warmup);
+    spdlog::info("pose warm start: the first {} iterations warp with the true poses{} (not in the paper's objective; "
+                 "no depth labels)", s.pose_warmup,
+                 s.warmup_trains_pose_net ? " and regress PoseNet on them" : "; PoseNet is not run (depth.warmup_trains_pose_net)");
   }
   nets.disp->train();
   nets.pose->train();
@@ -268,7 +272,7 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
         registry.add_metric(run_id, done, "loss_geometry", loss.geometry.item<double>());
         registry.add_metric(run_id, done, "iterations_per_s", rate);
         if (weights.supervision > 0) registry.add_metric(run_id, done, "loss_supervision", loss.supervision.item<double>());
-        if (weights.pose_supervision > 0) registry.add_metric(run_id, done, "loss_pose", loss.pose.item<double>());
+        if (weights.pose_supervision > 0 && weights.warmup_trains_pose) registry.add_metric(run_id, done, "loss_pose", loss.pose.item<double>());
       }
       if (done % s.checkpoint_every == 0 || stop_requested()) save_checkpoint(ckpt, nets, adam, done);
       throw_if_stop_requested("depth training");

@@ -35,6 +35,9 @@ struct TrainSettings {
   // depth it implies stays near the network's initial scale (disparity ~5: about 0.2; the scene is metres
   // away) and PoseNet's x 0.01 outputs can reach them. The metric scale is calibrated afterwards anyway.
   double pose_warmup_translation_scale = 0.1;
+  // depth.warmup_trains_pose_net: false skips PoseNet during the warm start; only for a warm start that
+  // covers every iteration (the stage would hand the warp to an untrained PoseNet otherwise).
+  bool warmup_trains_pose_net = true;
   std::string scale = "gt_median";  // gt_median | none | fixed (finetune's metric scale)
   double fixed_scale = 1.0;
   int calibration_frames = 200;

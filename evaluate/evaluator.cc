@@ -35,17 +35,12 @@ namespace dcuprl {
 
 EvaluationSettings read_evaluation_settings(const Config& c) {
   EvaluationSettings s;
-  s.batch = c.get<int>("evaluate.batch", s.batch);
-  s.block_episodes = c.get<int>("evaluate.block_episodes", s.block_episodes);
-  s.max_episode_steps = c.get<int64_t>("evaluate.max_episode_steps", s.max_episode_steps);
-  s.frames_episodes = c.get<int>("evaluate.frames_episodes", s.frames_episodes);
-  s.episodes = c.get<int64_t>("evaluate.episodes", s.episodes);
+  s.batch = c.get_in_range<int>("evaluate.batch", s.batch, 1, 4096);
+  s.block_episodes = c.get_in_range<int>("evaluate.block_episodes", s.block_episodes, 1, 1e6);
+  s.max_episode_steps = c.get_in_range<int64_t>("evaluate.max_episode_steps", s.max_episode_steps, 0, 1e7);  // 0: the world's
+  s.frames_episodes = c.get_in_range<int>("evaluate.frames_episodes", s.frames_episodes, 0, 1e6);
+  s.episodes = c.get_in_range<int64_t>("evaluate.episodes", s.episodes, 1, 1e8);
   s.reward_edit = profile_reward_edit(c);
-  if (s.batch < 1) throw InputError(c.origin() + ": evaluate.batch must be >= 1");
-  if (s.block_episodes < 1) throw InputError(c.origin() + ": evaluate.block_episodes must be >= 1");
-  if (s.max_episode_steps < 0) throw InputError(c.origin() + ": evaluate.max_episode_steps must be >= 0");
-  if (s.frames_episodes < 0) throw InputError(c.origin() + ": evaluate.frames_episodes must be >= 0");
-  if (s.episodes < 1) throw InputError(c.origin() + ": evaluate.episodes must be >= 1");
   return s;
 }
 

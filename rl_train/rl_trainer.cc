@@ -44,18 +44,18 @@ MethodSpec method_spec(const std::string& name) {
 RlSettings read_rl_settings(const Config& c, const std::string& method) {
   RlSettings s;
   s.method = method_spec(method);
-  s.steps = c.get<int64_t>("rl.steps", s.steps);
-  s.batch_size = c.get<int>("rl.batch_size", s.batch_size);
-  s.init_random_steps = c.get<int64_t>("rl.init_random_steps", s.init_random_steps);
-  s.updates_per_step = c.get<int>("rl.updates_per_step", s.updates_per_step);
-  s.eval_every = c.get<int64_t>("rl.eval_every", s.eval_every);
-  s.eval_episodes = c.get<int>("rl.eval_episodes", s.eval_episodes);
-  s.max_episode_steps = c.get<int64_t>("rl.max_episode_steps", s.max_episode_steps);
-  s.checkpoint_every = c.get<int64_t>("rl.checkpoint_every", s.checkpoint_every);
+  s.steps = c.get_in_range<int64_t>("rl.steps", s.steps, 1, 1e9);
+  s.batch_size = c.get_in_range<int>("rl.batch_size", s.batch_size, 1, 65536);
+  s.init_random_steps = c.get_in_range<int64_t>("rl.init_random_steps", s.init_random_steps, 0, 1e9);
+  s.updates_per_step = c.get_in_range<int>("rl.updates_per_step", s.updates_per_step, 0, 1000);
+  s.eval_every = c.get_in_range<int64_t>("rl.eval_every", s.eval_every, 1, 1e9);
+  s.eval_episodes = c.get_in_range<int>("rl.eval_episodes", s.eval_episodes, 1, 1e6);
+  s.max_episode_steps = c.get_in_range<int64_t>("rl.max_episode_steps", s.max_episode_steps, 0, 1e7);  // 0: the world's
+  s.checkpoint_every = c.get_in_range<int64_t>("rl.checkpoint_every", s.checkpoint_every, 1, 1e9);
   s.action_repeat = c.get_in_range<int>("rl.action_repeat", s.action_repeat, 1, 1000);
   AgentOptions& a = s.agent;
-  a.obs_size = c.get<int>("rl.obs_size", a.obs_size);
-  a.crop = c.get<int>("rl.crop", a.crop);
+  a.obs_size = c.get_in_range<int>("rl.obs_size", a.obs_size, 15, 1024);
+  a.crop = c.get_in_range<int>("rl.crop", a.crop, 15, 1024);
   a.feature_dim = c.get_in_range<int>("rl.feature_dim", a.feature_dim, 1, 1e5);
   a.hidden = c.get_in_range<int>("rl.hidden", a.hidden, 1, 1e5);
   // rl.discount is per control period (the paper's 0.99 a 0.2 s step); a decision held for k periods is
@@ -75,27 +75,21 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   a.curl = s.method.curl;
   s.reward_edit = profile_reward_edit(c);
   ReplayOptions& r = s.replay;
-  r.capacity = c.get<int64_t>("rl.replay_capacity", r.capacity);
+  r.capacity = c.get_in_range<int64_t>("rl.replay_capacity", r.capacity, 10, 1e9);
   r.alpha = c.get_in_range<double>("rl.per.alpha", r.alpha, 0, 1);
   r.beta_start = c.get_in_range<double>("rl.per.beta_start", r.beta_start, 0, 1);
   r.beta_end = c.get_in_range<double>("rl.per.beta_end", r.beta_end, 0, 1);
-  r.beta_samplings = c.get<int64_t>("rl.per.beta_samplings", 0);  // 0: the run's updates (replay_options_for_run)
+  r.beta_samplings = c.get_in_range<int64_t>("rl.per.beta_samplings", 0, 0, 1e12);  // 0: the run's updates (replay_options_for_run)
   r.epsilon = c.get_in_range<double>("rl.per.epsilon", r.epsilon, 0, 1, true);
   r.prioritized = s.method.prioritized;
   r.frame_size = a.obs_size;
   r.frame_channels = s.method.rgb ? 3 : 1;
   r.stack = s.stack;
   a.in_channels = s.stack * r.frame_channels;
-  const std::string& o = c.origin();
-  if (s.steps < 1 || s.batch_size < 1 || s.updates_per_step < 0 || s.eval_every < 1 || s.eval_episodes < 1 ||
-      s.checkpoint_every < 1 || s.init_random_steps < 0 || s.action_repeat < 1) {
-    throw InputError(o + ": rl.steps, batch_size, eval_every, eval_episodes, checkpoint_every, action_repeat must be >= 1");
+  if (a.crop > a.obs_size) {
+    throw InputError(c.origin_of("rl.crop") + ": rl.crop: must be at most rl.obs_size (" + std::to_string(a.obs_size) +
+                     "), found " + std::to_string(a.crop));
   }
-  if (a.crop > a.obs_size || a.crop < 15) throw InputError(o + ": rl.crop must be in [15, rl.obs_size]");
-  if (a.actor_update_every < 1 || a.target_update_every < 1 || a.curl_update_every < 1) {
-    throw InputError(o + ": rl.*_update_every must be >= 1");
-  }
-  if (r.capacity < 10) throw InputError(o + ": rl.replay_capacity must be >= 10");
   return s;
 }
 

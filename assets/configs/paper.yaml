@@ -29,6 +29,7 @@ depth:
   augment: true
   scale: gt_median
   select: {min_translation_m: 0.05, max_rotation_rad: 0.1}  # static and fast-turning snippets dropped
+  warmup_trains_pose_net: true  # (read only with a pose warm start, which paper does not use)
   pretrain:
     iterations: 200000     # 200 epochs of 1000 iterations (SC-SfMLearner's schedule)
     learning_rate: 1.0e-4

@@ -19,12 +19,12 @@ collect:
 depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
   layers: 18               # ResNet18 encoder (50 for ResNet50)
   width: 96                # network input: the 160 x 128 frames resized (README, depth_train): learns within
-  height: 64               # quick's 600 iterations where 160 x 128 does not, and 2.6 x faster (README)
+  height: 64               # a few hundred iterations where 160 x 128 does not, and 2.6 x faster (README)
   batch_size: 4
   stride: 4                # snippets (t-4, t, t+4): usable parallax
   scales: 1                # loss at full resolution only, like the released scripts
   val_fraction: 0.1        # sequences held out of training
-  checkpoint_every: 100
+  checkpoint_every: 250
   log_every: 10
   augment: true            # flip + scale-crop, intrinsics adjusted
   scale: gt_median         # finetune's metric scale: gt_median | none | fixed
@@ -32,23 +32,25 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
     min_translation_m: 0.05  # both pairs translate at least this (a static-frame filter)
     max_rotation_rad: 0.1    # and rotate at most this
   pose_warmup_translation_scale: 0.1  # the warm start's translations in 10 m units (the network's initial scale)
+  warmup_trains_pose_net: false  # the warm start runs throughout: PoseNet's poses are never used, so it is not
+                           # run (1.7 x faster iterations, the same depth network bit for bit; README, depth_train)
   pretrain:
     iterations: 300        # quick: far below the paper's scale (200,000)
-    learning_rate: 1.0e-4
+    learning_rate: 3.0e-4  # paper 1e-4: at 1e-4 the depth learns too little in quick's iterations (README)
     supervision: 0         # no depth labels (the paper's objective)
-    pose_warmup: 300       # throughout: the true poses drive the warp, PoseNet regresses them (README, depth_train;
-                           # handed to PoseNet after 150, the depth fell back to the constant's level)
+    pose_warmup: 300       # throughout: the true poses drive the warp (README, depth_train; handed to PoseNet
+                           # after 150, the depth fell back to the constant's level)
   finetune:
-    iterations: 300
-    learning_rate: 1.0e-4
+    iterations: 2000       # on stage1, what the agent flies: AbsRel 0.23 after 300, 0.15 after 1000, 0.12 after 2000
+    learning_rate: 3.0e-4
     supervision: 0
-    pose_warmup: 300       # throughout: PoseNet's own poses do not hold the depth yet at this budget
+    pose_warmup: 2000      # throughout: PoseNet's own poses do not hold the depth yet at this budget
 rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: one agent, reduced, same algorithm
-  steps: 8000              # agent decisions (x action_repeat = 32,000 control periods; paper 100,000 periods)
+  steps: 12000             # agent decisions (x action_repeat = 48,000 control periods; paper 100,000 periods)
   action_repeat: 4         # each action held for 4 x 0.2 s (CURL's action repeat; paper 1): a crash is 4 x fewer
                            # decisions from the turn that avoids it (README, rl_train: 0/10 -> 7/10 in 5,000)
-  replay_capacity: 8000    # paper: 35,000 (all of this run's decisions)
-  batch_size: 64           # paper code: 128
+  replay_capacity: 12000   # paper: 35,000 (all of this run's decisions)
+  batch_size: 128          # the paper code's (README, rl_train: at 64 the policy swung between evaluations)
   init_random_steps: 500   # CURL: 1000
   updates_per_step: 1
   eval_every: 1000         # 10 deterministic episodes, as in the paper

@@ -138,6 +138,22 @@ TEST(World, BadWorldsNameTheCulprit) {
   std::ofstream(dir / "wall.png") << "not a png";
   msg = world_error(dir.string());
   EXPECT_NE(msg.find("wall.png"), std::string::npos) << msg;
+
+  // A vertex that is not finite or absurdly far (1e7 m) is named by file, mesh and vertex, not rendered as
+  // a hole or a sliver across the world (OBJ text cannot hold a NaN through assimp; glTF buffers can).
+  dir = write_small_world("far_vertex", "", false);
+  std::ofstream(dir / "wall.obj") << "v 0 0 0\nv 1 0 0\nv 0 1e7 1\nf 1 2 3\n";
+  msg = world_error(dir.string());
+  EXPECT_NE(msg.find("wall.obj"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("vertex 2"), std::string::npos) << msg;
+
+  // A mesh file without geometry gets a reason, not assimp's empty error string.
+  dir = write_small_world("no_geometry", "", false);
+  std::ofstream(dir / "wall.obj") << "# nothing here\n";
+  msg = world_error(dir.string());
+  EXPECT_NE(msg.find("wall.obj"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("cannot load mesh: \n"), std::string::npos) << msg;
+  EXPECT_NE(msg.back(), ' ') << msg;
 }
 
 // Every number of a world file has a stated range: out of it, an error names the file, the key and the

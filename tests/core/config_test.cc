@@ -55,6 +55,20 @@ TEST(Config, OverridesReplaceFileValues) {
   EXPECT_THROW(c.set_override("no_equals_sign"), InputError);
 }
 
+// A bad value given with --set is blamed on the flag, one from the file on the file.
+TEST(Config, ErrorsNameWhereTheValueCameFrom) {
+  Config c = Config::from_text("rl:\n  batch_size: 64\n  steps: x\n", "q.yaml");
+  c.set_override("rl.batch_size=-3");
+  c.set_override("rl.reward={kind: speed, step: y}");
+  std::string msg = input_error_of([&] { c.get_in_range<int>("rl.batch_size", 1, 1, 100); });
+  EXPECT_NE(msg.find("--set: rl.batch_size: must be in [1, 100], found -3"), std::string::npos) << msg;
+  msg = input_error_of([&] { c.get<double>("rl.reward.step", 0.01); });
+  EXPECT_NE(msg.find("--set: rl.reward.step"), std::string::npos) << msg;
+  msg = input_error_of([&] { c.get<int>("rl.steps", 1); });
+  EXPECT_NE(msg.find("q.yaml: rl.steps"), std::string::npos) << msg;
+  EXPECT_EQ(c.origin_of("rl.batch_sizes"), "q.yaml");
+}
+
 TEST(Config, AllowedSubtreesAreNotReported) {
   Config c = Config::from_text("rl:\n  batch: 128\ncollect: {length: 5}\n", "q.yaml");
   c.get<int>("collect.length", 1);

@@ -278,3 +278,27 @@ TEST(EvaluateCli, InterruptedEvaluationResumes) {
   EXPECT_EQ(reg.episodes(runs[0].id).size(), 1500u);
   EXPECT_EQ(runs[0].status, "finished");
 }
+
+// Every shipped profile with every executable's documented flags: each flag and the profile's keys are
+// known together, and the settings read are in their ranges (--print-config reads them all, then exits).
+TEST(EvaluateCli, EveryProfileTakesTheDocumentedFlags) {
+  const std::string dir = fresh_dir("profiles_flags");
+  const std::string out = " --registry " + dir + "/registry.sqlite --print-config --threads 1 --seed 3";
+  const std::vector<std::string> commands = {
+      "collect --world stage1 --sequences 2 --length 5 --out " + dir + "/s.h5",
+      "depth_train pretrain --data " + dir + "/s.h5 --out " + dir + "/p.pt --iterations 5 --batch-size 2",
+      "depth_train finetune --data " + dir + "/s.h5 --init " + dir + "/p.pt --out " + dir + "/f.pt --iterations 5",
+      "rl_train --method depth_cuprl --world stage1 --depth-source groundtruth --steps 10 --out " + dir + "/rl",
+      "evaluate run --policy random --world stage1 --episodes 3 --out " + dir + "/ev",
+  };
+  for (const std::string profile : {"quick", "compare", "paper", "smoke"}) {
+    const std::string config = " --config " + std::string(DCUPRL_SOURCE_DIR) + "/assets/configs/" + profile + ".yaml";
+    for (const std::string& command : commands) {
+      const size_t space = command.find(' ');
+      const CommandResult r = run_tool(command.substr(0, space), command.substr(space + 1) + config + out);
+      EXPECT_EQ(r.exit_code, 0) << profile << ": " << command << "\n" << r.output;
+      EXPECT_NE(r.output.find("profile: " + profile), std::string::npos) << profile << ": " << command << "\n" << r.output;
+    }
+  }
+  EXPECT_TRUE(fs::is_empty(dir) || !fs::exists(dir + "/s.h5")) << "--print-config writes nothing";
+}
