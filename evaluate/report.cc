@@ -345,10 +345,11 @@ ReportResult write_report(const ReportRequest& req) {
     const double supervision = stage_config.value("supervision", 0.0);
     const int64_t warmup = stage_config.value("pose_warmup", int64_t{0});
     const int64_t iterations = stage_config.value("iterations", int64_t{0});
+    const bool trains_pose = run->config.value("depth", json::object()).value("warmup_trains_pose_net", true);
     std::string note = key.first + " (#" + std::to_string(run->rec.id) + "): SC-SfMLearner's self-supervised objective";
     if (warmup > 0 && iterations > 0 && warmup >= iterations) {
       note += " with the true relative poses in the warp throughout (pose warm start over all " + std::to_string(iterations) +
-              " iterations, PoseNet regressed on them; not in the paper)";
+              (trains_pose ? " iterations, PoseNet regressed on them; not in the paper)" : " iterations, PoseNet not run; not in the paper)");
     } else if (warmup > 0) {
       note += " after a pose warm start of " + std::to_string(warmup) + " iterations (true relative poses, not in the paper)";
     }
