@@ -65,9 +65,8 @@ TrainSettings read_train_settings(const Config& c, const std::string& stage) {
   s.scale = c.get<std::string>("depth.scale", s.scale);
   s.fixed_scale = c.get_in_range<double>("depth.fixed_scale", s.fixed_scale, 0, 1e4, true);
   s.calibration_frames = c.get_in_range<int>("depth.calibration_frames", s.calibration_frames, 1, 1e7);
-  // 0 = off
   s.selection.min_translation_m = c.get_in_range<double>("depth.select.min_translation_m", s.selection.min_translation_m, 0, 1e3);
-  s.selection.max_rotation_rad = c.get_in_range<double>("depth.select.max_rotation_rad", s.selection.max_rotation_rad, 0, 10);
+  s.selection.max_rotation_rad = c.get_in_range<double>("depth.select.max_rotation_rad", s.selection.max_rotation_rad, 0, 10);  // 0 = off
   if (s.layers != 18 && s.layers != 50) throw InputError(c.origin_of("depth.layers") + ": depth.layers: 18 or 50");
   if (s.width % 32 != 0 || s.height % 32 != 0) {
     throw InputError(c.origin_of("depth.width") + ": depth.width/height: multiples of 32, found " + std::to_string(s.width) +

@@ -138,6 +138,12 @@ TEST(DepthTrainCli, BadInputExitsTwo) {
   r = run_tool("depth_train", "pretrain --data " + dir + "/none.h5 --out " + dir + "/m.pt --set depth.smoothness_weight=1e9");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("depth.smoothness_weight"), std::string::npos) << r.output;
+  // PoseNet skipped by a warm start that ends inside the stage would hand the warp to an untrained PoseNet.
+  r = run_tool("depth_train", "pretrain --data " + dir + "/none.h5 --out " + dir + "/m.pt --iterations 10 --set "
+                              "depth.pretrain.pose_warmup=5 --set depth.warmup_trains_pose_net=false");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--set: depth.warmup_trains_pose_net: false needs depth.pretrain.pose_warmup >= "
+                          "depth.pretrain.iterations (10)"), std::string::npos) << r.output;
 
   // A failure at the first batch (labels asked of a KITTI folder, which has none) leaves no model, no
   // checkpoint and no metrics CSV: nothing that a later run would take for progress.

@@ -300,5 +300,5 @@ TEST(EvaluateCli, EveryProfileTakesTheDocumentedFlags) {
       EXPECT_NE(r.output.find("profile: " + profile), std::string::npos) << profile << ": " << command << "\n" << r.output;
     }
   }
-  EXPECT_TRUE(fs::is_empty(dir) || !fs::exists(dir + "/s.h5")) << "--print-config writes nothing";
+  EXPECT_FALSE(fs::exists(dir + "/s.h5")) << "--print-config writes nothing";
 }
