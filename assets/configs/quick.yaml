@@ -50,7 +50,7 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: one
   action_repeat: 4         # each action held for 4 x 0.2 s (CURL's action repeat; paper 1): a crash is 4 x fewer
                            # decisions from the turn that avoids it (README, rl_train: 0/10 -> 7/10 in 5,000)
   replay_capacity: 12000   # paper: 35,000 (all of this run's decisions)
-  batch_size: 128          # the paper code's (README, rl_train: at 64 the policy swung between evaluations)
+  batch_size: 128          # the paper code's; tried for the swings of 64, which it did not remove (README, rl_train)
   init_random_steps: 500   # CURL: 1000
   updates_per_step: 1
   eval_every: 1000         # 10 deterministic episodes, as in the paper
