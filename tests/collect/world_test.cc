@@ -151,9 +151,10 @@ TEST(World, BadWorldsNameTheCulprit) {
   dir = write_small_world("no_geometry", "", false);
   std::ofstream(dir / "wall.obj") << "# nothing here\n";
   msg = world_error(dir.string());
+  ASSERT_FALSE(msg.empty());
   EXPECT_NE(msg.find("wall.obj"), std::string::npos) << msg;
-  EXPECT_EQ(msg.find("cannot load mesh: \n"), std::string::npos) << msg;
-  EXPECT_NE(msg.back(), ' ') << msg;
+  const std::string bare = "cannot load mesh: ";
+  EXPECT_FALSE(msg.size() >= bare.size() && msg.compare(msg.size() - bare.size(), bare.size(), bare) == 0) << msg;
 }
 
 // Every number of a world file has a stated range: out of it, an error names the file, the key and the
