@@ -1,10 +1,19 @@
 #include "collect/env.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.h"
 
 namespace dcuprl {
+
+namespace {
+// kind speed: the share of the alive reward a forward speed earns.
+double speed_reward_fraction(const WorldSpec& spec, double forward_m_s) {
+  const double target = spec.reward.speed_target_m_s > 0 ? spec.reward.speed_target_m_s : spec.vehicle.max_linear_m_s;
+  return std::min(forward_m_s, target) / target;
+}
+}  // namespace
 
 int64_t coverage_cell(double x, double y, double cell_m) {
   const int64_t i = static_cast<int64_t>(std::floor(x / cell_m)), j = static_cast<int64_t>(std::floor(y / cell_m));
@@ -84,10 +93,10 @@ StepResult step_env_velocity(const World& world, EnvState& state, const BodyVelo
     result.crashed = true;
     result.reward = spec.reward.crash_reward;
   } else {
-    // kind speed: the alive reward paid in proportion to the forward speed, so hovering earns nothing.
-    result.reward = spec.reward.kind == "speed"
-                        ? spec.reward.step_reward * velocity.forward_m_s / spec.vehicle.max_linear_m_s
-                        : spec.reward.step_reward;
+    // kind speed: the alive reward paid in proportion to the forward speed up to the target pace, so hovering
+    // earns nothing and flying faster than the target earns no more.
+    result.reward = spec.reward.kind == "speed" ? spec.reward.step_reward * speed_reward_fraction(spec, velocity.forward_m_s)
+                                                : spec.reward.step_reward;
     const bool new_cell =
         state.visited_cells.insert(coverage_cell(state.vehicle.x, state.vehicle.y, spec.reward.coverage_cell_m)).second;
     if (spec.reward.kind == "coverage" && new_cell) result.reward += spec.reward.coverage_reward;

@@ -32,6 +32,7 @@ void read_reward_spec(const Config& c, const std::string& section, RewardSpec& r
   r.crash_clearance_m = c.get_in_range<double>(p + "crash_clearance_m", r.crash_clearance_m, 0, 100, true);
   r.coverage_reward = c.get_in_range<double>(p + "coverage_per_cell", r.coverage_reward, -1e3, 1e3);
   r.coverage_cell_m = c.get_in_range<double>(p + "coverage_cell_m", r.coverage_cell_m, 0, 1e3, true);
+  r.speed_target_m_s = c.get_in_range<double>(p + "speed_target_m_s", r.speed_target_m_s, 0, 1e3);
 }
 
 RewardEdit profile_reward_edit(const Config& profile) {

@@ -46,12 +46,14 @@ struct VehicleSpec {
 };
 
 struct RewardSpec {
-  std::string kind = "paper";       // paper | coverage | speed (step reward x forward speed / max)
+  std::string kind = "paper";       // paper | coverage | speed (step reward x forward speed / speed_target)
   double step_reward = 0.01;
   double crash_reward = -1.0;
   double crash_clearance_m = 0.62;  // the paper's c_o
   double coverage_reward = 0.0;     // per new cell (kind: coverage)
   double coverage_cell_m = 0.5;
+  // kind speed: the pace at which the full alive reward is paid; no more above it (0: the vehicle's maximum).
+  double speed_target_m_s = 0.0;
 };
 
 struct RenderSpec {

@@ -72,9 +72,13 @@ std::string training_task(const json& config) {
   const json rl = config.value("rl", json::object());
   const json reward = rl.value("reward", json::object());
   const std::string kind = reward.value("kind", std::string());
-  std::string t = kind == "speed"      ? "reward 'speed' (the alive reward x forward speed / maximum, -1 on a crash; "
-                                         "not the paper's: hovering earns nothing)"
-                  : kind == "coverage" ? "reward 'coverage' (the alive reward + a bonus a new cell; not the paper's)"
+  const double crash = reward.value("crash", -1.0);
+  const double target = reward.value("speed_target_m_s", 0.0);
+  const std::string pace = target > 0 ? "min(forward speed, " + fmt("%g", target) + " m/s) / " + fmt("%g", target) + " m/s" : "forward speed / maximum";
+  std::string t = kind == "speed"      ? "reward 'speed' (the alive reward x " + pace + ", " + fmt("%g", crash) +
+                                         " on a crash; not the paper's: hovering earns nothing)"
+                  : kind == "coverage" ? "reward 'coverage' (the alive reward + a bonus a new cell, " + fmt("%g", crash) +
+                                             " on a crash; not the paper's)"
                   : kind == "paper"    ? "the paper's reward (+0.01 a step alive, -1 on a crash)"
                                        : "the world's reward block (the shipped worlds': the paper's, +0.01 a step "
                                          "alive, -1 on a crash)";

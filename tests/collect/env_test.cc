@@ -119,6 +119,21 @@ TEST(Episode, SpeedRewardPaysTheAliveRewardInProportionToForwardSpeed) {
   EXPECT_DOUBLE_EQ(step_env(*world, s, 0, -0.3).reward, 0.005);       // half speed, half of it
 }
 
+TEST(Episode, SpeedRewardStopsGrowingAtTheTargetPace) {
+  WorldSpec spec = default_spec("open");
+  spec.spawn.position = {0, 0, 2};
+  spec.vehicle.actuation_noise = 0;
+  spec.reward.kind = "speed";
+  spec.reward.speed_target_m_s = 0.11;  // half the maximum forward speed (0.22 m/s)
+  auto world = world_of({wall_at(1000.0f)}, spec);
+  EnvState s;
+  reset_env(*world, s, 3);
+  EXPECT_DOUBLE_EQ(step_env(*world, s, 1, 0).reward, 0.01);        // full speed: no more than the target earns
+  EXPECT_DOUBLE_EQ(step_env(*world, s, 0, 0).reward, 0.01);        // half speed = the target: the full reward
+  EXPECT_NEAR(step_env(*world, s, -0.5, 0).reward, 0.005, 1e-12);  // a quarter of the maximum, half the target
+  EXPECT_DOUBLE_EQ(step_env(*world, s, -1, 0).reward, 0.0);        // hovering earns nothing
+}
+
 TEST(VectorEnv, ActionRepeatHoldsTheActionAndSumsTheRewards) {
   auto world = open_field(0.05);
   VectorEnv once(world, 1, 1), held(world, 1, 1);
