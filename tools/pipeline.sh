@@ -22,11 +22,12 @@ case "$profile" in paper|compare) seeds=(${DCUPRL_SEEDS:-1 2 3}) ;; *) seeds=(${
 seed=${seeds[0]}  # data and depth network
 agent_name() { [ "$2" = "$seed" ] && echo "$1" || echo "$1_seed$2"; }  # agent_name METHOD SEED
 eval_seed=${DCUPRL_EVAL_SEED:-7}
-# What each profile trains: quick only Depth-CUPRL on stage1 (what fits 45 minutes on 2 cores while it
-# learns); compare and paper the four methods on both worlds, plus Depth-CUPRL on ground-truth depth (the
-# upper bound, agent depth_cuprl_groundtruth); smoke all four on both, as a check of every stage.
+# What each profile trains: quick only Depth-CUPRL on stage1, on the network's depth and on ground truth
+# (what fits 45 minutes on 2 cores while it learns); compare and paper the four methods on both worlds, plus
+# Depth-CUPRL on ground-truth depth (the upper bound, agent depth_cuprl_groundtruth); smoke all four on both,
+# as a check of every stage.
 case "$profile" in
-  quick) worlds=(stage1); methods=(depth_cuprl); groundtruth_bound=no ;;
+  quick) worlds=(stage1); methods=(depth_cuprl); groundtruth_bound=yes ;;
   smoke) worlds=(stage1 stage2); methods=(depth_cuprl curl_depth curl_rgb sac_cnn_prio); groundtruth_bound=no ;;
   *)     worlds=(stage1 stage2); methods=(depth_cuprl curl_depth curl_rgb sac_cnn_prio); groundtruth_bound=yes ;;
 esac

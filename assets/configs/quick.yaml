@@ -64,6 +64,8 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: one
   reward:                  # the task, over the world's reward block (rl_train and evaluate)
     kind: speed            # the alive reward x forward speed / maximum: hovering earns nothing (paper: kind
                            # paper, which stationary wins by hovering; README, rl_train)
+    crash: -3              # paper -1: at -1 the agent trades safety for speed and its last policy crashes; at -3
+                           # it flies 98 % of stage1's episodes on ground truth, 94 % on predicted depth (README)
 evaluate:                  # evaluate run; quick: 50 episodes per agent and baseline (paper: 1000)
   episodes: 50
   max_episode_steps: 500   # as in training (paper: 1000)
