@@ -37,6 +37,11 @@ int method_rank(const std::string& m) {
   return static_cast<int>(it - kMethodOrder.begin());
 }
 bool is_baseline(const std::string& m) { return m == "random" || m == "circle" || m == "stationary"; }
+// A method's name, marked where it flew ground-truth depth (the upper bound beside the same method on the
+// network's depth): what tells the two apart in curves, maps and their file names.
+std::string agent_label(const std::string& method, bool groundtruth) {
+  return groundtruth ? method + "_groundtruth" : method;
+}
 
 struct Run {
   RunRecord rec;
@@ -55,6 +60,7 @@ struct Run {
 struct Evaluation {
   const Run* run = nullptr;
   std::string episodes_path, policy, input, world, checkpoint;
+  std::string label;  // agent_label: the policy, marked where it flew ground-truth depth
   EpisodesHeader header;
   std::vector<EpisodeRecord> records;
   EvalStats stats;
@@ -208,6 +214,7 @@ ReportResult write_report(const ReportRequest& req) {
     e.policy = run->field("policy");
     e.world = run->field("world");
     e.input = run->field("input");
+    e.label = agent_label(e.policy, e.input == "ground-truth depth");
     e.checkpoint = run->field("checkpoint");
     const std::vector<EpisodeRow> rows = registry.episodes(run->rec.id);
     if (e.episodes_path.empty() || !fs::exists(e.episodes_path)) {
@@ -246,7 +253,7 @@ ReportResult write_report(const ReportRequest& req) {
     auto& walls = outlines[e.world];
     if (!w) w = World::load(e.world), walls = obstacle_outline(*w, w->spec().vehicle.altitude_m);
     MapFigure fig;
-    fig.title = e.policy + " on " + e.world + ": " + std::to_string(std::min<size_t>(e.records.size(), static_cast<size_t>(req.map_episodes))) +
+    fig.title = e.label + " on " + e.world + ": " + std::to_string(std::min<size_t>(e.records.size(), static_cast<size_t>(req.map_episodes))) +
                 " of " + std::to_string(e.records.size()) + " episodes";
     fig.walls = walls;
     std::string crash_csv = "episode,seed,x,y,step,obstacle\n";
@@ -268,7 +275,7 @@ ReportResult write_report(const ReportRequest& req) {
                      "," + std::to_string(r.outcome.steps) + "," + r.crash_obstacle + "\n";
       }
     }
-    const std::string base = "map_" + safe_name(e.world) + "_" + safe_name(e.policy);
+    const std::string base = "map_" + safe_name(e.world) + "_" + safe_name(e.label);
     e.map_svg = base + ".svg";
     write_text(out / e.map_svg, map_svg(fig), result);
     write_text(out / (base + "_crashes.csv"), crash_csv, result);
@@ -280,7 +287,7 @@ ReportResult write_report(const ReportRequest& req) {
   for (const auto& [key, run] : newest) {
     if (key.first != "rl_train") continue;
     training[run->field("world")].push_back(run);
-    seeds[run->field("method") + "@" + run->field("world")].insert(run->field("seed"));
+    seeds[agent_label(run->field("method"), run->field("depth_source") == "groundtruth") + "@" + run->field("world")].insert(run->field("seed"));
   }
   std::vector<std::pair<std::string, std::string>> curve_files;  // world, svg
   for (auto& [world, list] : training) {
@@ -289,7 +296,8 @@ ReportResult write_report(const ReportRequest& req) {
     std::string csv = "method,seed,series,step,value\n";
     for (size_t k = 0; k < list.size(); ++k) {
       const Run* r = list[k];
-      const std::string id = std::to_string(r->rec.id), method = r->field("method");
+      const std::string id = std::to_string(r->rec.id),
+                        method = agent_label(r->field("method"), r->field("depth_source") == "groundtruth");
       PlotSeries train{method + " train", kColors[k % 8], {}, {}, false, false};
       PlotSeries eval{method + " eval", kColors[k % 8], {}, {}, true, true};
       std::vector<double> returns;
@@ -485,9 +493,9 @@ ReportResult write_report(const ReportRequest& req) {
   for (const Evaluation& e : evals) {
     if (e.map_svg.empty()) continue;
     const std::string csv = e.map_svg.substr(0, e.map_svg.size() - 4) + "_crashes.csv";
-    h << "<p><img src=\"" << e.map_svg << "\" alt=\"" << xml_escape(e.policy + " on " + e.world) << "\"/><br/>Crash points: <a href=\""
+    h << "<p><img src=\"" << e.map_svg << "\" alt=\"" << xml_escape(e.label + " on " + e.world) << "\"/><br/>Crash points: <a href=\""
       << csv << "\">" << csv << "</a></p>\n";
-    m << "![" << e.policy << " on " << e.world << "](" << e.map_svg << ") (crash points: " << csv << ")\n\n";
+    m << "![" << e.label << " on " << e.world << "](" << e.map_svg << ") (crash points: " << csv << ")\n\n";
   }
   h << "<h2>Depth quality</h2>\n";
   m << "## Depth quality\n\n";

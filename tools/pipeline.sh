@@ -24,11 +24,11 @@ agent_name() { [ "$2" = "$seed" ] && echo "$1" || echo "$1_seed$2"; }  # agent_n
 eval_seed=${DCUPRL_EVAL_SEED:-7}
 # What each profile trains: quick only Depth-CUPRL on stage1, on the network's depth and on ground truth
 # (what fits 45 minutes on 2 cores while it learns); compare and paper the four methods on both worlds, plus
-# Depth-CUPRL on ground-truth depth (the upper bound, agent depth_cuprl_groundtruth); smoke all four on both,
-# as a check of every stage.
+# Depth-CUPRL on ground-truth depth (the upper bound, agent depth_cuprl_groundtruth); smoke all of that, as
+# a check of every stage.
 case "$profile" in
   quick) worlds=(stage1); methods=(depth_cuprl); groundtruth_bound=yes ;;
-  smoke) worlds=(stage1 stage2); methods=(depth_cuprl curl_depth curl_rgb sac_cnn_prio); groundtruth_bound=no ;;
+  smoke) worlds=(stage1 stage2); methods=(depth_cuprl curl_depth curl_rgb sac_cnn_prio); groundtruth_bound=yes ;;
   *)     worlds=(stage1 stage2); methods=(depth_cuprl curl_depth curl_rgb sac_cnn_prio); groundtruth_bound=yes ;;
 esac
 agents=("${methods[@]}")

@@ -63,18 +63,23 @@ TEST_F(Pipeline, ReportHasEveryRowAndImageAndParses) {
   ASSERT_FALSE(md.empty());
   const CommandResult parse = run_command("xmllint --noout " + report + "/index.html " + report + "/*.svg");
   EXPECT_EQ(parse.exit_code, 0) << parse.output;
-  // Every evaluation in the registry is a row of its world's table: 4 methods + 3 baselines on 2 worlds.
+  // Every evaluation in the registry is a row of its world's table and has a map of its own: 4 methods,
+  // Depth-CUPRL on ground-truth depth and 3 baselines on 2 worlds.
   Registry reg(registry());
   int evaluations = 0;
   for (const RunRecord& r : reg.runs("evaluate")) {
     ++evaluations;
-    const std::string world = fs::path(r.name).parent_path().filename().string(), policy = fs::path(r.name).filename().string();
+    const std::string world = fs::path(r.name).parent_path().filename().string(), agent = fs::path(r.name).filename().string();
+    const bool groundtruth = agent == "depth_cuprl_groundtruth";
+    const std::string policy = groundtruth ? "depth_cuprl" : agent;
     const size_t table = md.find("## Results on " + world);
     ASSERT_NE(table, std::string::npos) << world;
-    EXPECT_NE(md.find("| " + policy + " |", table), std::string::npos) << policy << " on " << world;
+    EXPECT_NE(md.find("| " + policy + " | " + (groundtruth ? "ground-truth depth" : ""), table), std::string::npos)
+        << agent << " on " << world;
     EXPECT_NE(html.find("<td>" + policy + "</td>"), std::string::npos) << policy;
+    EXPECT_TRUE(fs::exists(report + "/map_" + world + "_" + agent + ".svg")) << agent << " on " << world;
   }
-  EXPECT_EQ(evaluations, 14);
+  EXPECT_EQ(evaluations, 16);
   EXPECT_NE(md.find("Profile: smoke"), std::string::npos);
   EXPECT_NE(md.find("## Depth quality"), std::string::npos);
   EXPECT_NE(md.find("constant"), std::string::npos);  // the depth table's baseline rows
@@ -84,7 +89,7 @@ TEST_F(Pipeline, ReportHasEveryRowAndImageAndParses) {
   for (auto it = std::sregex_iterator(html.begin(), html.end(), ref); it != std::sregex_iterator(); ++it, ++refs) {
     EXPECT_TRUE(fs::exists(report + "/" + (*it)[2].str())) << (*it)[2].str();
   }
-  EXPECT_GE(refs, 14 + 2 + 1);  // maps, curves, depth samples
+  EXPECT_GE(refs, 16 + 2 + 1);  // maps, curves, depth samples
   EXPECT_TRUE(fs::exists(out() + "/timings.csv"));
   EXPECT_EQ(html.find("class=\"problem\""), std::string::npos) << "a clean pipeline reported a problem";
 }
