@@ -17,10 +17,13 @@ namespace dcuprl {
 constexpr const char* kEpisodesFormat = "dcuprl.episodes";
 constexpr int64_t kEpisodesVersion = 1;
 
+// EpisodesHeader::input of an agent that flew the simulator's depth (the upper bound).
+inline constexpr char kGroundTruthDepthInput[] = "ground-truth depth";
+
 struct EpisodesHeader {
   std::string world, world_sha256;
   std::string policy;       // method name (depth_cuprl, ...) or baseline (random, circle, stationary)
-  std::string input;        // predicted depth | ground-truth depth | RGB | none
+  std::string input;        // predicted depth | kGroundTruthDepthInput | RGB | none
   std::string agent;        // agent folder ("" for baselines)
   std::string checkpoint;   // last | best | STEP, with the step it resolved to
   std::string config_json;  // evaluation settings and the agent's configuration

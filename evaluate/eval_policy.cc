@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/rng.h"
 #include "core/sha256.h"
+#include "evaluate/episodes_file.h"
 #include "rl_train/agent.h"
 #include "rl_train/rl_trainer.h"
 
@@ -157,7 +158,7 @@ class AgentPolicy : public EvalPolicy {
   std::string input() const override {
     switch (kind_) {
       case FrameKind::predicted_depth: return "predicted depth";
-      case FrameKind::groundtruth_depth: return "ground-truth depth";
+      case FrameKind::groundtruth_depth: return kGroundTruthDepthInput;
       case FrameKind::rgb: return "RGB";
     }
     return "?";

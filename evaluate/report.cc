@@ -85,7 +85,8 @@ std::string training_task(const json& config) {
                                          " on a crash; not the paper's: hovering earns nothing)"
                   : kind == "coverage" ? "reward 'coverage' (the alive reward + a bonus a new cell, " + fmt("%g", crash) +
                                              " on a crash; not the paper's)"
-                  : kind == "paper"    ? "the paper's reward (+0.01 a step alive, -1 on a crash)"
+                  : kind == "paper"    ? "the paper's reward (+0.01 a step alive, " + fmt("%g", crash) + " on a crash" +
+                                             (crash == -1.0 ? ")" : "; paper -1)")
                                        : "the world's reward block (the shipped worlds': the paper's, +0.01 a step "
                                          "alive, -1 on a crash)";
   t += ", action repeat " + std::to_string(rl.value("action_repeat", 1)) + " (paper 1), observations " +
@@ -214,7 +215,7 @@ ReportResult write_report(const ReportRequest& req) {
     e.policy = run->field("policy");
     e.world = run->field("world");
     e.input = run->field("input");
-    e.label = agent_label(e.policy, e.input == "ground-truth depth");
+    e.label = agent_label(e.policy, e.input == kGroundTruthDepthInput);
     e.checkpoint = run->field("checkpoint");
     const std::vector<EpisodeRow> rows = registry.episodes(run->rec.id);
     if (e.episodes_path.empty() || !fs::exists(e.episodes_path)) {
