@@ -205,8 +205,14 @@ ReportResult write_report(const ReportRequest& req) {
   std::vector<Evaluation> evals;
   std::map<std::string, std::shared_ptr<const World>> worlds;
   std::map<std::string, std::vector<std::array<double, 4>>> outlines;
+  // A shard that `evaluate merge` joined is counted in the merged evaluation, not again on its own.
+  std::set<int64_t> merged_shards;
+  for (const auto& row : registry.query("SELECT i.input_run_id FROM run_inputs i JOIN runs m ON m.id = i.run_id "
+                                        "JOIN runs s ON s.id = i.input_run_id WHERE m.stage = 'evaluate' AND s.stage = 'evaluate'")) {
+    merged_shards.insert(std::stoll(row.at(0)));
+  }
   for (const auto& [key, run] : newest) {
-    if (key.first != "evaluate") continue;
+    if (key.first != "evaluate" || merged_shards.count(run->rec.id)) continue;
     Evaluation e;
     e.run = run;
     for (const ArtifactRecord& a : registry.artifacts(run->rec.id)) {

@@ -67,3 +67,11 @@ add_test(NAME evaluate_tests COMMAND evaluate_tests)
 # The smoke pipeline took 157 s on one machine and about 2.5 times that on a slower one (2026-12-15).
 math(EXPR DCUPRL_PIPELINE_TEST_TIMEOUT "${DCUPRL_LEARNING_TEST_TIMEOUT} * 2")
 set_tests_properties(evaluate_tests PROPERTIES TIMEOUT ${DCUPRL_PIPELINE_TEST_TIMEOUT} RESOURCE_LOCK torch_cores)
+
+# The workflow engine: bad configuration; parallel vs serial with a killed job, and (as root) a local Slurm cluster.
+foreach(workflow_case bad-config parallel-resume)
+  add_test(NAME workflow_${workflow_case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/workflow/workflow_test.sh ${CMAKE_BINARY_DIR}/bin ${workflow_case})
+  set_tests_properties(workflow_${workflow_case} PROPERTIES TIMEOUT ${DCUPRL_PIPELINE_TEST_TIMEOUT}
+                       RESOURCE_LOCK torch_cores ENVIRONMENT "TMPDIR=${CMAKE_BINARY_DIR}/test_tmp")
+endforeach()

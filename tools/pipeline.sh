@@ -1,128 +1,53 @@
 #!/usr/bin/env bash
-# The main job: the whole pipeline on the shipped worlds. Idempotent and resumable: rerunning it after an
-# interrupt continues where it stopped; rerunning it after it finished only checks the outputs (and writes
-# the report again).
-#   tools/pipeline.sh [quick|compare|paper|smoke]   (default quick; outputs in runs/<profile>/)
+# The main job: the whole pipeline on the shipped worlds, run by the Snakemake workflow in workflow/Snakefile
+# on all local cores. Idempotent and resumable: rerunning it after an interrupt continues where it stopped
+# (every job resumes from its blocks or checkpoints); rerunning it after it finished only writes the report again.
+#   tools/pipeline.sh [quick|compare|paper|smoke] [snakemake options...]   (default quick; outputs in runs/<profile>/)
+# e.g. tools/pipeline.sh paper --slurm --jobs 24 (a Slurm cluster, README), tools/pipeline.sh quick -n (dry run).
 # Stages: collect (stage1 random-flight sequences, procedural pretraining worlds, a held-out stage1 set) ->
-# depth_train pretrain -> finetune -> eval -> rl_train (the profile's methods and worlds, below) -> evaluate
-# run (each agent and the random/circle/stationary baselines on its world) -> evaluate report.
-# Environment: DCUPRL_SEEDS (training seeds; default "1", paper "1 2 3"; agents of seeds after the first get
-# a _seed<N> suffix), DCUPRL_EVAL_SEED (default 7), DCUPRL_RUNS_DIR (default runs), DCUPRL_BIN_DIR (use these
-# binaries: no setup, no build; the tests use it).
+# depth_train pretrain -> finetune -> eval -> rl_train (one job per agent) -> evaluate run (each agent and the
+# random/circle/stationary baselines on its world, DCUPRL_EVAL_SHARDS shards each) -> evaluate report.
+# Environment: DCUPRL_SEEDS (training seeds; default "1", paper and compare "1 2 3"; agents of seeds after the
+# first get a _seed<N> suffix), DCUPRL_EVAL_SEED (default 7), DCUPRL_RUNS_DIR (default runs), DCUPRL_CORES
+# (default nproc), DCUPRL_JOB_THREADS (each job's --threads, default 2; results are bit-identical for a given
+# value whatever the cores and the order of jobs), DCUPRL_EVAL_SHARDS (default 1), DCUPRL_DEVICE (cpu|cuda),
+# DCUPRL_BIN_DIR (use these binaries: no setup, no build; the tests use it).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
-profile=${1:-quick}
-config=assets/configs/$profile.yaml
-[ -f "$config" ] || { echo "pipeline.sh: no profile '$profile' ($config missing)" >&2; exit 2; }
+profile=quick
+if [ $# -gt 0 ] && [ "${1#-}" = "$1" ]; then profile=$1; shift; fi
 runs=${DCUPRL_RUNS_DIR:-runs}
 out=$runs/$profile
-registry=$runs/registry.sqlite
-case "$profile" in paper|compare) seeds=(${DCUPRL_SEEDS:-1 2 3}) ;; *) seeds=(${DCUPRL_SEEDS:-1}) ;; esac
-seed=${seeds[0]}  # data and depth network
-agent_name() { [ "$2" = "$seed" ] && echo "$1" || echo "$1_seed$2"; }  # agent_name METHOD SEED
-eval_seed=${DCUPRL_EVAL_SEED:-7}
-# What each profile trains: quick only Depth-CUPRL on stage1, on the network's depth and on ground truth
-# (what fits 45 minutes on 2 cores while it learns); compare and paper the four methods on both worlds, plus
-# Depth-CUPRL on ground-truth depth (the upper bound, agent depth_cuprl_groundtruth); smoke all of that, as
-# a check of every stage.
-case "$profile" in
-  quick) worlds=(stage1); methods=(depth_cuprl); groundtruth_bound=yes ;;
-  smoke) worlds=(stage1 stage2); methods=(depth_cuprl curl_depth curl_rgb sac_cnn_prio); groundtruth_bound=yes ;;
-  *)     worlds=(stage1 stage2); methods=(depth_cuprl curl_depth curl_rgb sac_cnn_prio); groundtruth_bound=yes ;;
-esac
-agents=("${methods[@]}")
-[ "$groundtruth_bound" = yes ] && agents+=(depth_cuprl_groundtruth)
-baselines=(random circle stationary)
 
 if [ -n "${DCUPRL_BIN_DIR:-}" ]; then
   bin=$DCUPRL_BIN_DIR
 else
-  tools/setup.sh
+  tools/setup.sh >&2
   bin=$(tools/build.sh)
 fi
-mkdir -p "$out"
-started=$(date -u +%Y-%m-%dT%H:%M:%SZ)
-timings=$out/timings.csv
-echo "stage,seconds" > "$timings.partial"
-stage_start=$SECONDS
-stage_done() {  # stage_done NAME: the wall time since the previous stage ended
-  echo "$1,$((SECONDS - stage_start))" >> "$timings.partial"
-  stage_start=$SECONDS
-}
-
-case "$profile" in
-  smoke) pre_worlds=procedural:100:2; pre_n=2; pre_len=12; held_n=1; held_len=12 ;;
-  quick|compare) pre_worlds=procedural:100:16; pre_n=32; pre_len=100; held_n=8; held_len=100 ;;
-  *)     pre_worlds=procedural:100:200; pre_n=400; pre_len=500; held_n=50; held_len=500 ;;
+config=(profile="$profile" runs="$runs" bin="$bin" threads="${DCUPRL_JOB_THREADS:-2}"
+        eval_seed="${DCUPRL_EVAL_SEED:-7}" eval_shards="${DCUPRL_EVAL_SHARDS:-1}" device="${DCUPRL_DEVICE:-cpu}"
+        started="$(date -u +%Y-%m-%dT%H:%M:%SZ)")
+[ -n "${DCUPRL_SEEDS:-}" ] && config+=(seeds="$DCUPRL_SEEDS")
+# A workflow killed outright (not with Ctrl-C) leaves its lock; with no workflow of this folder running, it is stale.
+if ! pgrep -f "snakemake.*--directory $root( |$)" >/dev/null; then
+  snakemake -s workflow/Snakefile --directory "$root" --unlock --config "${config[@]}" >/dev/null 2>&1 || true
+fi
+# Run locally, jobs side by side only as far as memory (90 % of this machine's) and GPUs allow; on a cluster
+# the scheduler places them.
+local_limits=()
+case " $* " in
+  *" --slurm "*) ;;
+  *) local_limits=(--resources mem_mb="$(awk '/MemTotal/ {printf "%d", $2 / 1024 * 0.9}' /proc/meminfo)"
+                   gpu="$(nvidia-smi -L 2>/dev/null | grep -c '^GPU' || true)") ;;
 esac
-common=(--config "$config" --registry "$registry")
-
-echo "== collect: stage1 random-flight sequences ($profile profile) =="
-"$bin/collect" "${common[@]}" --world stage1 --seed "$seed" --out "$out/sequences.h5" --resume
-"$bin/dataset_inspect" "$out/sequences.h5" --full
-"$bin/dataset_inspect" "$out/sequences.h5" --motion --stride 4  # learnable by self-supervised depth? (README)
-echo "== collect: pretraining set over $pre_worlds, held-out stage1 set =="
-"$bin/collect" "${common[@]}" --world "$pre_worlds" --seed "$seed" --sequences "$pre_n" --length "$pre_len" \
-  --out "$out/pretrain_sequences.h5" --resume
-"$bin/collect" "${common[@]}" --world stage1 --seed $((seed + 1000)) --sequences "$held_n" --length "$held_len" \
-  --out "$out/heldout_sequences.h5" --resume
-stage_done collect
-
-echo "== depth_train: pretrain on procedural worlds, finetune on stage1 =="
-mkdir -p "$out/depth"
-"$bin/depth_train" pretrain "${common[@]}" --data "$out/pretrain_sequences.h5" --seed "$seed" \
-  --out "$out/depth/pretrain.pt" --resume
-stage_done depth_pretrain
-"$bin/depth_train" finetune "${common[@]}" --data "$out/sequences.h5" --init "$out/depth/pretrain.pt" --seed "$seed" \
-  --out "$out/depth/finetune.pt" --resume
-stage_done depth_finetune
-echo "== depth_train eval: held-out stage1 sequences =="
-"$bin/depth_train" eval "${common[@]}" --model "$out/depth/finetune.pt" --data "$out/heldout_sequences.h5" \
-  --samples "$out/depth/samples.png" | tee "$out/depth/eval.txt"
-stage_done depth_eval
-
-for world in "${worlds[@]}"; do
-  for s in "${seeds[@]}"; do
-    for agent in "${agents[@]}"; do
-      name=$(agent_name "$agent" "$s")
-      method=${agent%_groundtruth}
-      source=model; [ "$agent" != "$method" ] && source=groundtruth
-      echo "== rl_train: $method on $world, seed $s, depth source $source (curl_rgb sees RGB) =="
-      mkdir -p "$out/rl/$world"
-      "$bin/rl_train" "${common[@]}" --method "$method" --world "$world" --depth-model "$out/depth/finetune.pt" \
-        --depth-source "$source" --seed "$s" --out "$out/rl/$world/$name" --resume | tee "$out/rl/$world/$name.txt"
-      stage_done "rl_train $name $world"
-    done
-  done
-done
-
-for world in "${worlds[@]}"; do
-  for s in "${seeds[@]}"; do
-    for agent in "${agents[@]}"; do
-      name=$(agent_name "$agent" "$s")
-      echo "== evaluate: $name on $world =="
-      "$bin/evaluate" run "${common[@]}" --agent "$out/rl/$world/$name" --world "$world" --seed "$eval_seed" \
-        --out "$out/eval/$world/$name" --resume
-      stage_done "evaluate $name $world"
-    done
-  done
-  for policy in "${baselines[@]}"; do
-    echo "== evaluate: baseline $policy on $world =="
-    "$bin/evaluate" run "${common[@]}" --policy "$policy" --world "$world" --seed "$eval_seed" \
-      --out "$out/eval/$world/$policy" --resume
-  done
-  stage_done "evaluate baselines $world"
-done
-
-# One registry row for the pipeline run itself, then the report (which lists it).
-sqlite3 "$registry" "INSERT INTO runs(stage, name, config_json, git_rev, host, started_at, finished_at, status)
-  VALUES('pipeline', '$out', '{\"profile\":\"$profile\",\"run\":{\"seeds\":\"${seeds[*]}\",\"eval_seed\":$eval_seed}}',
-  '$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)', '$(hostname)', '$started', '$(date -u +%Y-%m-%dT%H:%M:%SZ)', 'finished');"
-echo "== evaluate report =="
-"$bin/evaluate" report "${common[@]}" --runs "$out" --out "$out/report"
-stage_done report
-mv "$timings.partial" "$timings"
+# --rerun-incomplete: an interrupted job reruns (and resumes); --rerun-triggers mtime: a job reruns when an
+# input is newer, not when the Snakefile's text changes; the report is written again on every run.
+start=$SECONDS
+snakemake -s workflow/Snakefile --directory "$root" --cores "${DCUPRL_CORES:-$(nproc)}" "${local_limits[@]}" \
+  --rerun-incomplete --rerun-triggers mtime --forcerun report --config "${config[@]}" "$@"
+case " $* " in *" -n "*|*" --dry-run "*|*" --dryrun "*|*" --unlock "*|*" --dag "*) exit 0 ;; esac
 
 echo
 echo "pipeline ($profile) produced:"
@@ -131,7 +56,8 @@ echo "  $out/report/summary.md   the same tables in Markdown"
 echo "  $out/depth/finetune.pt   the depth model (metric scale inside); $out/depth/eval.txt its metrics"
 echo "  $out/rl/<world>/<method>/   agents: checkpoint/ (last), best/, eval.csv (learning curve), episodes.csv"
 echo "  $out/eval/<world>/<policy>/ episodes.h5 (every episode), summary.json"
-echo "  $timings   wall seconds per stage; $registry (sqlite3 $registry 'select id, stage, name, status from runs')"
-echo "Wall time per stage (s):"
-column -t -s, "$timings" 2>/dev/null || cat "$timings"
-echo "Open the report: xdg-open $out/report/index.html"
+echo "  $out/logs/<job>.log   each job's messages; $out/timings.csv wall seconds and peak memory per job"
+echo "  $runs/registry.sqlite (sqlite3 $runs/registry.sqlite 'select id, stage, name, status from runs')"
+echo "Wall time and peak memory per job:"
+column -t -s, "$out/timings.csv" 2>/dev/null || cat "$out/timings.csv"
+echo "The workflow took $((SECONDS - start)) s. Open the report: xdg-open $out/report/index.html"

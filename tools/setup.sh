@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs every Debian package the project needs. Idempotent: packages already present are skipped,
 # so a second run costs a few dpkg queries and no network.
+#   tools/setup.sh           what building, testing and the pipeline need
+#   tools/setup.sh --slurm   also a single-node Slurm cluster's (tools/slurm_local.sh; the Slurm workflow test)
 set -euo pipefail
 
 packages=(
@@ -14,7 +16,14 @@ packages=(
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libspdlog-dev
   libopenblas0-openmp libtcmalloc-minimal4
   clang libclang-rt-14-dev  # the libFuzzer targets of tools/test.sh --sanitize
+  snakemake graphviz procps  # the workflow (tools/pipeline.sh) and its DAG picture
 )
+for arg in "$@"; do
+  case "$arg" in
+    --slurm) packages+=(slurmctld slurmd slurm-client slurmdbd munge mariadb-server) ;;
+    *) echo "tools/setup.sh: unknown option $arg" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

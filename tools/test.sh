@@ -15,7 +15,8 @@ for arg in "$@"; do
   esac
 done
 
-tools/setup.sh
+# As root the Slurm workflow test brings up a single-node cluster: its packages too (a user's test skips it).
+if [ "$(id -u)" -eq 0 ]; then tools/setup.sh --slurm; else tools/setup.sh; fi
 generator=()
 command -v ninja >/dev/null && generator=(-G Ninja)
 if [ "$sanitize" = 1 ]; then

@@ -1,0 +1,176 @@
+#!/usr/bin/env bash
+# The Snakemake workflow (workflow/Snakefile through tools/pipeline.sh) on the smoke profile.
+#   workflow_test.sh BIN_DIR bad-config         a bad profile or config entry fails before any job, naming it
+#   workflow_test.sh BIN_DIR parallel-resume    2 cores, two jobs at a time (each --threads 1), evaluations in 2
+#                                               shards, against a serial run whose rl_train job is killed
+#                                               (SIGKILL) midway and rerun: same outputs, the rerun resumed;
+#                                               then, as root, the same workflow through a single-node Slurm
+#                                               cluster (tools/slurm_local.sh): every job a finished Slurm job
+#                                               in sacct, the outputs equal the local runs'
+set -euo pipefail
+bin=$(cd "$1" && pwd)
+case_name=$2
+root=$(cd "$(dirname "$0")/../.." && pwd)
+mkdir -p "${TMPDIR:-/tmp}"
+scratch=$(mktemp -d "${TMPDIR:-/tmp}/dcuprl_workflow_$case_name.XXXXXX")
+cleanup() {  # a failed case keeps its folder for a look
+  if [ "$failures" -eq 0 ]; then rm -rf "$scratch"; else echo "workflow_test.sh: outputs kept in $scratch" >&2; fi
+}
+trap cleanup EXIT
+failures=0
+
+fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
+expect_in() {  # expect_in FILE TEXT WHAT
+  grep -qF -- "$2" "$1" || fail "$3: '$2' not in the output:"$'\n'"$(tail -n 30 "$1")"
+}
+
+pipeline() {  # pipeline RUNS_DIR LOG [env assignments...] -- [snakemake options...]: the smoke pipeline
+  local runs=$1 log=$2
+  shift 2
+  local envs=()
+  while [ $# -gt 0 ] && [ "$1" != "--" ]; do envs+=("$1"); shift; done
+  [ $# -gt 0 ] && shift
+  env DCUPRL_BIN_DIR="$bin" DCUPRL_RUNS_DIR="$runs" "${envs[@]}" "$root/tools/pipeline.sh" smoke "$@" > "$log" 2>&1
+}
+
+# The outputs that are bit-identical whatever the parallelism: data, depth models, agents' networks and replay,
+# learning curves, every episode's arrays. Not: wall times (eval.csv's last column, summary.json's seconds and
+# rates, the report's timings), registry rows, logs, the paths that episodes.h5's attributes name (the runs
+# folders differ), and LibTorch's optimizer files (*_opt.pt), whose state it keys by the parameters' memory
+# addresses, so their bytes differ from process to process (the networks trained with them are compared).
+fingerprint() {  # fingerprint OUT: one line per deterministic output
+  (cd "$1" && find . -type f \( -name '*.h5' -o -name '*.pt' -o -name 'episodes.csv' -o -name 'state.json' \
+      -o -name 'eval.txt' -o -name 'samples.png' \) -not -name '*_opt.pt' -not -path './report/*' \
+      -not -path './eval/*' | sort | xargs sha256sum)
+  (cd "$1" && for f in $(find rl -name eval.csv | sort); do
+    echo "$f $(sed 's/,[^,]*$//' "$f" | sha256sum)"
+  done)
+  (cd "$1" && for f in $(find eval -name episodes.h5 | sort); do
+    echo "$f $(h5dump -A 0 -m '%.17g' "$f" | tail -n +2 | sha256sum)"
+  done)
+  (cd "$1" && for f in $(find eval -name summary.json | sort); do
+    echo "$f $(python3 -c 'import json, sys; print(json.dumps(json.load(open(sys.argv[1]))["stats"], sort_keys=True))' "$f")"
+  done)
+}
+
+expect_same_outputs() {  # expect_same_outputs OUT_A OUT_B WHAT
+  fingerprint "$1" > "$scratch/a.txt"
+  fingerprint "$2" > "$scratch/b.txt"
+  local n
+  n=$(wc -l < "$scratch/a.txt")
+  [ "$n" -ge 60 ] || fail "$3: only $n outputs fingerprinted"
+  diff "$scratch/a.txt" "$scratch/b.txt" > "$scratch/diff.txt" || fail "$3: outputs differ:"$'\n'"$(head -n 20 "$scratch/diff.txt")"
+}
+
+expect_complete() {  # expect_complete OUT LOG: every stage ran, the report lists the 16 evaluations
+  local out=$1 log=$2
+  for f in sequences.h5 pretrain_sequences.h5 heldout_sequences.h5 sequences_inspect.txt depth/pretrain.pt \
+           depth/finetune.pt depth/eval.txt report/index.html report/summary.md timings.csv; do
+    [ -s "$out/$f" ] || fail "$out/$f missing after the workflow"
+  done
+  local agents evaluations
+  agents=$(find "$out/rl" -maxdepth 2 -name '*.txt' | wc -l)
+  evaluations=$(find "$out/eval" -mindepth 3 -maxdepth 3 -name summary.json | wc -l)
+  [ "$agents" -eq 10 ] || fail "$out: $agents agents trained, expected 10 (5 on each world)"
+  [ "$evaluations" -eq 16 ] || fail "$out: $evaluations evaluations, expected 16"
+  expect_in "$log" "(16 evaluations," "the report"  # shards merged count once
+  expect_in "$log" "pipeline (smoke) produced" "the pipeline's last words"
+}
+
+max_concurrent_jobs() {  # max_concurrent_jobs LOG: most jobs snakemake had running at once
+  awk '/^(local)?rule [a-z_0-9]+:$/ { if ($0 !~ /rule all:/) { n++; if (n > m) m = n } }
+       /^Finished job [0-9]+\./ { n-- } END { print m + 0 }' "$1"
+}
+
+case "$case_name" in
+  bad-config)
+    runs=$scratch/runs
+    if env DCUPRL_BIN_DIR="$bin" DCUPRL_RUNS_DIR="$runs" "$root/tools/pipeline.sh" nosuch > "$scratch/log" 2>&1; then
+      fail "an unknown profile was accepted"
+    fi
+    expect_in "$scratch/log" "workflow config entry 'profile': 'nosuch' is not a profile" "bad profile"
+    for bad in "DCUPRL_SEEDS=1 x|'seeds': 'x' is not an integer" "DCUPRL_SEEDS=2 2|'seeds': '2 2' repeats a seed" \
+               "DCUPRL_EVAL_SHARDS=0|'eval_shards': '0' is not a positive integer" \
+               "DCUPRL_JOB_THREADS=two|'threads': 'two' is not an integer" \
+               "DCUPRL_DEVICE=tpu|'device': 'tpu' is neither cpu nor cuda" \
+               "DCUPRL_BIN_DIR=$scratch|'bin': $scratch/collect is not an executable"; do
+      setting=${bad%%|*} message=${bad#*|}
+      if env DCUPRL_BIN_DIR="$bin" DCUPRL_RUNS_DIR="$runs" "$setting" "$root/tools/pipeline.sh" smoke > "$scratch/log" 2>&1; then
+        fail "$setting was accepted"
+      fi
+      expect_in "$scratch/log" "workflow config entry $message" "$setting"
+    done
+    if snakemake -s "$root/workflow/Snakefile" --directory "$root" -n --config profile=smoke bin="$bin" \
+         runs="$runs" sed=3 > "$scratch/log" 2>&1; then
+      fail "an unknown config entry was accepted"
+    fi
+    expect_in "$scratch/log" "workflow config entry 'sed': unknown" "unknown entry"
+    [ ! -e "$runs" ] || fail "a failed configuration left $runs behind (a job started)"
+    ;;
+
+  parallel-resume)
+    # Two jobs at a time, each evaluation in 2 shards + a merge: the same episodes as one run.
+    pipeline "$scratch/parallel" "$scratch/parallel.log" DCUPRL_CORES=2 DCUPRL_JOB_THREADS=1 DCUPRL_EVAL_SHARDS=2 ||
+      fail "the 2-core workflow failed:"$'\n'"$(tail -n 40 "$scratch/parallel.log")"
+    expect_complete "$scratch/parallel/smoke" "$scratch/parallel.log"
+    concurrent=$(max_concurrent_jobs "$scratch/parallel.log")
+    [ "$concurrent" -ge 2 ] || fail "on 2 cores with 1 thread a job, at most $concurrent job ran at a time"
+
+    # Serially, with the first agent that has written a checkpoint killed outright while it trains.
+    serial=$scratch/serial
+    pipeline "$serial" "$scratch/serial1.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 &
+    workflow=$!
+    killed=""
+    while kill -0 "$workflow" 2>/dev/null && [ -z "$killed" ]; do
+      for pid in $(pgrep -f "/rl_train .*--out $serial/smoke/rl/" || true); do
+        agent=$(tr '\0' '\n' < "/proc/$pid/cmdline" 2>/dev/null | grep -A1 -x -- --out | tail -n 1 || true)
+        if [ -n "$agent" ] && [ -f "$agent/checkpoint/state.json" ]; then
+          kill -KILL "$pid" 2>/dev/null && killed=$agent && break
+        fi
+      done
+      sleep 0.02
+    done
+    if wait "$workflow"; then first_status=0; else first_status=$?; fi
+    [ -n "$killed" ] || fail "no rl_train job was caught between its first checkpoint and its end"
+    [ "$first_status" -ne 0 ] || fail "the workflow succeeded although its rl_train job was killed"
+    [ ! -e "$killed.txt" ] || fail "$killed.txt (the job's output) exists after its job was killed"
+    pipeline "$serial" "$scratch/serial2.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 ||
+      fail "the rerun after the kill failed:"$'\n'"$(tail -n 40 "$scratch/serial2.log")"
+    expect_in "$scratch/serial2.log" "resuming $killed at step" "the rerun of the killed job"
+    expect_complete "$serial/smoke" "$scratch/serial2.log"
+    expect_same_outputs "$scratch/parallel/smoke" "$serial/smoke" "2 jobs at a time vs serial with a kill and a resume"
+    # A finished workflow rerun runs the report only.
+    pipeline "$serial" "$scratch/serial3.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 || fail "the third run failed"
+    ran=$(grep -cE '^(local)?rule [a-z_0-9]+:$' "$scratch/serial3.log" || true)
+    [ "$ran" -eq 2 ] || fail "a rerun of a finished workflow ran $ran rules, expected 2 (report, all)"
+    if [ "$(id -u)" -ne 0 ]; then
+      echo "workflow_test.sh: the Slurm part skipped: the single-node cluster needs root"
+    else
+      export DCUPRL_SLURM_DIR=$scratch/slurm
+      export USER=${USER:-$(id -un)}
+      trap '"$root/tools/slurm_local.sh" stop; cleanup' EXIT
+      eval "$("$root/tools/slurm_local.sh" start)"
+      # Polled every second (Snakemake's default for Slurm is every 33 s, kind to a real cluster's sacct).
+      pipeline "$scratch/slurm_runs" "$scratch/slurm.log" DCUPRL_JOB_THREADS=1 -- --slurm --jobs 4 \
+        --max-status-checks-per-second 1 || fail "the workflow on Slurm failed:"$'\n'"$(tail -n 40 "$scratch/slurm.log")"
+      expect_complete "$scratch/slurm_runs/smoke" "$scratch/slurm.log"
+      # Every job but the local rule `all` went through sbatch and finished there.
+      submitted=$(grep -oE 'submitted with SLURM jobid [0-9]+' "$scratch/slurm.log" | awk '{print $NF}' | sort -u)
+      jobs=$(echo "$submitted" | grep -c . || true)
+      [ "$jobs" -eq 34 ] || fail "$jobs jobs submitted to Slurm, expected 34 (every job but the local rule all)"
+      for id in $submitted; do
+        state=$(sacct -X -n -P -j "$id" --format=State | head -n 1)
+        [ "$state" = COMPLETED ] || fail "Slurm job $id is '$state' in sacct, not COMPLETED"
+      done
+      expect_same_outputs "$scratch/parallel/smoke" "$scratch/slurm_runs/smoke" "Slurm vs local"
+    fi
+    ;;
+
+  *) echo "workflow_test.sh: unknown case $case_name" >&2; exit 2 ;;
+esac
+
+if [ "$failures" -gt 0 ]; then
+  echo "workflow_test.sh $case_name: $failures failure(s)" >&2
+  exit 1
+fi
+echo "workflow_test.sh $case_name: passed"
