@@ -34,21 +34,22 @@ pipeline() {  # pipeline RUNS_DIR LOG [env assignments...] -- [snakemake options
 }
 
 # The outputs that are bit-identical whatever the parallelism: data, depth models, agents' networks and replay,
-# learning curves, every episode's arrays. Not: wall times (eval.csv's last column, summary.json's seconds and
-# rates, the report's timings), registry rows, logs, the paths that episodes.h5's attributes name (the runs
-# folders differ), and LibTorch's optimizer files (*_opt.pt), whose state it keys by the parameters' memory
-# addresses, so their bytes differ from process to process (the networks trained with them are compared).
+# learning curves, every episode (HDF5 files by their arrays). Not: wall times (eval.csv's last column,
+# summary.json's seconds and rates, the report's timings), registry rows, logs, the HDF5 attributes that name
+# paths and the build (the runs folders differ; `created_by` says -dirty once the checkout is edited), the
+# evaluation shards (their merge is compared), and LibTorch's optimizer files (*_opt.pt), whose state it keys
+# by the parameters' memory addresses, so their bytes differ from process to process (the networks trained
+# with them are compared).
 fingerprint() {  # fingerprint OUT: one line per deterministic output
-  (cd "$1" && find . -type f \( -name '*.h5' -o -name '*.pt' -o -name 'episodes.csv' -o -name 'state.json' \
-      -o -name 'eval.txt' -o -name 'samples.png' \) -not -name '*_opt.pt' -not -path './report/*' \
-      -not -path './eval/*' | sort | xargs sha256sum)
+  (cd "$1" && find . -type f \( -name '*.pt' -o -name 'episodes.csv' -o -name 'state.json' -o -name 'eval.txt' \
+      -o -name 'samples.png' \) -not -name '*_opt.pt' -not -path './report/*' -not -path './eval/*' | sort | xargs sha256sum)
+  (cd "$1" && for f in $(find . -name '*.h5' -not -path '*.shards/*' | sort); do
+    echo "$f $(h5dump -A 0 -m '%.17g' "$f" | tail -n +2 | sha256sum)"
+  done)
   (cd "$1" && for f in $(find rl -name eval.csv | sort); do
     echo "$f $(sed 's/,[^,]*$//' "$f" | sha256sum)"
   done)
-  (cd "$1" && for f in $(find eval -name episodes.h5 | sort); do
-    echo "$f $(h5dump -A 0 -m '%.17g' "$f" | tail -n +2 | sha256sum)"
-  done)
-  (cd "$1" && for f in $(find eval -name summary.json | sort); do
+  (cd "$1" && for f in $(find eval -name summary.json -not -path '*.shards/*' | sort); do
     echo "$f $(python3 -c 'import json, sys; print(json.dumps(json.load(open(sys.argv[1]))["stats"], sort_keys=True))' "$f")"
   done)
 }
@@ -73,7 +74,7 @@ expect_complete() {  # expect_complete OUT LOG: every stage ran, the report list
   evaluations=$(find "$out/eval" -mindepth 3 -maxdepth 3 -name summary.json | wc -l)
   [ "$agents" -eq 10 ] || fail "$out: $agents agents trained, expected 10 (5 on each world)"
   [ "$evaluations" -eq 16 ] || fail "$out: $evaluations evaluations, expected 16"
-  expect_in "$log" "(16 evaluations," "the report"  # shards merged count once
+  expect_in "$out/logs/report.log" "(16 evaluations," "the report"  # shards merged count once
   expect_in "$log" "pipeline (smoke) produced" "the pipeline's last words"
 }
 
