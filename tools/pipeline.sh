@@ -47,7 +47,7 @@ esac
 start=$SECONDS
 snakemake -s workflow/Snakefile --directory "$root" --cores "${DCUPRL_CORES:-$(nproc)}" "${local_limits[@]}" \
   --rerun-incomplete --rerun-triggers mtime --forcerun report --config "${config[@]}" "$@"
-case " $* " in *" -n "*|*" --dry-run "*|*" --dryrun "*|*" --unlock "*|*" --dag "*) exit 0 ;; esac
+case " $* " in *" -n "*|*" --dry-run "*|*" --dryrun "*|*" --unlock "*|*" --dag "*|*" --rulegraph "*) exit 0 ;; esac
 
 echo
 echo "pipeline ($profile) produced:"
