@@ -55,6 +55,8 @@ struct Run {
     if (!r.contains(key)) return "";
     return r[key].is_string() ? r[key].get<std::string>() : r[key].dump();
   }
+  // An rl_train run's agent_label: its method, marked where it trained on ground-truth depth.
+  std::string training_label() const { return agent_label(field("method"), field("depth_source") == "groundtruth"); }
 };
 
 struct Evaluation {
@@ -294,7 +296,7 @@ ReportResult write_report(const ReportRequest& req) {
   for (const auto& [key, run] : newest) {
     if (key.first != "rl_train") continue;
     training[run->field("world")].push_back(run);
-    seeds[agent_label(run->field("method"), run->field("depth_source") == "groundtruth") + "@" + run->field("world")].insert(run->field("seed"));
+    seeds[run->training_label() + "@" + run->field("world")].insert(run->field("seed"));
   }
   std::vector<std::pair<std::string, std::string>> curve_files;  // world, svg
   for (auto& [world, list] : training) {
@@ -303,8 +305,7 @@ ReportResult write_report(const ReportRequest& req) {
     std::string csv = "method,seed,series,step,value\n";
     for (size_t k = 0; k < list.size(); ++k) {
       const Run* r = list[k];
-      const std::string id = std::to_string(r->rec.id),
-                        method = agent_label(r->field("method"), r->field("depth_source") == "groundtruth");
+      const std::string id = std::to_string(r->rec.id), method = r->training_label();
       PlotSeries train{method + " train", kColors[k % 8], {}, {}, false, false};
       PlotSeries eval{method + " eval", kColors[k % 8], {}, {}, true, true};
       std::vector<double> returns;
