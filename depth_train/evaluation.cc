@@ -14,6 +14,7 @@
 #include "core/registry.h"
 #include "collect/observation.h"
 #include "depth_train/depth_model.h"
+#include "depth_train/depth_sample_image.h"
 #include "depth_train/frame_store.h"
 
 namespace fs = std::filesystem;
@@ -21,13 +22,6 @@ namespace fs = std::filesystem;
 namespace dcuprl {
 
 namespace {
-
-cv::Mat colorize(const float* depth, int w, int h) {
-  cv::Mat d(h, w, CV_32F, const_cast<float*>(depth)), d8, color;
-  d.convertTo(d8, CV_8U, -255.0 / 10.0, 255.0);  // near bright, 10 m and beyond dark
-  cv::applyColorMap(d8, color, cv::COLORMAP_INFERNO);
-  return color;
-}
 
 size_t frame_pixels(const StoredSequence& s) { return static_cast<size_t>(s.width) * static_cast<size_t>(s.height); }
 
@@ -103,9 +97,7 @@ EvalSummary run_eval(const EvalRequest& req) {
         obs_error += e / static_cast<double>(obs_gt.size());
         ++summary.frames;
         if (!req.samples_png.empty() && sample_rows.size() < 4 && frames[start + k] % 20 == 0) {
-          cv::Mat rgb_mat(H, W, CV_8UC3, rgb.data() + k * pixels * 3), bgr, row;
-          cv::cvtColor(rgb_mat, bgr, cv::COLOR_RGB2BGR);
-          cv::hconcat(std::vector<cv::Mat>{bgr, colorize(gt.data(), W, H), colorize(p, W, H)}, row);
+          const cv::Mat row = depth_sample_row(rgb.data() + k * pixels * 3, gt.data(), p, W, H);
           // One sheet: rows of one frame size (a store may mix sizes).
           if (sample_rows.empty() || sample_rows.front().size() == row.size()) sample_rows.push_back(row);
         }

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "core/atomic_file.h"
 #include "core/config.h"
@@ -19,8 +20,10 @@
 #include "core/sha256.h"
 #include "core/signals.h"
 #include "core/step_csv.h"
+#include "core/tensorboard_events.h"
 #include "core/threads.h"
 #include "depth_train/depth_metrics.h"
+#include "depth_train/depth_sample_image.h"
 #include "depth_train/losses.h"
 #include "depth_train/model_file.h"
 #include "depth_train/network_input.h"
@@ -123,6 +126,72 @@ double calibrate(const SnippetDataset& data, DispResNet& disp, int max_frames, c
   return calibrate_metric_scale(gt, pred, data.stores().front()->far_m());
 }
 
+// depth/pretrain.pt -> depth/tensorboard/pretrain/ (TensorBoard shows each folder as a run).
+std::string tensorboard_dir(const std::string& out) {
+  const fs::path p(out);
+  return (p.parent_path() / "tensorboard" / p.stem()).string();
+}
+
+struct SampleFrame {
+  int width = 0, height = 0;
+  double far_m = 100;
+  std::vector<uint8_t> rgb;
+  std::vector<float> depth;
+};
+
+// The same frames at every checkpoint: evenly over the first sequence with ground truth.
+std::vector<SampleFrame> sample_frames(const SnippetDataset& data, int count) {
+  for (const auto& store : data.stores()) {
+    for (size_t i = 0; i < store->sequences().size(); ++i) {
+      const StoredSequence& seq = store->sequences()[i];
+      if (!seq.has_depth || seq.frames < 1) continue;
+      std::vector<SampleFrame> out;
+      for (int k = 0; k < count; ++k) {
+        SampleFrame f;
+        f.width = static_cast<int>(seq.width);
+        f.height = static_cast<int>(seq.height);
+        f.far_m = store->far_m();
+        f.rgb.resize(static_cast<size_t>(f.width * f.height * 3));
+        f.depth.resize(static_cast<size_t>(f.width * f.height));
+        const int64_t t = seq.frames * k / count;
+        store->read_rgb(i, t, f.rgb.data());
+        store->read_depth(i, t, f.depth.data());
+        out.push_back(std::move(f));
+      }
+      return out;
+    }
+  }
+  return {};
+}
+
+// Rows RGB | ground truth | prediction, the prediction median-scaled to the ground truth (training has no
+// metric scale yet). Evaluation mode for the forward pass only: no statistics change, no random numbers drawn.
+void log_sample_image(EventWriter& events, int64_t step, const std::vector<SampleFrame>& samples, DispResNet& disp,
+                      const TrainSettings& s, const torch::Device& device) {
+  std::vector<cv::Mat> rows;
+  {
+    torch::NoGradGuard no_grad;
+    disp->eval();
+    for (const SampleFrame& f : samples) {
+      const torch::Tensor x =
+          torch::from_blob(const_cast<uint8_t*>(f.rgb.data()), {1, f.height, f.width, 3}, torch::kByte).permute({0, 3, 1, 2});
+      const torch::Tensor d = (1.0 / frame_disparity(disp, x.to(device), s.height, s.width)).to(torch::kCPU).contiguous();
+      std::vector<float> pred(d.data_ptr<float>(), d.data_ptr<float>() + f.depth.size());
+      const double ratio = calibrate_metric_scale({f.depth}, {pred}, f.far_m);
+      for (float& v : pred) v = static_cast<float>(v * ratio);
+      if (!rows.empty() && rows.front().size() != cv::Size(3 * f.width, f.height)) continue;
+      rows.push_back(depth_sample_row(f.rgb.data(), f.depth.data(), pred.data(), f.width, f.height));
+    }
+    disp->train();
+  }
+  cv::Mat sheet;
+  cv::vconcat(rows, sheet);
+  std::vector<uint8_t> png;
+  cv::imencode(".png", sheet, png);
+  events.image(step, "samples/rgb_groundtruth_prediction", png, sheet.rows, sheet.cols, 3);
+  events.flush();
+}
+
 // The checkpoint is a set (networks, Adam, iteration), replaced as one (core/atomic_file.h).
 void save_checkpoint(const fs::path& dir, Networks& nets, torch::optim::Adam& adam, int64_t iteration) {
   write_directory(dir.string(), [&](const std::string& partial_dir) {
@@ -198,12 +267,18 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   registry.set_metric(run_id, 0, "snippets_dropped_rotation", static_cast<double>(data.dropped_rotation()));
   // Metrics CSV beside the checkpoint; rows after the checkpoint of a resumed run are dropped.
   const fs::path csv_path = req.out + ".metrics.csv";
+  const std::vector<std::string> columns = {"total", "photometric", "smoothness", "geometry", "iterations_per_s", "supervision", "pose"};
+  std::string header = "iteration";
+  for (const auto& c : columns) header += "," + c;
   std::ofstream csv;
+  std::unique_ptr<EventWriter> events;
   registry.guard_run(run_id, [&] {
-    keep_csv_rows_through(csv_path.string(), "iteration,total,photometric,smoothness,geometry,iterations_per_s,supervision,pose", start);
+    keep_csv_rows_through(csv_path.string(), header, start);
     csv.open(csv_path, std::ios::app);
     if (!csv) throw RunError(csv_path.string() + ": cannot write (read-only folder?)");
+    events = std::make_unique<EventWriter>(tensorboard_dir(req.out), start);
   });
+  const std::vector<SampleFrame> samples = sample_frames(data, 2);
 
   LossWeights weights;
   weights.photometric = s.photometric_weight;
@@ -261,10 +336,17 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
       const int64_t done = it + 1;
       progress.advance(1);
       if (done % s.log_every == 0 || done == s.iterations) {
-        const double rate = progress.rate_per_s();
-        csv << done << "," << total << "," << loss.photometric.item<double>() << "," << loss.smoothness.item<double>()
-            << "," << loss.geometry.item<double>() << "," << rate << "," << loss.supervision.item<double>() << "," << loss.pose.item<double>() << "\n";
+        const double values[] = {total, loss.photometric.item<double>(), loss.smoothness.item<double>(), loss.geometry.item<double>(),
+                                 progress.rate_per_s(), loss.supervision.item<double>(), loss.pose.item<double>()};
+        csv << done;
+        for (size_t c = 0; c < columns.size(); ++c) {
+          csv << "," << values[c];
+          events->scalar(done, "metrics/" + columns[c], values[c]);
+        }
+        csv << "\n";
         csv.flush();
+        events->flush();
+        const double rate = values[4];
         registry.add_metric(run_id, done, "loss_total", total);
         registry.add_metric(run_id, done, "loss_photometric", loss.photometric.item<double>());
         registry.add_metric(run_id, done, "loss_smoothness", loss.smoothness.item<double>());
@@ -272,6 +354,9 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
         registry.add_metric(run_id, done, "iterations_per_s", rate);
         if (weights.supervision > 0) registry.add_metric(run_id, done, "loss_supervision", loss.supervision.item<double>());
         if (weights.pose_supervision > 0 && weights.warmup_trains_pose) registry.add_metric(run_id, done, "loss_pose", loss.pose.item<double>());
+      }
+      if (done % s.checkpoint_every == 0 && !samples.empty()) {
+        log_sample_image(*events, done, samples, nets.disp, s, device);
       }
       if (done % s.checkpoint_every == 0 || stop_requested()) save_checkpoint(ckpt, nets, adam, done);
       throw_if_stop_requested("depth training");

@@ -1,5 +1,5 @@
-add_library(dcuprl_eval episodes_file.cc eval_policy.cc evaluator.cc report.cc statistics.cc svg_plot.cc world_outline.cc)
-target_link_libraries(dcuprl_eval PUBLIC dcuprl_agent)
+add_library(dcuprl_eval episode_video.cc episodes_file.cc eval_policy.cc evaluator.cc report.cc statistics.cc svg_plot.cc world_outline.cc)
+target_link_libraries(dcuprl_eval PUBLIC dcuprl_agent PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
 
 add_executable(evaluate main_evaluate.cc)
 target_link_libraries(evaluate PRIVATE dcuprl_eval opencv_core)

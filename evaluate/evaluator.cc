@@ -141,6 +141,8 @@ void record_results(Registry& registry, int64_t run_id, const EvaluationSummary&
   }
 }
 
+std::string replay_path(const fs::path& out, int64_t episode) { return (out / ("episode_" + std::to_string(episode) + ".h5")).string(); }
+
 }  // namespace
 
 EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRequest& req, const std::string& config_json) {
@@ -237,14 +239,31 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
   const auto t0 = std::chrono::steady_clock::now();
   auto seconds_since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
 
-  if (req.episode >= 0) {  // one episode alone, frames included: the replay of an episode of a large evaluation
+  // One episode alone, frames included, to <out>/episode_K.h5: the replay of an episode of a large evaluation.
+  auto replay_with_frames = [&](int64_t k) {
     std::vector<EpisodeRecord> records;
     EpisodeRunOptions opt = base_options;
     opt.record_frames = {true};
-    opt.on_done = [&](size_t, const EpisodeOutcome& o, EpisodeTrace& trace) { records.push_back(to_record(req.episode, o, trace)); };
-    run({evaluation_episode_seed(req.seed, req.episode)}, opt);
-    const std::string path = (out / ("episode_" + std::to_string(req.episode) + ".h5")).string();
-    write_episodes(path, h, records);
+    opt.on_done = [&](size_t, const EpisodeOutcome& o, EpisodeTrace& trace) { records.push_back(to_record(k, o, trace)); };
+    run({evaluation_episode_seed(req.seed, k)}, opt);
+    write_episodes(replay_path(out, k), h, records);
+    return records;
+  };
+  // The report shows the first crash beside the first episodes; when those were stored without frames, its
+  // replay keeps them (one more episode, not frames of every episode in flight).
+  auto replay_first_crash = [&](const std::vector<EpisodeRecord>& records) {
+    int64_t first = -1;
+    for (const auto& r : records) {
+      if (r.outcome.crashed && (first < 0 || r.episode < first)) first = r.episode;
+    }
+    if (!policy->observes() || s.frames_episodes <= 0 || first < s.frames_episodes || fs::exists(replay_path(out, first))) return;
+    spdlog::info("replaying the first crash, episode {}, with frames", first);
+    replay_with_frames(first);
+  };
+
+  if (req.episode >= 0) {
+    const std::vector<EpisodeRecord> records = replay_with_frames(req.episode);
+    const std::string path = replay_path(out, req.episode);
     summary.stats = summarize(outcomes_of(records), h.dt_s);
     summary.first_episode = req.episode;
     summary.end_episode = req.episode + 1;
@@ -290,6 +309,7 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
       const auto recorded = registry.query("SELECT count(*) FROM metrics WHERE run_id=" + std::to_string(run_id) +
                                            " AND key='success_rate';");
       record_results(registry, run_id, summary, out, recorded.empty() || recorded[0][0] == "0");
+      replay_first_crash(done_records);
       fs::remove_all(blocks_dir);
     });
     return summary;
@@ -360,6 +380,7 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
     summary.steps_per_s = static_cast<double>(steps_run) / std::max(1e-9, summary.seconds);
     write_summary(out, summary, h);
     record_results(registry, run_id, summary, out);
+    replay_first_crash(all);
     fs::remove_all(blocks_dir);
   });
   return summary;
@@ -384,6 +405,16 @@ EvaluationSummary merge_evaluations(const std::vector<std::string>& shard_dirs, 
   const EpisodesHeader& h = reader.header();
   std::vector<EpisodeRecord> records;
   for (int64_t k : reader.episode_indices()) records.push_back(reader.read(k, false));
+  // The evaluation's first crash is the first crash of the shard that holds it, which replayed it with
+  // frames where its own first episodes had none: that replay belongs to the merged evaluation too.
+  for (const auto& r : records) {
+    if (!r.outcome.crashed) continue;
+    for (const std::string& d : shard_dirs) {
+      const std::string replay = replay_path(d, r.episode);
+      if (fs::exists(replay)) fs::copy_file(replay, replay_path(dir, r.episode), fs::copy_options::overwrite_existing);
+    }
+    break;
+  }
   EvaluationSummary summary;
   summary.out = out;
   summary.policy = h.policy;

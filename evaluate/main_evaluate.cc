@@ -3,6 +3,7 @@
 #include <ATen/Parallel.h>
 
 #include <cstdio>
+#include <filesystem>
 
 #include <opencv2/core.hpp>
 
@@ -10,6 +11,7 @@
 #include "core/cli.h"
 #include "core/error.h"
 #include "core/threads.h"
+#include "evaluate/episode_video.h"
 #include "evaluate/evaluator.h"
 #include "evaluate/report.h"
 
@@ -45,11 +47,25 @@ int main(int argc, char** argv) {
   merge->add_option("shards", shards, "shard output folders")->required();
   merge->add_option("--out", merge_out, "merged output folder")->required();
 
+  EpisodeRenderRequest render;
+  CLI::App* render_cmd = app.add_subcommand("render", "an episode of a stored evaluation as an MP4 (or a PNG strip): camera, "
+                                            "observation, top-down map; no simulation");
+  render_cmd->add_option("episodes", render.episodes, "episodes.h5 (or episode_K.h5), or the evaluation folder holding it")->required();
+  render_cmd->add_option("--episode", render.select, "global episode index (repeatable; default: the first success and the first crash)");
+  render_cmd->add_option("--out", render.out_dir, "output folder (default: <evaluation folder>/videos)");
+  render_cmd->add_option("--format", render.format, "mp4 (H.264 where the encoder exists, else MPEG-4) | png (a strip of frames)")
+      ->capture_default_str();
+  render_cmd->add_option("--speed", render.speed, "playback speed over real time (1 frame a decision: 5 a second, 1.25 at action repeat 4)")
+      ->capture_default_str();
+  render_cmd->add_option("--strip-frames", render.strip_frames, "png: frames in the strip, evenly spaced")->capture_default_str();
+
   ReportRequest report;
   CLI::App* report_cmd = app.add_subcommand("report", "report/index.html and summary.md of a runs folder");
   report_cmd->add_option("--runs", report.runs_dir, "runs folder, e.g. runs/quick")->required();
   report_cmd->add_option("--out", report.out, "report folder, e.g. runs/quick/report")->required();
   report_cmd->add_option("--map-episodes", report.map_episodes, "trajectories per map")->capture_default_str()->check(CLI::NonNegativeNumber);
+  bool no_videos = false;
+  report_cmd->add_flag("--no-videos", no_videos, "skip the videos of each evaluation's first success and first crash");
 
   return run_cli(app, argc, argv, [&] {
     Config config = load_config(common);
@@ -73,11 +89,22 @@ int main(int argc, char** argv) {
       req.registry_path = common.registry_path;
       const EvaluationSummary s = run_evaluation(settings, req, config.resolved_json());
       std::printf("%s: %s", s.out.c_str(), format_evaluation_summary(s).c_str());
+    } else if (*render_cmd) {
+      if (render.out_dir.empty()) {
+        const std::filesystem::path in = render.episodes;
+        render.out_dir = ((std::filesystem::is_directory(in) ? in : in.parent_path()) / "videos").string();
+      }
+      for (const RenderedEpisode& e : render_episodes(render)) {
+        std::printf("episode %lld (%s): %s, %d frames %dx%d at %.3g frames/s, %s%s; still %s\n", static_cast<long long>(e.episode),
+                    e.role.c_str(), e.path.c_str(), e.frames, e.width, e.height, e.fps, e.codec.c_str(),
+                    e.camera ? "" : ", map only (no frames stored)", e.poster.c_str());
+      }
     } else if (*merge) {
       const EvaluationSummary s = merge_evaluations(shards, merge_out, common.registry_path);
       std::printf("%s: %s", s.out.c_str(), format_evaluation_summary(s).c_str());
     } else {
       report.registry_path = common.registry_path;
+      report.videos = !no_videos;
       const ReportResult r = write_report(report);
       std::printf("report: %s (%d evaluations, %zu files)\n        %s\n", r.index_html.c_str(), r.evaluations, r.files.size(),
                   r.summary_md.c_str());

@@ -19,6 +19,7 @@
 #include "evaluate/episodes_file.h"
 #include "evaluate/statistics.h"
 #include "evaluate/svg_plot.h"
+#include "evaluate/episode_video.h"
 #include "evaluate/world_outline.h"
 
 namespace fs = std::filesystem;
@@ -67,6 +68,7 @@ struct Evaluation {
   std::vector<EpisodeRecord> records;
   EvalStats stats;
   std::string map_svg;
+  std::vector<RenderedEpisode> videos;  // paths relative to the report folder
 };
 
 std::string fmt(const char* f, double v) {
@@ -129,7 +131,7 @@ struct Table {
   std::vector<std::vector<std::string>> rows;
   std::string html() const {
     std::ostringstream o;
-    o << "<table>\n<tr>";
+    o << "<div class=\"scroll\"><table>\n<tr>";
     for (const auto& h : header) o << "<th>" << xml_escape(h) << "</th>";
     o << "</tr>\n";
     for (const auto& r : rows) {
@@ -137,7 +139,7 @@ struct Table {
       for (const auto& c : r) o << "<td>" << xml_escape(c) << "</td>";
       o << "</tr>\n";
     }
-    o << "</table>\n";
+    o << "</table></div>\n";  // a wide table scrolls on its own, not the page
     return o.str();
   }
   std::string markdown() const {
@@ -288,6 +290,26 @@ ReportResult write_report(const ReportRequest& req) {
     e.map_svg = base + ".svg";
     write_text(out / e.map_svg, map_svg(fig), result);
     write_text(out / (base + "_crashes.csv"), crash_csv, result);
+  }
+
+  // Videos of the first success and the first crash of each evaluation (the map alone where no frames were kept).
+  for (Evaluation& e : evals) {
+    if (!req.videos || e.records.empty()) continue;
+    EpisodeRenderRequest r;
+    r.episodes = e.episodes_path;
+    const std::string folder = "videos/" + safe_name(e.world) + "_" + safe_name(e.label);
+    r.out_dir = (out / folder).string();
+    try {
+      for (RenderedEpisode v : render_episodes(r)) {
+        v.path = folder + "/" + fs::path(v.path).filename().string();
+        v.poster = folder + "/" + fs::path(v.poster).filename().string();
+        result.files.push_back((out / v.path).string());
+        result.files.push_back((out / v.poster).string());
+        e.videos.push_back(std::move(v));
+      }
+    } catch (const std::exception& ex) {
+      result.problems.push_back(e.episodes_path + ": no videos: " + ex.what());
+    }
   }
 
   // Learning curves per world: moving average of the training return, periodic evaluation return.
@@ -456,7 +478,10 @@ ReportResult write_report(const ReportRequest& req) {
     << xml_escape(title) << "</title>\n<style>body{font-family:sans-serif;max-width:1200px;margin:1em auto;padding:0 1em}"
     << "table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #ccc;padding:3px 7px;font-size:13px}"
     << "th{background:#f0f0f0}.problem{background:#fde2e2;border:1px solid #d62728;padding:0.5em 1em}"
-    << "img{max-width:100%;border:1px solid #ddd;margin:4px}pre{font-size:11px;background:#f7f7f7;overflow-x:auto}</style>\n"
+    << "img{max-width:100%;border:1px solid #ddd;margin:4px}pre{font-size:11px;background:#f7f7f7;overflow-x:auto}"
+    << ".scroll{overflow-x:auto;max-width:100%}"
+    << "figure.video{display:inline-block;vertical-align:top;margin:4px 8px 12px 0;max-width:420px;font-size:12px}"
+    << "figure.video img{width:416px;margin:0}</style>\n"
     << "</head>\n<body>\n<h1>" << xml_escape(title) << "</h1>\n<p>" << xml_escape(scale.str()) << "</p>\n<p>Written "
     << xml_escape(utc_timestamp()) << " by evaluate " << xml_escape(git_revision()) << " from " << xml_escape(req.registry_path)
     << " and the episode files it names. Success: the step limit reached without a crash. Moving success: a success with a "
@@ -504,6 +529,15 @@ ReportResult write_report(const ReportRequest& req) {
     h << "<p><img src=\"" << e.map_svg << "\" alt=\"" << xml_escape(e.label + " on " + e.world) << "\"/><br/>Crash points: <a href=\""
       << csv << "\">" << csv << "</a></p>\n";
     m << "![" << e.label << " on " << e.world << "](" << e.map_svg << ") (crash points: " << csv << ")\n\n";
+    for (const RenderedEpisode& v : e.videos) {
+      const std::string what = (v.role == "crash" ? "first crash" : v.role == "success" ? "first success" : "episode") +
+                               std::string(", episode ") + std::to_string(v.episode) + (v.camera ? "" : " (map only: no frames stored)");
+      h << "<figure class=\"video\"><a href=\"" << v.path << "\"><img src=\"" << v.poster << "\" alt=\"" << xml_escape(e.label + " on " + e.world + ": " + what)
+        << "\"/></a><figcaption>" << xml_escape(e.label + " on " + e.world + ", " + what) << ": <a href=\"" << v.path << "\">video</a> ("
+        << v.frames << " frames at " << fmt("%.3g", v.fps) << " frames/s, real time; still: its last frame)</figcaption></figure>\n";
+      m << "- " << e.label << " on " << e.world << ", " << what << ": [video](" << v.path << "), still ![" << what << "](" << v.poster << ")\n";
+    }
+    if (!e.videos.empty()) m << "\n";
   }
   h << "<h2>Depth quality</h2>\n";
   m << "## Depth quality\n\n";

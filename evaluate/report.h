@@ -13,6 +13,7 @@ namespace dcuprl {
 struct ReportRequest {
   std::string runs_dir, out, registry_path = "runs/registry.sqlite";
   int map_episodes = 20;  // trajectories drawn per map (every crash point is drawn)
+  bool videos = true;     // videos/: the first success and first crash of every evaluation (evaluate render)
 };
 
 struct ReportResult {

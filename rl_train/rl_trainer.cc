@@ -23,6 +23,7 @@
 #include "core/rng.h"
 #include "core/signals.h"
 #include "core/step_csv.h"
+#include "core/tensorboard_events.h"
 #include "core/threads.h"
 #include "depth_train/depth_model.h"
 #include "rl_train/episode_runner.h"
@@ -264,6 +265,7 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
       "critic_loss,actor_loss,temperature_loss,curl_loss,alpha,q_mean,steps_per_s";
   const std::string episode_header = "step,episode,return,steps,crashed,path_length_m";
   std::ofstream eval_csv, episode_csv;
+  std::unique_ptr<EventWriter> events;  // <out>/tensorboard: every value of both CSVs, tagged <csv>/<column>
   registry.guard_run(run_id, [&] {
     fs::create_directories(out);
     keep_csv_rows_through((out / "eval.csv").string(), eval_header, st.step);
@@ -271,6 +273,7 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
     eval_csv.open(out / "eval.csv", std::ios::app);
     episode_csv.open(out / "episodes.csv", std::ios::app);
     if (!eval_csv || !episode_csv) throw RunError(out.string() + ": cannot write eval.csv or episodes.csv (read-only folder?)");
+    events = std::make_unique<EventWriter>((out / "tensorboard").string(), st.step);
   });
 
   auto save_checkpoint = [&] {
@@ -330,6 +333,10 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
       if (es.done()) {
         episode_csv << st.step << "," << st.episode << "," << st.episode_return << "," << ep_steps << ","
                     << (r.crashed ? 1 : 0) << "," << es.path_length_m << "\n";
+        const std::pair<const char*, double> row[] = {{"episode", static_cast<double>(st.episode)}, {"return", st.episode_return},
+                                                     {"steps", static_cast<double>(ep_steps)}, {"crashed", r.crashed ? 1.0 : 0.0},
+                                                     {"path_length_m", es.path_length_m}};
+        for (const auto& [column, value] : row) events->scalar(st.step, std::string("episodes/") + column, value);
         registry.add_metric(run_id, st.step, "train_return", st.episode_return);
         st.train_return_sum += st.episode_return;
         ++st.train_episodes;
@@ -379,6 +386,13 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
         eval_csv << row << "\n";
         eval_csv.flush();
         episode_csv.flush();
+        const std::pair<const char*, double> columns[] = {
+            {"eval_mean_return", p.mean_return}, {"eval_best_return", p.best_return}, {"eval_successes", p.successes},
+            {"eval_episodes", p.episodes}, {"train_mean_return", p.train_mean_return}, {"train_episodes", p.train_episodes},
+            {"critic_loss", m.critic}, {"actor_loss", m.actor}, {"temperature_loss", m.temperature}, {"curl_loss", m.curl},
+            {"alpha", m.alpha}, {"q_mean", m.q}, {"steps_per_s", rate}};
+        for (const auto& [column, value] : columns) events->scalar(p.step, std::string("eval/") + column, value);
+        events->flush();
         const std::pair<const char*, double> metrics[] = {
             {"eval_mean_return", p.mean_return}, {"eval_best_return", p.best_return},
             {"eval_successes", p.successes}, {"train_mean_return", p.train_mean_return},

@@ -4,7 +4,7 @@ include(GoogleTest)
 # Unit tests of the libraries.
 add_executable(core_tests
   core/config_test.cc core/motion_test.cc core/registry_test.cc core/rng_test.cc core/sequences_io_test.cc core/sha256_test.cc
-  core/step_csv_test.cc core/threads_test.cc)
+  core/step_csv_test.cc core/tensorboard_events_test.cc core/threads_test.cc)
 target_link_libraries(core_tests PRIVATE dcuprl_core GTest::gtest_main)
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 
@@ -51,13 +51,13 @@ dcuprl_link_tcmalloc(rl_tests)
 gtest_discover_tests(rl_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${DCUPRL_LEARNING_TEST_TIMEOUT} RESOURCE_LOCK torch_cores)
 
 # evaluate: statistics, the episodes format; evaluate and the whole pipeline end to end (smoke profile).
-add_executable(eval_unit_tests evaluate/statistics_test.cc evaluate/episodes_file_test.cc cli_runner.cc)
-target_link_libraries(eval_unit_tests PRIVATE dcuprl_eval GTest::gtest_main)
+add_executable(eval_unit_tests evaluate/statistics_test.cc evaluate/episodes_file_test.cc evaluate/episode_video_test.cc cli_runner.cc)
+target_link_libraries(eval_unit_tests PRIVATE dcuprl_eval GTest::gtest_main opencv_core opencv_imgcodecs opencv_videoio)
 target_compile_definitions(eval_unit_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
 gtest_discover_tests(eval_unit_tests DISCOVERY_TIMEOUT 120)
 
 add_executable(evaluate_tests evaluate/evaluate_cli_test.cc cli_runner.cc kill_resume.cc)
-target_link_libraries(evaluate_tests PRIVATE dcuprl_eval GTest::gtest_main)
+target_link_libraries(evaluate_tests PRIVATE dcuprl_eval GTest::gtest_main opencv_core opencv_imgcodecs)
 target_compile_definitions(evaluate_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
   DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp" DCUPRL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(evaluate_tests collect dataset_inspect depth_train rl_train evaluate)

@@ -17,6 +17,8 @@ packages=(
   libopenblas0-openmp libtcmalloc-minimal4
   clang libclang-rt-14-dev  # the libFuzzer targets of tools/test.sh --sanitize
   snakemake graphviz procps  # the workflow (tools/pipeline.sh) and its DAG picture
+  libprotobuf-dev protobuf-compiler python3-protobuf  # TensorBoard event files, and the test's independent decoder
+  chromium fonts-dejavu-core  # the report checked in a real browser (tests/tools/report_browser_check.sh)
 )
 for arg in "$@"; do
   case "$arg" in

@@ -11,6 +11,7 @@
 #include "../cli_runner.h"
 #include "../kill_resume.h"
 #include "core/sha256.h"
+#include "core/tensorboard_events.h"
 #include "core/h5.h"
 #include "core/registry.h"
 
@@ -86,8 +87,21 @@ std::string metrics_rows_without_rate(const std::string& path) {
   return out;
 }
 
+// The TensorBoard stream without the rate: scalars by value, images by their size.
+std::string events_without_rate(const std::string& path) {
+  std::string out;
+  for (const EventRecord& e : read_event_file(path)) {
+    if (e.tag == "metrics/iterations_per_s") continue;
+    char line[160];
+    std::snprintf(line, sizeof(line), "%lld %s %.9g %dx%d\n", static_cast<long long>(e.step), e.tag.c_str(), e.value,
+                  e.image_width, e.image_height);
+    out += line;
+  }
+  return out;
+}
+
 // Killed at each of its commits (every checkpoint file and folder, the model), resumed: the same model,
-// metrics and registry rows as an uninterrupted run.
+// metrics, TensorBoard stream and registry rows as an uninterrupted run.
 static KillResumeStage depth_stage(const std::string& name) {
   const std::string data = fresh_dir(name + "_data") + "/seq.h5";
   EXPECT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 12 --seed 4 --out " + data + " --registry " +
@@ -100,7 +114,8 @@ static KillResumeStage depth_stage(const std::string& name) {
            " --set depth.width=64 --set depth.height=64";
   };
   stage.outputs = [](const std::string& dir) {
-    std::string out = sha256_file(dir + "/m.pt") + "\n" + metrics_rows_without_rate(dir + "/m.pt.metrics.csv");
+    std::string out = sha256_file(dir + "/m.pt") + "\n" + metrics_rows_without_rate(dir + "/m.pt.metrics.csv") +
+                      events_without_rate(dir + "/tensorboard/m/" + kEventFileName);
     out += folder_listing(dir);  // no leftovers
     return out;
   };

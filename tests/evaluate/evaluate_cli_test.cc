@@ -13,6 +13,7 @@
 #include <thread>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "../cli_runner.h"
 #include "../kill_resume.h"
@@ -110,6 +111,83 @@ TEST_F(Pipeline, EpisodeAloneEqualsEpisodeInABatch) {
       EXPECT_EQ(alone.trace.observation.size(), static_cast<size_t>(alone.outcome.steps) * 100 * 100);  // one depth frame each
     }
   }
+}
+
+// The event files decoded by an independent reader (Python's protobuf on the same .proto, CRCs recomputed)
+// hold exactly the CSVs' values: the agent's two logs, each depth stage's metrics and its sample images.
+TEST_F(Pipeline, TensorBoardEventsHoldTheCsvValues) {
+  // Debian's interpreter, which has python3-protobuf (a python3 earlier in PATH may not).
+  const std::string check = "/usr/bin/python3 " + std::string(DCUPRL_SOURCE_DIR) + "/tests/tools/tensorboard_events_check.py --proto " +
+                            std::string(DCUPRL_SOURCE_DIR) + "/core/tensorboard_event.proto";
+  const std::string agent = out() + "/rl/stage1/depth_cuprl";
+  CommandResult r = run_command(check + " --events " + agent + "/tensorboard/events.out.tfevents.dcuprl --csv eval=" + agent +
+                                "/eval.csv --csv episodes=" + agent + "/episodes.csv");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  for (const char* stage : {"pretrain", "finetune"}) {
+    r = run_command(check + " --events " + out() + "/depth/tensorboard/" + stage + "/events.out.tfevents.dcuprl --csv metrics=" +
+                    out() + "/depth/" + stage + ".pt.metrics.csv --images samples/rgb_groundtruth_prediction=1");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+  }
+}
+
+// The first success and the first crash of each evaluation as videos in the report (the map alone for
+// baselines, which keep no frames), with the agents' camera frames from the evaluation or its replay.
+TEST_F(Pipeline, ReportLinksAVideoPerEvaluation) {
+  const std::string report = out() + "/report";
+  const std::string html = read_text(report + "/index.html");
+  Registry reg(registry());
+  for (const RunRecord& r : reg.runs("evaluate")) {
+    const std::string world = fs::path(r.name).parent_path().filename().string(), agent = fs::path(r.name).filename().string();
+    const std::string folder = "videos/" + world + "_" + agent;
+    EXPECT_NE(html.find("href=\"" + folder + "/episode_"), std::string::npos) << folder;
+    int videos = 0;
+    for (const auto& f : fs::directory_iterator(report + "/" + folder)) videos += f.path().extension() == ".mp4";
+    EXPECT_GE(videos, 1) << folder;
+  }
+  // An agent's videos show its camera (the map-only layout is narrower than the three panels).
+  const std::string still = report + "/videos/stage1_depth_cuprl";
+  int with_camera = 0;
+  for (const auto& f : fs::directory_iterator(still)) {
+    if (f.path().extension() == ".png") with_camera += cv::imread(f.path().string()).cols > 3 * 256;
+  }
+  EXPECT_GE(with_camera, 1) << still;
+}
+
+// An evaluation whose first crash is not among the episodes stored with frames replays it alone with them
+// (the shard of episodes 3..5 of an untrained agent flying 200 steps: every episode crashes), and the
+// crash's video shows the camera.
+TEST_F(Pipeline, TheFirstCrashIsReplayedWithFrames) {
+  const std::string dir = fresh_dir("eval_first_crash");
+  const CommandResult r = run_tool("evaluate", "run --agent " + out() + "/rl/stage1/depth_cuprl --config " +
+                                                   std::string(DCUPRL_SOURCE_DIR) + "/assets/configs/smoke.yaml --world stage1 "
+                                                   "--seed 7 --episodes 6 --shard 1/2 --set evaluate.max_episode_steps=200 "
+                                                   "--set evaluate.frames_episodes=1 --out " + dir + " --registry " + dir + "/registry.sqlite");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const EpisodeRecord first = EpisodesReader(dir + "/episodes.h5").read(3, true, true);
+  ASSERT_TRUE(first.outcome.crashed);
+  EXPECT_TRUE(first.trace.rgb.empty()) << "episode 3 is past evaluate.frames_episodes";
+  ASSERT_TRUE(fs::exists(dir + "/episode_3.h5")) << r.output;
+  EXPECT_FALSE(fs::exists(dir + "/episode_4.h5")) << "only the first crash";
+  const EpisodeRecord replay = EpisodesReader(dir + "/episode_3.h5").read(3, true, true);
+  expect_same_trajectory(replay, first);
+  EXPECT_EQ(replay.trace.rgb.size(), static_cast<size_t>(first.outcome.steps) * 160 * 128 * 3);
+  const CommandResult video = run_tool("evaluate", "render " + dir);
+  ASSERT_EQ(video.exit_code, 0) << video.output;
+  EXPECT_NE(video.output.find("episode 3 (crash): " + dir + "/videos/episode_3_crash.mp4"), std::string::npos) << video.output;
+  EXPECT_EQ(video.output.find("map only"), std::string::npos) << video.output;
+}
+
+// The report as a reader sees it: headless Chromium loads every image and linked file, logs nothing to the
+// console, needs no horizontal scrolling at 1366 px, and leaves a full-page screenshot.
+TEST_F(Pipeline, ReportRendersInABrowser) {
+  const std::string shot = out() + "/report_screenshot.png";
+  const CommandResult r = run_command("bash " + std::string(DCUPRL_SOURCE_DIR) + "/tests/tools/report_browser_check.sh " + out() +
+                                      "/report " + shot);
+  if (r.exit_code == 77) GTEST_SKIP() << r.output;
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const cv::Mat img = cv::imread(shot);
+  EXPECT_EQ(img.cols, 1366) << shot;
+  EXPECT_GT(img.rows, 900) << "the whole page, not one window";
 }
 
 TEST_F(Pipeline, BadInputIsNamed) {

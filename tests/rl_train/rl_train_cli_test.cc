@@ -14,6 +14,7 @@
 #include "../cli_runner.h"
 #include "../kill_resume.h"
 #include "core/sha256.h"
+#include "core/tensorboard_events.h"
 #include "collect/vector_env.h"
 #include "collect/world.h"
 #include "core/rng.h"
@@ -43,6 +44,19 @@ std::string eval_rows_without_timing(const std::string& path) {
   std::stringstream in(read_text(path));
   std::string line, out;
   while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+// The TensorBoard stream of a run, timing left out: a resumed run must give the uninterrupted run's, with
+// no step logged twice.
+std::string event_scalars_without_timing(const std::string& run) {
+  std::string out;
+  for (const EventRecord& e : read_event_file(run + "/tensorboard/" + kEventFileName)) {
+    if (e.tag == "eval/steps_per_s") continue;
+    char line[160];
+    std::snprintf(line, sizeof(line), "%lld %s %.9g\n", static_cast<long long>(e.step), e.tag.c_str(), e.value);
+    out += line;
+  }
   return out;
 }
 
@@ -107,6 +121,10 @@ TEST(RlTrainCli, ResumeContinuesExactly) {
   EXPECT_EQ(a.at("state"), b.at("state"));
   EXPECT_EQ(eval_rows_without_timing(dir + "/a/eval.csv"), eval_rows_without_timing(dir + "/b/eval.csv"));
   EXPECT_EQ(read_text(dir + "/a/episodes.csv"), read_text(dir + "/b/episodes.csv"));
+  const std::string events = event_scalars_without_timing(dir + "/a");
+  EXPECT_NE(events.find(" episodes/return "), std::string::npos) << events;
+  EXPECT_NE(events.find("40 eval/eval_mean_return "), std::string::npos) << events;
+  EXPECT_EQ(events, event_scalars_without_timing(dir + "/b"));
   // Same networks: identical actions on the same observations; same replay contents and priorities.
   Agent agent_a(tiny_agent(), 99), agent_b(tiny_agent(), 98);
   agent_a.load(dir + "/a/checkpoint");
@@ -165,7 +183,7 @@ static KillResumeStage rl_stage() {
     const std::string run = dir + "/run";
     std::string out = eval_rows_without_timing(run + "/eval.csv") + read_text(run + "/episodes.csv") +
                       nlohmann::json::parse(read_text(run + "/checkpoint/state.json")).at("state").dump() + "\n" +
-                      read_text(run + "/best/step.txt");
+                      read_text(run + "/best/step.txt") + event_scalars_without_timing(run);
     for (const char* f : {"actor.pt", "critic.pt", "critic_target.pt", "scalars.pt"}) {
       out += std::string(f) + " " + sha256_file(run + "/checkpoint/" + f) + " " + sha256_file(run + "/best/" + f) + "\n";
     }
