@@ -244,7 +244,8 @@ void frames_from_replay(const fs::path& dir, EpisodeRecord& r) {
   if (std::find(have.begin(), have.end(), r.episode) == have.end()) return;
   EpisodeRecord again = reader.read(r.episode, true, true);
   if (again.outcome.steps != r.outcome.steps || again.outcome.crashed != r.outcome.crashed || again.trace.pose != r.trace.pose) {
-    spdlog::warn("{}: not the same episode as the evaluation's (steps {} vs {}); its frames are not used", replay.string(),
+    spdlog::warn("{}: not the same episode as the evaluation's (steps {} vs {}, or other poses: an episode alone can differ in the "
+                 "last bits from the same episode in a batch); its frames are not used", replay.string(),
                  again.outcome.steps, r.outcome.steps);
     return;
   }

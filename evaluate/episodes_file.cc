@@ -172,7 +172,7 @@ EpisodeRecord EpisodesReader::read(int64_t episode, bool with_trace, bool with_f
   return e;
 }
 
-void join_episodes(const std::vector<std::string>& parts, const std::string& out) {
+void join_episodes(const std::vector<std::string>& parts, const std::string& out, const std::function<bool(int64_t)>& keep_frames) {
   if (parts.empty()) throw InputError(out + ": no episode files to join");
   std::vector<std::unique_ptr<EpisodesReader>> readers;
   std::set<int64_t> seen;
@@ -198,6 +198,14 @@ void join_episodes(const std::vector<std::string>& parts, const std::string& out
       for (int64_t k : readers[i]->episode_indices()) {
         const std::string name = episode_group_name(k);
         h5::copy_object(src.id(), name, file.id(), name, parts[i]);
+        if (keep_frames && !keep_frames(k)) {
+          h5::Handle g = h5::open_group(file.id(), name, partial + ":/" + name);
+          for (const char* frames : {"rgb", "observation"}) {
+            if (H5Lexists(g.id(), frames, H5P_DEFAULT) > 0 && H5Ldelete(g.id(), frames, H5P_DEFAULT) < 0) {
+              throw RunError(partial + ":/" + name + "/" + frames + ": cannot remove");
+            }
+          }
+        }
       }
     }
     file.close();

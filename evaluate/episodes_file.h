@@ -6,6 +6,7 @@
 // request. The root carries what produced them: world, policy, checkpoint, seeds, step limit, config.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -64,7 +65,9 @@ class EpisodesReader {
 
 // Joins episode files (blocks or shards) of one evaluation into `out`, copying groups without re-encoding.
 // The parts must share world, policy, seed and step limit, and hold distinct episodes.
-void join_episodes(const std::vector<std::string>& parts, const std::string& out);
+// keep_frames (when given) says which episodes keep their rgb and observation frames; others lose them.
+void join_episodes(const std::vector<std::string>& parts, const std::string& out,
+                   const std::function<bool(int64_t episode)>& keep_frames = nullptr);
 
 std::string episode_group_name(int64_t episode);
 

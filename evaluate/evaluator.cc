@@ -249,18 +249,6 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
     write_episodes(replay_path(out, k), h, records);
     return records;
   };
-  // The report shows the first crash beside the first episodes; when those were stored without frames, its
-  // replay keeps them (one more episode, not frames of every episode in flight).
-  auto replay_first_crash = [&](const std::vector<EpisodeRecord>& records) {
-    int64_t first = -1;
-    for (const auto& r : records) {
-      if (r.outcome.crashed && (first < 0 || r.episode < first)) first = r.episode;
-    }
-    if (!policy->observes() || s.frames_episodes <= 0 || first < s.frames_episodes || fs::exists(replay_path(out, first))) return;
-    spdlog::info("replaying the first crash, episode {}, with frames", first);
-    replay_with_frames(first);
-  };
-
   if (req.episode >= 0) {
     const std::vector<EpisodeRecord> records = replay_with_frames(req.episode);
     const std::string path = replay_path(out, req.episode);
@@ -309,7 +297,6 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
       const auto recorded = registry.query("SELECT count(*) FROM metrics WHERE run_id=" + std::to_string(run_id) +
                                            " AND key='success_rate';");
       record_results(registry, run_id, summary, out, recorded.empty() || recorded[0][0] == "0");
-      replay_first_crash(done_records);
       fs::remove_all(blocks_dir);
     });
     return summary;
@@ -355,14 +342,40 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
     int64_t steps_run = 0;
     std::vector<uint64_t> seeds;
     EpisodeRunOptions opt = base_options;
-    for (int64_t k : todo) {
-      seeds.push_back(evaluation_episode_seed(req.seed, k));
-      opt.record_frames.push_back(k < s.frames_episodes);
-    }
+    for (int64_t k : todo) seeds.push_back(evaluation_episode_seed(req.seed, k));
+    // Frames: the first evaluate.frames_episodes episodes, and the first crash of block 0 (what the report's
+    // crash video shows). Which episode that is is known only once block 0's episodes have ended, so they
+    // record frames while their index is below the lowest crash so far, and the frames that turn out not
+    // to be needed are dropped before the block is written: its contents depend on the episodes alone.
+    // (A replay alone would not do: the policy's float results differ in the last bits between a batch
+    // and a single row at some network sizes, so the replayed episode is not the same.)
+    const bool crash_frames = s.frames_episodes > 0 && policy->observes() && open.count(0) > 0;
+    int64_t lowest_crash = crash_frames ? std::min<int64_t>(B, end) : 0;
+    std::vector<signed char> records_frames(todo.size(), -1);  // decided at each episode's first step
+    opt.record_frames_when = [&](size_t i) {
+      if (records_frames[i] < 0) records_frames[i] = todo[i] < s.frames_episodes || todo[i] < lowest_crash;
+      return records_frames[i] > 0;
+    };
+    auto drop_frames = [](EpisodeRecord& r) {
+      r.trace.rgb = std::vector<uint8_t>();
+      r.trace.observation = std::vector<uint8_t>();
+    };
     opt.on_done = [&](size_t i, const EpisodeOutcome& o, EpisodeTrace& trace) {
       const int64_t k = todo[i];
       OpenBlock& block = open.at(k / B);
-      block.records[static_cast<size_t>(k - block.lo)] = to_record(k, o, trace);
+      EpisodeRecord& record = block.records[static_cast<size_t>(k - block.lo)];
+      record = to_record(k, o, trace);
+      if (crash_frames && k < B) {
+        if (o.crashed && k < lowest_crash) {
+          const int64_t previous = lowest_crash;  // a crash that is no longer the first, if any
+          if (previous < std::min<int64_t>(B, end) && previous >= s.frames_episodes) {
+            drop_frames(block.records[static_cast<size_t>(previous - block.lo)]);
+          }
+          lowest_crash = k;
+        } else if (k >= s.frames_episodes) {
+          drop_frames(record);
+        }
+      }
       steps_run += o.steps;
       progress.advance(1);
       if (++block.done < block.records.size()) return;
@@ -380,7 +393,6 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
     summary.steps_per_s = static_cast<double>(steps_run) / std::max(1e-9, summary.seconds);
     write_summary(out, summary, h);
     record_results(registry, run_id, summary, out);
-    replay_first_crash(all);
     fs::remove_all(blocks_dir);
   });
   return summary;
@@ -400,21 +412,24 @@ EvaluationSummary merge_evaluations(const std::vector<std::string>& shard_dirs, 
   // A merge is never repeated over its own output: that would rewrite it and add a second registry row.
   if (fs::exists(joined)) throw InputError(joined + ": already exists (merged before); remove " + out + " to merge again");
   fs::create_directories(dir);
-  join_episodes(parts, joined);
+  // Frames as one run of the whole evaluation keeps them (run_evaluation): the first frames_episodes
+  // episodes and the first crash when it lies in block 0. A shard holding part of block 0 kept its own
+  // first crash's, which need not be the evaluation's.
+  int64_t first_crash = -1, frames_episodes = 0, block_episodes = 0;
+  for (const std::string& p : parts) {
+    const EpisodesReader part(p);
+    const json config = json::parse(part.header().config_json.empty() ? "{}" : part.header().config_json);
+    frames_episodes = config.value("evaluate", json::object()).value("frames_episodes", 0);
+    block_episodes = config.value("evaluate", json::object()).value("block_episodes", 50);
+    for (int64_t k : part.episode_indices()) {
+      if ((first_crash < 0 || k < first_crash) && part.read(k, false).outcome.crashed) first_crash = k;
+    }
+  }
+  join_episodes(parts, joined, [&](int64_t k) { return k < frames_episodes || (k == first_crash && k < block_episodes); });
   EpisodesReader reader(joined);
   const EpisodesHeader& h = reader.header();
   std::vector<EpisodeRecord> records;
   for (int64_t k : reader.episode_indices()) records.push_back(reader.read(k, false));
-  // The evaluation's first crash is the first crash of the shard that holds it, which replayed it with
-  // frames where its own first episodes had none: that replay belongs to the merged evaluation too.
-  for (const auto& r : records) {
-    if (!r.outcome.crashed) continue;
-    for (const std::string& d : shard_dirs) {
-      const std::string replay = replay_path(d, r.episode);
-      if (fs::exists(replay)) fs::copy_file(replay, replay_path(dir, r.episode), fs::copy_options::overwrite_existing);
-    }
-    break;
-  }
   EvaluationSummary summary;
   summary.out = out;
   summary.policy = h.policy;

@@ -50,7 +50,11 @@ std::vector<double> ticks(double lo, double hi) {
 
 std::string line_plot_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
                           const std::vector<PlotSeries>& series) {
-  const double W = 640, H = 360, L = 64, R = 170, T = 34, B = 48, pw = W - L - R, ph = H - T - B;
+  size_t longest = 0;
+  for (const PlotSeries& s : series) longest = std::max(longest, s.label.size());
+  // The legend's column is as wide as its longest label (about 7 px a character at 12 px).
+  const double L = 64, R = std::max(170.0, 48 + 7.0 * static_cast<double>(longest)), T = 34, B = 48, pw = 406, W = L + pw + R,
+               H = 360, ph = H - T - B;
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const PlotSeries& s : series) {
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {

@@ -31,8 +31,11 @@ std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource* sour
   const size_t n = seeds.size(), instances = static_cast<size_t>(env.size()), slots = std::min(n, instances);
   if (opt.observe && !source) throw std::logic_error("run_episodes: observing needs an observation source");
   const size_t fb = opt.observe ? source->frame_bytes() : 0, sb = fb * static_cast<size_t>(opt.stack);
-  auto frames_of = [&](size_t i) { return i < opt.record_frames.size() && opt.record_frames[i]; };
-  env.set_rendering(opt.observe || std::any_of(opt.record_frames.begin(), opt.record_frames.end(), [](bool b) { return b; }));
+  auto frames_of = [&](size_t i) {
+    return opt.record_frames_when ? opt.record_frames_when(i) : i < opt.record_frames.size() && opt.record_frames[i];
+  };
+  env.set_rendering(opt.observe || opt.record_frames_when ||
+                    std::any_of(opt.record_frames.begin(), opt.record_frames.end(), [](bool b) { return b; }));
   std::vector<EpisodeOutcome> out(n);
   // Per env instance: the episode it runs (index into seeds), its start, its trace and its frame stack.
   std::vector<size_t> episode_of(instances, 0);

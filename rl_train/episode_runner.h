@@ -43,6 +43,8 @@ struct EpisodeRunOptions {
   bool observe = true;    // false: no frames at all (policies that ignore them; obs is then null)
   bool record_traces = false;       // on_done gets each episode's trace (else an empty one)
   std::vector<bool> record_frames;  // per seed: the trace also keeps observation and RGB frames
+  // Or decided as episodes run (asked at each step of seed i; the answer must hold for the whole episode).
+  std::function<bool(size_t i)> record_frames_when;
   // Called as each episode ends (i: its index in seeds), in the order they end.
   std::function<void(size_t i, const EpisodeOutcome& outcome, EpisodeTrace& trace)> on_done;
   std::function<bool()> stop;  // polled every step: true returns early, unfinished episodes left out

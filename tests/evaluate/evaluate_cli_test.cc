@@ -153,27 +153,38 @@ TEST_F(Pipeline, ReportLinksAVideoPerEvaluation) {
   EXPECT_GE(with_camera, 1) << still;
 }
 
-// An evaluation whose first crash is not among the episodes stored with frames replays it alone with them
-// (the shard of episodes 3..5 of an untrained agent flying 200 steps: every episode crashes), and the
-// crash's video shows the camera.
-TEST_F(Pipeline, TheFirstCrashIsReplayedWithFrames) {
+// An evaluation keeps the frames of its first crash beside those of its first evaluate.frames_episodes, and
+// of no other episode, whatever the batch or the shards: 8 episodes of 40 steps of the smoke agent in one
+// block, where episode 0 succeeds and 1, 2, 3 and 5 crash. The crash's video then shows the camera.
+TEST_F(Pipeline, TheFirstCrashKeepsItsFrames) {
   const std::string dir = fresh_dir("eval_first_crash");
-  const CommandResult r = run_tool("evaluate", "run --agent " + out() + "/rl/stage1/depth_cuprl --config " +
-                                                   std::string(DCUPRL_SOURCE_DIR) + "/assets/configs/smoke.yaml --world stage1 "
-                                                   "--seed 7 --episodes 6 --shard 1/2 --set evaluate.max_episode_steps=200 "
-                                                   "--set evaluate.frames_episodes=1 --out " + dir + " --registry " + dir + "/registry.sqlite");
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  const EpisodeRecord first = EpisodesReader(dir + "/episodes.h5").read(3, true, true);
-  ASSERT_TRUE(first.outcome.crashed);
-  EXPECT_TRUE(first.trace.rgb.empty()) << "episode 3 is past evaluate.frames_episodes";
-  ASSERT_TRUE(fs::exists(dir + "/episode_3.h5")) << r.output;
-  EXPECT_FALSE(fs::exists(dir + "/episode_4.h5")) << "only the first crash";
-  const EpisodeRecord replay = EpisodesReader(dir + "/episode_3.h5").read(3, true, true);
-  expect_same_trajectory(replay, first);
-  EXPECT_EQ(replay.trace.rgb.size(), static_cast<size_t>(first.outcome.steps) * 160 * 128 * 3);
-  const CommandResult video = run_tool("evaluate", "render " + dir);
+  const std::string common = "run --agent " + out() + "/rl/stage1/depth_cuprl --config " + std::string(DCUPRL_SOURCE_DIR) +
+                             "/assets/configs/smoke.yaml --world stage1 --seed 7 --episodes 8 --set evaluate.max_episode_steps=40"
+                             " --set evaluate.frames_episodes=1 --set evaluate.batch=3 --set evaluate.block_episodes=50 --registry " + dir +
+                             "/registry.sqlite";
+  ASSERT_EQ(run_tool("evaluate", common + " --out " + dir + "/all").exit_code, 0);
+  ASSERT_EQ(run_tool("evaluate", common + " --shard 0/2 --out " + dir + "/s0").exit_code, 0);
+  ASSERT_EQ(run_tool("evaluate", common + " --shard 1/2 --out " + dir + "/s1").exit_code, 0);
+  ASSERT_EQ(run_tool("evaluate", "merge " + dir + "/s0 " + dir + "/s1 --out " + dir + "/merged --registry " + dir + "/registry.sqlite")
+                .exit_code, 0);
+  EXPECT_FALSE(EpisodesReader(dir + "/s1/episodes.h5").read(5, true, true).trace.rgb.empty()) << "the shard's own first crash";
+  for (const std::string which : {"all", "merged"}) {
+    EpisodesReader reader(dir + "/" + which + "/episodes.h5");
+    std::vector<int64_t> with_frames, crashed;
+    for (int64_t k : reader.episode_indices()) {
+      const EpisodeRecord r = reader.read(k, true, true);
+      if (!r.trace.rgb.empty()) {
+        with_frames.push_back(k);
+        EXPECT_EQ(r.trace.rgb.size(), static_cast<size_t>(r.outcome.steps) * 160 * 128 * 3) << which << " " << k;
+      }
+      if (r.outcome.crashed) crashed.push_back(k);
+    }
+    EXPECT_EQ(crashed, (std::vector<int64_t>{1, 2, 3, 5})) << which;
+    EXPECT_EQ(with_frames, (std::vector<int64_t>{0, 1})) << which << ": episode 0 (frames_episodes) and the first crash";
+  }
+  const CommandResult video = run_tool("evaluate", "render " + dir + "/all");
   ASSERT_EQ(video.exit_code, 0) << video.output;
-  EXPECT_NE(video.output.find("episode 3 (crash): " + dir + "/videos/episode_3_crash.mp4"), std::string::npos) << video.output;
+  EXPECT_NE(video.output.find("episode 1 (crash): " + dir + "/all/videos/episode_1_crash.mp4"), std::string::npos) << video.output;
   EXPECT_EQ(video.output.find("map only"), std::string::npos) << video.output;
 }
 
