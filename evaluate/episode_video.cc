@@ -235,7 +235,7 @@ std::vector<Chosen> choose(const EpisodesReader& reader, const EpisodeRenderRequ
 }
 
 // The frames of an episode stored without them may be in its replay beside the file (`evaluate run
-// --episode K`, or the first crash that `evaluate run` replays): the same seed, so the same episode.
+// --episode K`): the same seed, but the same episode only where its trajectory is, bit for bit.
 void frames_from_replay(const fs::path& dir, EpisodeRecord& r) {
   const fs::path replay = dir / ("episode_" + std::to_string(r.episode) + ".h5");
   if (!r.trace.rgb.empty() || !fs::exists(replay)) return;

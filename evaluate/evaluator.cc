@@ -141,8 +141,6 @@ void record_results(Registry& registry, int64_t run_id, const EvaluationSummary&
   }
 }
 
-std::string replay_path(const fs::path& out, int64_t episode) { return (out / ("episode_" + std::to_string(episode) + ".h5")).string(); }
-
 }  // namespace
 
 EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRequest& req, const std::string& config_json) {
@@ -239,19 +237,14 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
   const auto t0 = std::chrono::steady_clock::now();
   auto seconds_since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
 
-  // One episode alone, frames included, to <out>/episode_K.h5: the replay of an episode of a large evaluation.
-  auto replay_with_frames = [&](int64_t k) {
+  if (req.episode >= 0) {  // one episode alone, frames included: the replay of an episode of a large evaluation
     std::vector<EpisodeRecord> records;
     EpisodeRunOptions opt = base_options;
     opt.record_frames = {true};
-    opt.on_done = [&](size_t, const EpisodeOutcome& o, EpisodeTrace& trace) { records.push_back(to_record(k, o, trace)); };
-    run({evaluation_episode_seed(req.seed, k)}, opt);
-    write_episodes(replay_path(out, k), h, records);
-    return records;
-  };
-  if (req.episode >= 0) {
-    const std::vector<EpisodeRecord> records = replay_with_frames(req.episode);
-    const std::string path = replay_path(out, req.episode);
+    opt.on_done = [&](size_t, const EpisodeOutcome& o, EpisodeTrace& trace) { records.push_back(to_record(req.episode, o, trace)); };
+    run({evaluation_episode_seed(req.seed, req.episode)}, opt);
+    const std::string path = (out / ("episode_" + std::to_string(req.episode) + ".h5")).string();
+    write_episodes(path, h, records);
     summary.stats = summarize(outcomes_of(records), h.dt_s);
     summary.first_episode = req.episode;
     summary.end_episode = req.episode + 1;
@@ -352,10 +345,12 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
     const bool crash_frames = s.frames_episodes > 0 && policy->observes() && open.count(0) > 0;
     int64_t lowest_crash = crash_frames ? std::min<int64_t>(B, end) : 0;
     std::vector<signed char> records_frames(todo.size(), -1);  // decided at each episode's first step
-    opt.record_frames_when = [&](size_t i) {
-      if (records_frames[i] < 0) records_frames[i] = todo[i] < s.frames_episodes || todo[i] < lowest_crash;
-      return records_frames[i] > 0;
-    };
+    if (s.frames_episodes > 0) {  // (without frames the renderer stays off for policies that do not observe)
+      opt.record_frames_when = [&](size_t i) {
+        if (records_frames[i] < 0) records_frames[i] = todo[i] < s.frames_episodes || todo[i] < lowest_crash;
+        return records_frames[i] > 0;
+      };
+    }
     auto drop_frames = [](EpisodeRecord& r) {
       r.trace.rgb = std::vector<uint8_t>();
       r.trace.observation = std::vector<uint8_t>();

@@ -57,7 +57,7 @@ target_compile_definitions(eval_unit_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINAR
 gtest_discover_tests(eval_unit_tests DISCOVERY_TIMEOUT 120)
 
 add_executable(evaluate_tests evaluate/evaluate_cli_test.cc cli_runner.cc kill_resume.cc)
-target_link_libraries(evaluate_tests PRIVATE dcuprl_eval GTest::gtest_main opencv_core opencv_imgcodecs)
+target_link_libraries(evaluate_tests PRIVATE dcuprl_eval GTest::gtest_main opencv_core opencv_imgcodecs opencv_videoio)
 target_compile_definitions(evaluate_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
   DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp" DCUPRL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(evaluate_tests collect dataset_inspect depth_train rl_train evaluate)

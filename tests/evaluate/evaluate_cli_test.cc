@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "../cli_runner.h"
 #include "../kill_resume.h"
@@ -186,6 +187,16 @@ TEST_F(Pipeline, TheFirstCrashKeepsItsFrames) {
   ASSERT_EQ(video.exit_code, 0) << video.output;
   EXPECT_NE(video.output.find("episode 1 (crash): " + dir + "/all/videos/episode_1_crash.mp4"), std::string::npos) << video.output;
   EXPECT_EQ(video.output.find("map only"), std::string::npos) << video.output;
+  // OpenCV's reader opens it: a frame per decision of the episode (31), at the size the command stated.
+  const EpisodeRecord crash = EpisodesReader(dir + "/all/episodes.h5").read(1, false);
+  cv::VideoCapture cap(dir + "/all/videos/episode_1_crash.mp4");
+  ASSERT_TRUE(cap.isOpened());
+  EXPECT_NE(video.output.find(std::to_string(crash.outcome.steps) + " frames " + std::to_string(static_cast<int>(cap.get(cv::CAP_PROP_FRAME_WIDTH))) +
+                              "x" + std::to_string(static_cast<int>(cap.get(cv::CAP_PROP_FRAME_HEIGHT)))),
+            std::string::npos) << video.output;
+  int frames = 0;
+  for (cv::Mat f; cap.read(f);) ++frames;
+  EXPECT_EQ(frames, crash.outcome.steps);
 }
 
 // The report as a reader sees it: headless Chromium loads every image and linked file, logs nothing to the
