@@ -336,8 +336,9 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
       const int64_t done = it + 1;
       progress.advance(1);
       if (done % s.log_every == 0 || done == s.iterations) {
+        const double rate = progress.rate_per_s();
         const double values[] = {total, loss.photometric.item<double>(), loss.smoothness.item<double>(), loss.geometry.item<double>(),
-                                 progress.rate_per_s(), loss.supervision.item<double>(), loss.pose.item<double>()};
+                                 rate, loss.supervision.item<double>(), loss.pose.item<double>()};
         csv << done;
         for (size_t c = 0; c < columns.size(); ++c) {
           csv << "," << values[c];
@@ -346,7 +347,6 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
         csv << "\n";
         csv.flush();
         events->flush();
-        const double rate = values[4];
         registry.add_metric(run_id, done, "loss_total", total);
         registry.add_metric(run_id, done, "loss_photometric", loss.photometric.item<double>());
         registry.add_metric(run_id, done, "loss_smoothness", loss.smoothness.item<double>());

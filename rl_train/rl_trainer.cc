@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -386,19 +387,19 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
         eval_csv << row << "\n";
         eval_csv.flush();
         episode_csv.flush();
+        // eval.csv's columns: all to TensorBoard, all but the two episode counts to the registry.
         const std::pair<const char*, double> columns[] = {
             {"eval_mean_return", p.mean_return}, {"eval_best_return", p.best_return}, {"eval_successes", p.successes},
             {"eval_episodes", p.episodes}, {"train_mean_return", p.train_mean_return}, {"train_episodes", p.train_episodes},
             {"critic_loss", m.critic}, {"actor_loss", m.actor}, {"temperature_loss", m.temperature}, {"curl_loss", m.curl},
             {"alpha", m.alpha}, {"q_mean", m.q}, {"steps_per_s", rate}};
-        for (const auto& [column, value] : columns) events->scalar(p.step, std::string("eval/") + column, value);
+        for (const auto& [column, value] : columns) {
+          events->scalar(p.step, std::string("eval/") + column, value);
+          if (std::strcmp(column, "eval_episodes") != 0 && std::strcmp(column, "train_episodes") != 0) {
+            registry.add_metric(run_id, p.step, column, value);
+          }
+        }
         events->flush();
-        const std::pair<const char*, double> metrics[] = {
-            {"eval_mean_return", p.mean_return}, {"eval_best_return", p.best_return},
-            {"eval_successes", p.successes}, {"train_mean_return", p.train_mean_return},
-            {"critic_loss", m.critic}, {"actor_loss", m.actor}, {"temperature_loss", m.temperature},
-            {"curl_loss", m.curl}, {"alpha", m.alpha}, {"q_mean", m.q}, {"steps_per_s", rate}};
-        for (const auto& [key, value] : metrics) registry.add_metric(run_id, p.step, key, value);
         if (p.mean_return > st.best_eval) {  // best/ is replaced as a set, like checkpoint/
           st.best_eval = p.mean_return;
           write_directory(best.string(), [&](const std::string& partial) {
