@@ -92,6 +92,12 @@ const char* kRunColumns = "id, stage, name, config_json, git_rev, host, status, 
 
 }  // namespace
 
+std::string sqlite_real_text(double value) {
+  char text[64];
+  sqlite3_snprintf(sizeof(text), text, "%!.15g", value);  // what SQLite's REAL-to-TEXT conversion writes
+  return text;
+}
+
 Registry::Registry(const std::string& path) : path_(path) {
   make_parent_dirs(path);
   if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK) {
@@ -186,6 +192,44 @@ std::vector<EpisodeRow> Registry::episodes(int64_t run_id) const {
     r.path_length_m = s.real(6);
     r.min_clearance_m = s.real(7);
     rows.push_back(r);
+  }
+  return rows;
+}
+
+std::vector<MetricPoint> Registry::metric_series(int64_t run_id, const std::string& key) const {
+  Statement s(db_, "SELECT step, value FROM metrics WHERE run_id = ? AND key = ? ORDER BY step, rowid;", path_);
+  s.bind(1, run_id).bind(2, key);
+  std::vector<MetricPoint> points;
+  while (s.step()) points.push_back({s.integer(0), s.real(1)});
+  return points;
+}
+
+std::vector<int64_t> Registry::inputs_within_stage(const std::string& stage) const {
+  Statement s(db_, "SELECT DISTINCT i.input_run_id FROM run_inputs i JOIN runs m ON m.id = i.run_id "
+                   "JOIN runs s ON s.id = i.input_run_id WHERE m.stage = ? AND s.stage = ? ORDER BY i.input_run_id;",
+              path_);
+  s.bind(1, stage).bind(2, stage);
+  std::vector<int64_t> ids;
+  while (s.step()) ids.push_back(s.integer(0));
+  return ids;
+}
+
+void Registry::add_depth_metrics(int64_t run_id, const DepthMetricsRow& r) {
+  Statement s(db_, "INSERT INTO depth_metrics(run_id, data, predictor, split, scaling, abs_rel, sq_rel, rmse, rmse_log, "
+                   "a1, a2, a3) VALUES(?,?,?,?,?,?,?,?,?,?,?,?);", path_);
+  s.bind(1, run_id).bind(2, r.data).bind(3, r.predictor).bind(4, r.split).bind(5, r.scaling).bind(6, r.abs_rel)
+      .bind(7, r.sq_rel).bind(8, r.rmse).bind(9, r.rmse_log).bind(10, r.a1).bind(11, r.a2).bind(12, r.a3);
+  s.step();
+}
+
+std::vector<DepthMetricsRow> Registry::depth_metrics(int64_t run_id) const {
+  Statement s(db_, "SELECT data, predictor, split, scaling, abs_rel, sq_rel, rmse, rmse_log, a1, a2, a3 FROM depth_metrics "
+                   "WHERE run_id = ? ORDER BY rowid;", path_);
+  s.bind(1, run_id);
+  std::vector<DepthMetricsRow> rows;
+  while (s.step()) {
+    rows.push_back({s.text(0), s.text(1), s.text(2), s.text(3), s.real(4), s.real(5), s.real(6), s.real(7), s.real(8),
+                    s.real(9), s.real(10)});
   }
   return rows;
 }

@@ -29,6 +29,22 @@ struct ArtifactRecord {
   int64_t bytes = 0;
 };
 
+// One point of a metric's series: the step it was recorded at and its value.
+struct MetricPoint {
+  int64_t step = 0;
+  double value = 0;
+};
+
+// One row of depth_metrics: a depth_eval run's errors for one predictor, pixel split and scaling.
+struct DepthMetricsRow {
+  std::string data, predictor, split, scaling;
+  double abs_rel = 0, sq_rel = 0, rmse = 0, rmse_log = 0, a1 = 0, a2 = 0, a3 = 0;
+};
+
+// The text SQLite gives a REAL (15 significant digits, ".0" on whole numbers): files that printed
+// registry values read as text keep printing them this way.
+std::string sqlite_real_text(double value);
+
 class Registry {
  public:
   explicit Registry(const std::string& path);  // creates or migrates; throws InputError naming the file
@@ -79,8 +95,18 @@ class Registry {
   void add_episodes(int64_t run_id, const std::vector<EpisodeRow>& rows);
   std::vector<EpisodeRow> episodes(int64_t run_id) const;
 
-  void exec(const std::string& sql);  // schema work and tests
-  // Read-only SQL for reports: each row's columns as text (NULL as "").
+  // A metric's points in step order (recording order within a step).
+  std::vector<MetricPoint> metric_series(int64_t run_id, const std::string& key) const;
+  // The runs of `stage` that are inputs of another run of the same stage (evaluate: the shards that
+  // `evaluate merge` joined), in id order, each once.
+  std::vector<int64_t> inputs_within_stage(const std::string& stage) const;
+
+  void add_depth_metrics(int64_t run_id, const DepthMetricsRow& row);
+  std::vector<DepthMetricsRow> depth_metrics(int64_t run_id) const;  // in the order they were added
+
+  void exec(const std::string& sql);  // schema work and tests; never SQL built from values
+  // Read-only SQL for tests and checks: each row's columns as text (NULL as ""). Values go in typed
+  // methods above with bound parameters, never into the SQL text.
   std::vector<std::vector<std::string>> query(const std::string& sql) const;
 
  private:

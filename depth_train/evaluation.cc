@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -12,6 +13,7 @@
 #include "core/h5.h"
 #include "core/progress.h"
 #include "core/registry.h"
+#include "core/sha256.h"
 #include "collect/observation.h"
 #include "depth_train/depth_model.h"
 #include "depth_train/depth_sample_image.h"
@@ -25,12 +27,11 @@ namespace {
 
 size_t frame_pixels(const StoredSequence& s) { return static_cast<size_t>(s.width) * static_cast<size_t>(s.height); }
 
-}  // namespace
-
-EvalSummary run_eval(const EvalRequest& req) {
-  auto model = DepthModel::load(req.model, req.device);
-  auto store = open_frame_store(req.data);
-  const double far = store->far_m();
+// The evaluation's metrics over every req.every-th frame of the store; up to four frames of the first frame
+// size go to sample_rows (RGB | ground truth | prediction).
+EvalSummary measure_depth(const DepthModel& model, const FrameStore& store, const EvalRequest& req,
+                          std::vector<cv::Mat>& sample_rows) {
+  const double far = store.far_m();
   struct Cell {
     std::string predictor, split, scaling;
     DepthErrorAccumulator acc;
@@ -38,15 +39,12 @@ EvalSummary run_eval(const EvalRequest& req) {
   // The constant baseline predicts 1 m everywhere: median-scaled it becomes each image's median depth; with
   // the "metric" scale it uses the dataset's median depth (computed below, in a first pass over a sample).
   std::vector<double> gt_medians;
-  for (const StoredSequence& s : store->sequences()) {
-    if (!s.has_depth) throw InputError(req.data + ": " + s.name + ": no ground-truth depth to evaluate against");
-  }
   std::vector<float> gt, pred;
   std::vector<uint8_t> rgb;
-  for (size_t i = 0; i < store->sequences().size(); ++i) {
-    gt.resize(frame_pixels(store->sequences()[i]));
-    for (int64_t t = 0; t < store->sequences()[i].frames; t += std::max(1, req.every) * 10) {
-      store->read_depth(i, t, gt.data());
+  for (size_t i = 0; i < store.sequences().size(); ++i) {
+    gt.resize(frame_pixels(store.sequences()[i]));
+    for (int64_t t = 0; t < store.sequences()[i].frames; t += std::max(1, req.every) * 10) {
+      store.read_depth(i, t, gt.data());
       std::vector<double> v;
       for (float d : gt) if (d > 1e-3f && d < far) v.push_back(d);
       if (!v.empty()) gt_medians.push_back(median_of(v));
@@ -64,11 +62,10 @@ EvalSummary run_eval(const EvalRequest& req) {
   EvalSummary summary;
   double obs_error = 0, spread_pred = 0, spread_gt = 0;
   int64_t total_frames = 0, spread_frames = 0;
-  for (const auto& s : store->sequences()) total_frames += (s.frames + req.every - 1) / std::max(1, req.every);
+  for (const auto& s : store.sequences()) total_frames += (s.frames + req.every - 1) / std::max(1, req.every);
   Progress progress("depth_train eval", static_cast<uint64_t>(total_frames), "frames");
-  std::vector<cv::Mat> sample_rows;
-  for (size_t i = 0; i < store->sequences().size(); ++i) {
-    const StoredSequence& seq = store->sequences()[i];
+  for (size_t i = 0; i < store.sequences().size(); ++i) {
+    const StoredSequence& seq = store.sequences()[i];
     const int W = static_cast<int>(seq.width), H = static_cast<int>(seq.height);
     const size_t pixels = frame_pixels(seq);  // the model predicts at the frame size (network_input.h)
     const std::vector<float> ones(pixels, 1.0f);
@@ -79,10 +76,10 @@ EvalSummary run_eval(const EvalRequest& req) {
     for (int64_t t = 0; t < seq.frames; t += std::max(1, req.every)) frames.push_back(t);
     for (size_t start = 0; start < frames.size(); start += 32) {
       const size_t n = std::min<size_t>(32, frames.size() - start);
-      for (size_t k = 0; k < n; ++k) store->read_rgb(i, frames[start + k], rgb.data() + k * pixels * 3);
-      model->predict(rgb.data(), static_cast<int64_t>(n), W, H, pred.data());
+      for (size_t k = 0; k < n; ++k) store.read_rgb(i, frames[start + k], rgb.data() + k * pixels * 3);
+      model.predict(rgb.data(), static_cast<int64_t>(n), W, H, pred.data());
       for (size_t k = 0; k < n; ++k) {
-        store->read_depth(i, frames[start + k], gt.data());
+        store.read_depth(i, frames[start + k], gt.data());
         const float* p = pred.data() + k * pixels;
         for (Cell& c : cells) c.acc.add(gt.data(), c.predictor == "model" ? p : ones.data(), pixels);
         const LogDepthSpread spread = log_depth_spread(gt.data(), p, pixels, far);
@@ -112,30 +109,51 @@ EvalSummary run_eval(const EvalRequest& req) {
     summary.log_spread_ground_truth = spread_gt / static_cast<double>(spread_frames);
   }
   for (Cell& c : cells) summary.rows.push_back({c.predictor, c.split, c.scaling, c.acc.mean()});
+  return summary;
+}
 
+// What the registry row records as the run's configuration: the flags it ran with.
+std::string eval_config_json(const EvalRequest& req) {
+  nlohmann::json run = {{"model", req.model}, {"data", req.data}, {"every", req.every}, {"device", req.device},
+                        {"samples", req.samples_png}};
+  return nlohmann::json{{"run", run}}.dump();
+}
+
+}  // namespace
+
+EvalSummary run_eval(const EvalRequest& req) {
+  // Inputs are checked before the run gets its registry row (as training does): a bad path leaves none.
+  auto model = DepthModel::load(req.model, req.device);
+  auto store = open_frame_store(req.data);
+  for (const StoredSequence& s : store->sequences()) {
+    if (!s.has_depth) throw InputError(req.data + ": " + s.name + ": no ground-truth depth to evaluate against");
+  }
   Registry registry(req.registry_path);
-  const int64_t run_id = registry.start_run("depth_eval", req.model + " on " + req.data, "{}", false);
-  registry.add_input(run_id, registry.run_of_artifact(req.model), req.model, model->sha256());
-  for (const EvalRow& r : summary.rows) {
-    const DepthErrors& e = r.errors;
-    char sql[1024];
-    std::snprintf(sql, sizeof(sql),
-                  "INSERT INTO depth_metrics VALUES(%lld, '%s', '%s', '%s', '%s', %.9g, %.9g, %.9g, %.9g, %.9g, %.9g, %.9g);",
-                  static_cast<long long>(run_id), req.data.c_str(), r.predictor.c_str(), r.split.c_str(),
-                  r.scaling.c_str(), e.abs_rel, e.sq_rel, e.rmse, e.rmse_log, e.a1, e.a2, e.a3);
-    registry.exec(sql);
-  }
-  registry.add_metric(run_id, 0, "observation_mae_uint8", summary.observation_mae);
-  registry.add_metric(run_id, 0, "log_depth_spread_prediction", summary.log_spread_prediction);
-  registry.add_metric(run_id, 0, "log_depth_spread_ground_truth", summary.log_spread_ground_truth);
-  if (!sample_rows.empty()) {
-    cv::Mat sheet;
-    cv::vconcat(sample_rows, sheet);
-    make_parent_dirs(req.samples_png);
-    if (!cv::imwrite(req.samples_png, sheet)) throw RunError(req.samples_png + ": cannot write samples");
-    registry.add_file_artifact(run_id, "depth_samples", req.samples_png);  // the report shows it
-  }
-  registry.finish_run(run_id, "finished");
+  const int64_t run_id = registry.start_run("depth_eval", req.model + " on " + req.data, eval_config_json(req), false);
+  EvalSummary summary;
+  registry.record_run(run_id, [&] {
+    registry.add_input(run_id, registry.run_of_artifact(req.model), req.model, model->sha256());
+    if (fs::is_regular_file(req.data)) {
+      registry.add_input(run_id, registry.run_of_artifact(req.data), req.data, sha256_file(req.data));
+    }
+    std::vector<cv::Mat> sample_rows;
+    summary = measure_depth(*model, *store, req, sample_rows);
+    for (const EvalRow& r : summary.rows) {
+      const DepthErrors& e = r.errors;
+      registry.add_depth_metrics(run_id, {req.data, r.predictor, r.split, r.scaling, e.abs_rel, e.sq_rel, e.rmse,
+                                          e.rmse_log, e.a1, e.a2, e.a3});
+    }
+    registry.add_metric(run_id, 0, "observation_mae_uint8", summary.observation_mae);
+    registry.add_metric(run_id, 0, "log_depth_spread_prediction", summary.log_spread_prediction);
+    registry.add_metric(run_id, 0, "log_depth_spread_ground_truth", summary.log_spread_ground_truth);
+    if (!sample_rows.empty()) {
+      cv::Mat sheet;
+      cv::vconcat(sample_rows, sheet);
+      make_parent_dirs(req.samples_png);
+      if (!cv::imwrite(req.samples_png, sheet)) throw RunError(req.samples_png + ": cannot write samples");
+      registry.add_file_artifact(run_id, "depth_samples", req.samples_png);  // the report shows it
+    }
+  });
   return summary;
 }
 

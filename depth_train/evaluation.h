@@ -2,7 +2,9 @@
 // model's stored metric scale, over all valid pixels and over ground truth <= 5 m (the agent's range),
 // beside a constant-depth baseline so the numbers can be read, plus the mean absolute error of the agent's
 // uint8 100 x 100 observation and the within-frame spread of log depth (is the prediction near-constant?);
-// results go to the registry (depth_metrics) and a table. predict: metric depth
+// results go to the registry and a table: a depth_eval row started once the model and data load, marked
+// finished, failed or interrupted by how the evaluation ended, with the model and data as inputs, the
+// depth_metrics rows and the sample sheet as its artifact. predict: metric depth
 // for every frame as a depth_predictions v1 HDF5 file.
 #pragma once
 #include <string>

@@ -80,3 +80,75 @@ TEST(Registry, ARunKilledAfterItsFinalRenameIsSettledFromItsOutput) {
   EXPECT_EQ(reg.artifacts(id).size(), 1u);
   EXPECT_EQ(reg.runs("collect").size(), 1u);
 }
+
+TEST(Registry, DepthMetricsWithAQuoteInThePathAreStoredAndReadBack) {
+  const std::string path = fresh_path("reg_depth_quote.sqlite");
+  Registry reg(path);
+  const int64_t id = reg.start_run("depth_eval", "runs/o'brien/depth.pt on runs/o'brien/heldout.h5", "{}", false);
+  const DepthMetricsRow first{"runs/o'brien/heldout.h5", "model", "all_valid", "median", 0.125, 0.5, 1.75, 0.25, 0.8, 0.9, 0.95};
+  DepthMetricsRow second = first;
+  second.predictor = "constant";
+  second.abs_rel = 1.0 / 3.0;  // full precision, not the nine digits of a formatted SQL literal
+  reg.add_depth_metrics(id, first);
+  reg.add_depth_metrics(id, second);
+  const std::vector<DepthMetricsRow> rows = reg.depth_metrics(id);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].data, "runs/o'brien/heldout.h5");
+  EXPECT_EQ(rows[0].predictor, "model");
+  EXPECT_EQ(rows[0].split, "all_valid");
+  EXPECT_EQ(rows[0].scaling, "median");
+  EXPECT_EQ(rows[0].rmse, 1.75);
+  EXPECT_EQ(rows[0].a3, 0.95);
+  EXPECT_EQ(rows[1].predictor, "constant");
+  EXPECT_EQ(rows[1].abs_rel, 1.0 / 3.0);
+  EXPECT_TRUE(reg.depth_metrics(id + 1).empty());
+}
+
+TEST(Registry, MetricSeriesIsOneKeyOfOneRunInStepOrder) {
+  const std::string path = fresh_path("reg_series.sqlite");
+  Registry reg(path);
+  const int64_t a = reg.start_run("rl_train", "runs/a", "{}", false), b = reg.start_run("rl_train", "runs/b", "{}", false);
+  reg.add_metric(a, 30, "train_return", 0.5);
+  reg.add_metric(a, 10, "train_return", 0.25);
+  reg.add_metric(a, 20, "eval_mean_return", 9.0);
+  reg.add_metric(b, 5, "train_return", 7.0);
+  const std::vector<MetricPoint> series = reg.metric_series(a, "train_return");
+  ASSERT_EQ(series.size(), 2u);
+  EXPECT_EQ(series[0].step, 10);
+  EXPECT_EQ(series[0].value, 0.25);
+  EXPECT_EQ(series[1].step, 30);
+  EXPECT_EQ(series[1].value, 0.5);
+  EXPECT_TRUE(reg.metric_series(b, "eval_mean_return").empty());
+  // A key with a quote is a value like any other, not SQL.
+  reg.add_metric(b, 1, "it's", 2.0);
+  ASSERT_EQ(reg.metric_series(b, "it's").size(), 1u);
+}
+
+TEST(Registry, InputsWithinAStageAreTheMergedShards) {
+  const std::string path = fresh_path("reg_merged.sqlite");
+  Registry reg(path);
+  const int64_t agent = reg.start_run("rl_train", "runs/agent", "{}", false);
+  const int64_t shard0 = reg.start_run("evaluate", "runs/eval/shard0", "{}", false);
+  const int64_t shard1 = reg.start_run("evaluate", "runs/eval/shard1", "{}", false);
+  const int64_t merged = reg.start_run("evaluate", "runs/eval", "{}", false);
+  reg.add_input(shard0, agent, "runs/agent", "");
+  reg.add_input(shard1, agent, "runs/agent", "");
+  reg.add_input(merged, shard1, "runs/eval/shard1/episodes.h5", "");
+  reg.add_input(merged, shard0, "runs/eval/shard0/episodes.h5", "");
+  reg.add_input(merged, 0, "runs/unknown.h5", "");  // an input no run produced
+  EXPECT_EQ(reg.inputs_within_stage("evaluate"), (std::vector<int64_t>{shard0, shard1}));
+  EXPECT_TRUE(reg.inputs_within_stage("rl_train").empty()) << "the agent is an input of evaluate runs only";
+}
+
+TEST(Registry, RealTextIsSqlitesOwn) {
+  const std::string path = fresh_path("reg_real_text.sqlite");
+  Registry reg(path);
+  const int64_t id = reg.start_run("rl_train", "runs/a", "{}", false);
+  const std::vector<double> values = {0.2, 1.0, 0.0, -3.5, 1.0 / 3.0, 123456.789, 1e-7, 2.5e20};
+  for (size_t k = 0; k < values.size(); ++k) reg.add_metric(id, static_cast<int64_t>(k), "v", values[k]);
+  const auto rows = reg.query("SELECT value FROM metrics WHERE key = 'v' ORDER BY step;");  // SQLite's text
+  ASSERT_EQ(rows.size(), values.size());
+  for (size_t k = 0; k < values.size(); ++k) EXPECT_EQ(rows[k][0], sqlite_real_text(values[k])) << values[k];
+  EXPECT_EQ(sqlite_real_text(0.2), "0.2");
+  EXPECT_EQ(sqlite_real_text(1.0), "1.0");
+}
