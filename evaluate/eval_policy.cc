@@ -1,104 +1,14 @@
 #include "evaluate/eval_policy.h"
 
-#include <filesystem>
-#include <fstream>
-
-#include <nlohmann/json.hpp>
-
 #include "collect/vector_env.h"
 #include "core/config.h"
 #include "core/error.h"
 #include "core/rng.h"
-#include "core/sha256.h"
 #include "evaluate/episodes_file.h"
 #include "rl_train/agent.h"
 #include "rl_train/rl_trainer.h"
 
-namespace fs = std::filesystem;
-using nlohmann::json;
-
 namespace dcuprl {
-
-namespace {
-
-json read_json(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path.string() + ": cannot be read");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw InputError(path.string() + ": not valid JSON (" + e.what() + ")");
-  }
-}
-
-int64_t read_best_step(const fs::path& best) {
-  std::ifstream in(best / "step.txt");
-  int64_t step = -1;
-  if (!(in >> step)) return -1;
-  return step;
-}
-
-}  // namespace
-
-AgentCheckpoint resolve_agent_checkpoint(const std::string& agent_dir, const std::string& which) {
-  const fs::path dir = agent_dir, state_path = dir / "checkpoint" / "state.json";
-  if (!fs::is_directory(dir)) throw InputError("--agent " + agent_dir + ": no such folder");
-  if (!fs::exists(state_path)) {
-    throw InputError(agent_dir + ": no checkpoint (" + state_path.string() + " is missing); train the agent with rl_train "
-                     "--out " + agent_dir + " first");
-  }
-  const json j = read_json(state_path);
-  AgentCheckpoint c;
-  c.agent_dir = agent_dir;
-  try {
-    if (j.at("format") != "dcuprl.rl_checkpoint" || j.at("version") != 1) {
-      throw InputError(state_path.string() + ": format " + j.at("format").dump() + " version " + j.at("version").dump() +
-                       ", expected \"dcuprl.rl_checkpoint\" version 1");
-    }
-    c.method = j.at("method");
-    c.world = j.at("world");
-    c.depth_source = j.at("depth_source");
-    c.config_json = j.at("config").dump();
-    c.step = j.at("state").at("step");
-    c.max_episode_steps = j.at("max_episode_steps");
-    c.obs_size = j.at("obs_size");
-    c.crop = j.at("crop");
-    if (j.contains("depth_model")) {
-      c.depth_model = (dir / j.at("depth_model").get<std::string>()).lexically_normal().string();
-      c.depth_model_sha256 = j.at("depth_model_sha256");
-    }
-  } catch (const json::exception& e) {
-    throw InputError(state_path.string() + ": missing or malformed field (" + e.what() + ")");
-  }
-  const int64_t best_step = read_best_step(dir / "best");
-  if (which == "last") {
-    c.weights_dir = (dir / "checkpoint").string();
-    c.label = "last (step " + std::to_string(c.step) + ")";
-  } else if (which == "best") {
-    if (best_step < 0) throw InputError(agent_dir + ": no best checkpoint (best/step.txt is missing)");
-    c.weights_dir = (dir / "best").string();
-    c.step = best_step;
-    c.label = "best (step " + std::to_string(best_step) + ")";
-  } else {
-    int64_t step = -1;
-    try {
-      step = std::stoll(which);
-    } catch (const std::exception&) {
-      throw InputError("--checkpoint " + which + ": expected last, best or a step number");
-    }
-    if (step == c.step) {
-      c.weights_dir = (dir / "checkpoint").string();
-    } else if (step == best_step) {
-      c.weights_dir = (dir / "best").string();
-    } else {
-      throw InputError("--checkpoint " + which + ": " + agent_dir + " keeps the last checkpoint (step " + std::to_string(c.step) +
-                       ") and the best (step " + std::to_string(best_step) + ") only");
-    }
-    c.step = step;
-    c.label = "step " + std::to_string(step);
-  }
-  return c;
-}
 
 namespace {
 
@@ -138,9 +48,7 @@ class AgentPolicy : public EvalPolicy {
       : batch_(batch) {
     RlSettings s = read_rl_settings(Config::from_text(c.config_json, c.agent_dir + "/checkpoint/state.json"), c.method);
     method_ = s.method;
-    kind_ = s.method.rgb ? FrameKind::rgb
-            : depth_source == "groundtruth" ? FrameKind::groundtruth_depth
-                                            : FrameKind::predicted_depth;
+    kind_ = agent_frame_kind(s.method, depth_source);
     AgentOptions opt = s.agent;
     opt.obs_size = c.obs_size;
     opt.crop = c.crop;

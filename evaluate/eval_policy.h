@@ -7,25 +7,13 @@
 #include <string>
 #include <vector>
 
+#include "rl_train/agent_checkpoint.h"
 #include "rl_train/episode_runner.h"
 #include "rl_train/observation_source.h"
 
 namespace dcuprl {
 
 class VectorEnv;
-
-// What an rl_train folder's checkpoint says about the agent (checkpoint/state.json).
-struct AgentCheckpoint {
-  std::string agent_dir, weights_dir;  // weights_dir: checkpoint/ or best/
-  std::string label;                   // e.g. "last (step 3000)"
-  std::string method, world, depth_source, config_json;
-  std::string depth_model, depth_model_sha256;  // path resolved against the agent folder
-  int64_t step = 0, max_episode_steps = 0;
-  int obs_size = 0, crop = 0;
-};
-
-// which: last | best | STEP. InputError naming the folder or file for a missing or unusable checkpoint.
-AgentCheckpoint resolve_agent_checkpoint(const std::string& agent_dir, const std::string& which);
 
 class EvalPolicy {
  public:

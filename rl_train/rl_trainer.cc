@@ -27,6 +27,7 @@
 #include "core/tensorboard_events.h"
 #include "core/threads.h"
 #include "depth_train/depth_model.h"
+#include "rl_train/agent_checkpoint.h"
 #include "rl_train/episode_runner.h"
 #include "rl_train/observation_source.h"
 
@@ -187,9 +188,7 @@ std::array<double, 3> pose_of(const EnvState& st) { return {st.vehicle.x, st.veh
 
 RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::string& config_json) {
   if (req.out.empty()) throw InputError("--out is required");
-  if (req.depth_source != "model" && req.depth_source != "groundtruth") {
-    throw InputError("--depth-source " + req.depth_source + ": expected model or groundtruth");
-  }
+  const FrameKind kind = agent_frame_kind(s.method, req.depth_source);
   const fs::path out = req.out, ckpt = out / "checkpoint", best = out / "best";
   recover_directory(ckpt.string());  // a kill inside a save (before: checkpoint.old blocked every later save)
   recover_directory(best.string());
@@ -197,9 +196,6 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
     throw InputError(ckpt.string() + ": a run is already here; pass --resume to continue it, or remove " + out.string());
   }
 
-  const FrameKind kind = s.method.rgb ? FrameKind::rgb
-                         : req.depth_source == "groundtruth" ? FrameKind::groundtruth_depth
-                                                             : FrameKind::predicted_depth;
   std::shared_ptr<const World> world = World::load(req.world, s.reward_edit);
   const int64_t max_steps = s.max_episode_steps > 0 ? std::min<int64_t>(s.max_episode_steps, world->spec().max_steps)
                                                     : world->spec().max_steps;
@@ -218,13 +214,13 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
 
   TrainState st;
   if (req.resume && fs::exists(ckpt / "state.json")) {
-    std::ifstream in(ckpt / "state.json");
-    const json j = json::parse(in);
-    if (j.at("method") != s.method.name || j.at("world") != req.world) {
-      throw InputError(ckpt.string() + ": this checkpoint is of method " + j.at("method").get<std::string>() + " on " +
-                       j.at("world").get<std::string>() + ", not " + s.method.name + " on " + req.world);
+    json train_state;
+    const AgentIdentity saved = read_checkpoint_state(out.string(), &train_state);
+    if (saved.method != s.method.name || saved.world != req.world) {
+      throw InputError(ckpt.string() + ": this checkpoint is of method " + saved.method + " on " + saved.world + ", not " +
+                       s.method.name + " on " + req.world);
     }
-    st = state_from(j.at("state"));
+    st = state_from(train_state);
     agent.load(ckpt.string());
     replay.load((ckpt / "replay.h5").string());
     spdlog::info("resuming {} at step {} ({} updates, replay {} transitions)", out.string(), st.step, st.updates,
@@ -277,20 +273,22 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
     events = std::make_unique<EventWriter>((out / "tensorboard").string(), st.step);
   });
 
+  AgentIdentity identity;
+  identity.method = s.method.name;
+  identity.world = req.world;
+  identity.depth_source = req.depth_source;
+  identity.seed = req.seed;
+  identity.max_episode_steps = max_steps;
+  identity.action_repeat = s.action_repeat;
+  identity.obs_size = s.agent.obs_size;
+  identity.crop = s.agent.crop;
+  identity.config_json = config_json;
+  if (!model_path.empty()) identity.depth_model = model_path, identity.depth_model_sha256 = train_obs.model()->sha256();
   auto save_checkpoint = [&] {
     write_directory(ckpt.string(), [&](const std::string& dir) {
       agent.save(dir);
       replay.save(dir + "/replay.h5");
-      json j{{"format", "dcuprl.rl_checkpoint"}, {"version", 1}, {"method", s.method.name}, {"world", req.world},
-             {"seed", req.seed}, {"depth_source", req.depth_source}, {"state", state_json(st)},
-             {"max_episode_steps", max_steps}, {"action_repeat", s.action_repeat},
-             {"obs_size", s.agent.obs_size}, {"crop", s.agent.crop},
-             {"config", json::parse(config_json)}};
-      if (!model_path.empty()) {
-        j["depth_model"] = fs::relative(fs::absolute(model_path), fs::absolute(out)).string();
-        j["depth_model_sha256"] = train_obs.model()->sha256();
-      }
-      write_file_atomically(dir + "/state.json", j.dump(1));
+      write_checkpoint_state(dir, out.string(), identity, state_json(st));
     });
   };
 

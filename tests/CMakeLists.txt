@@ -42,7 +42,7 @@ endif()
 gtest_discover_tests(depth_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${DCUPRL_LEARNING_TEST_TIMEOUT} RESOURCE_LOCK torch_cores)
 
 # The agent: sum tree, replay, losses, crops, updates; rl_train end to end (resume, learning check).
-add_executable(rl_tests rl_train/sum_tree_test.cc rl_train/replay_test.cc rl_train/sac_losses_test.cc
+add_executable(rl_tests rl_train/agent_checkpoint_test.cc rl_train/sum_tree_test.cc rl_train/replay_test.cc rl_train/sac_losses_test.cc
   rl_train/rl_train_cli_test.cc cli_runner.cc kill_resume.cc)
 target_link_libraries(rl_tests PRIVATE dcuprl_agent GTest::gtest_main)
 target_compile_definitions(rl_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
