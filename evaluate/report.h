@@ -4,6 +4,8 @@
 // speed; baselines included), learning curves, top-down trajectory maps with every crash point, the
 // depth-quality table with sample frames, and every run that fed it (status, config, revision, seed, time).
 // Runs that failed or did not finish are listed at the top, never left out silently.
+// Three steps, one file each: gather the sections from the registry and the episode files
+// (report_model.h), draw the files beside the report (report_figures.h), render the two texts (report_render.h).
 #pragma once
 #include <string>
 #include <vector>

@@ -1,0 +1,100 @@
+// What `evaluate report` shows, gathered before any of it is drawn or written: every section of the
+// report as plain data (tables of text, the evaluations with their episodes, the learning-curve series),
+// read from the run registry through its typed reads and from the episode files it names.
+//
+// Contract: gather_report reads; it writes no file. The names of the files the report writes beside it
+// (maps, curves, CSV files, videos, depth samples) stay empty until report_figures fills them in; the
+// renderers (report_render.h) turn a model, gathered or made by hand, into index.html and summary.md.
+// Runs outside the runs folder are left out; of several rows of one stage and name, the newest counts,
+// and every row that did not finish is a problem, listed first in the report.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/registry.h"
+#include "evaluate/episode_video.h"
+#include "evaluate/episodes_file.h"
+#include "evaluate/statistics.h"
+
+namespace dcuprl {
+
+struct ReportRequest;
+
+// A table as the report writes it, to HTML, Markdown and CSV alike.
+struct ReportTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+
+// One evaluation (the newest run of one evaluate folder, merged shards counted once).
+struct ReportEvaluation {
+  int64_t run_id = 0;
+  std::string episodes_path, policy, input, world;
+  std::string label;  // the policy, marked where it flew ground-truth depth (agent_label)
+  EpisodesHeader header;
+  // Every episode; the trajectory only for the first map_episodes and for every crash (its last pose).
+  std::vector<EpisodeRecord> records;
+  EvalStats stats;
+  // Filled in by report_figures (paths relative to the report folder):
+  std::string map_svg, map_crashes_csv;
+  std::vector<RenderedEpisode> videos;
+};
+
+struct WorldResults {
+  std::string world;
+  ReportTable table;
+  std::string csv;  // file name, filled in by report_figures
+};
+
+// One rl_train run's learning curve.
+struct AgentCurve {
+  std::string label, seed;
+  std::vector<MetricPoint> train_return, eval_mean_return;
+};
+
+constexpr int kTrainingReturnAverageEpisodes = 10;  // the curves' moving average of the training return
+
+struct WorldCurves {
+  std::string world;
+  std::vector<AgentCurve> agents;       // in method order
+  std::vector<int64_t> eval_episodes;  // the periodic evaluation's episode counts (rl.eval_episodes), distinct
+  std::string svg, csv;                 // file names, filled in by report_figures
+};
+
+// A depth_eval run's sample sheet: the file it recorded and the name of its copy in the report folder.
+struct DepthSamples {
+  std::string source, name;
+};
+
+struct RunConfiguration {
+  int64_t id = 0;
+  std::string stage_and_name, config_text;  // config_text: the recorded configuration, indented JSON
+};
+
+struct ReportModel {
+  std::string title, runs_dir, registry_path, written_at, revision;
+  std::string scale;                  // the scale of the runs behind the report, against the paper's
+  std::vector<std::string> problems;  // runs that failed or did not finish, missing files
+  std::vector<ReportEvaluation> evaluations;  // by world, then method order
+  std::vector<WorldResults> results;          // by world
+  std::vector<WorldCurves> curves;            // by world
+  std::vector<std::string> depth_training;    // what trained the depth network, a note a run
+  ReportTable depth;                          // depth_eval's metrics, every row of every run
+  std::vector<DepthSamples> depth_samples;
+  ReportTable runs;
+  std::vector<std::string> revisions;  // distinct, sorted
+  std::vector<RunConfiguration> configurations;
+};
+
+// Reads the registry and the episode files; InputError where an episodes file cannot be read.
+ReportModel gather_report(const Registry& registry, const ReportRequest& request);
+
+// A method's name, marked where it flew ground-truth depth (the upper bound beside the same method on the
+// network's depth): what tells the two apart in curves, maps and their file names.
+std::string agent_label(const std::string& method, bool groundtruth);
+
+// printf of one number ("%.3f", ...), the report's only number formatting.
+std::string format_number(const char* format, double value);
+
+}  // namespace dcuprl
