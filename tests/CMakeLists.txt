@@ -51,7 +51,8 @@ dcuprl_link_tcmalloc(rl_tests)
 gtest_discover_tests(rl_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${DCUPRL_LEARNING_TEST_TIMEOUT} RESOURCE_LOCK torch_cores)
 
 # evaluate: statistics, the episodes format; evaluate and the whole pipeline end to end (smoke profile).
-add_executable(eval_unit_tests evaluate/statistics_test.cc evaluate/episodes_file_test.cc evaluate/episode_video_test.cc cli_runner.cc)
+add_executable(eval_unit_tests evaluate/statistics_test.cc evaluate/episodes_file_test.cc evaluate/episode_video_test.cc
+  evaluate/report_model_test.cc cli_runner.cc)
 target_link_libraries(eval_unit_tests PRIVATE dcuprl_eval GTest::gtest_main opencv_core opencv_imgcodecs opencv_videoio)
 target_compile_definitions(eval_unit_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
 gtest_discover_tests(eval_unit_tests DISCOVERY_TIMEOUT 120)
