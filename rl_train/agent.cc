@@ -92,6 +92,73 @@ void Agent::act(const uint8_t* obs, int64_t n, bool deterministic, float* action
   std::copy(a.data_ptr<float>(), a.data_ptr<float>() + 2 * n, actions);
 }
 
+// The update in curl_sac.py's order: critic, actor and temperature (every actor_update_every), Polyak
+// targets (every target_update_every), CURL (every curl_update_every). Each piece takes the batch's
+// tensors and writes its part of the stats.
+struct Agent::UpdateBatch {
+  torch::Tensor obs, next_obs, positive, action, reward, not_done, weight;  // crops: anchor, next, CURL positive
+};
+
+void Agent::update_critic(const UpdateBatch& b, UpdateStats& stats) {
+  Impl& m = *impl_;
+  torch::Tensor target;
+  {
+    torch::NoGradGuard no_grad;
+    const ActorOutput next = m.actor->forward(b.next_obs);
+    const auto [tq1, tq2] = m.critic_target->forward(b.next_obs, next.pi);
+    target = critic_target(b.reward, b.not_done, opt_.discount, tq1, tq2, m.log_alpha.exp(), next.log_pi);
+  }
+  const auto [q1, q2] = m.critic->forward(b.obs, b.action);
+  const torch::Tensor loss = critic_loss(q1, q2, target, b.weight);
+  m.critic_opt->zero_grad();
+  loss.backward();
+  m.critic_opt->step();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor td = (((q1 - target).abs() + (q2 - target).abs()) / 2).to(torch::kDouble).to(torch::kCPU).contiguous();
+  stats.mean_abs_td.assign(td.data_ptr<double>(), td.data_ptr<double>() + td.numel());
+  stats.q_mean = q1.mean().item<double>();
+  stats.critic_loss = loss.item<double>();
+}
+
+void Agent::update_actor_and_alpha(const torch::Tensor& anchor_features, UpdateStats& stats) {
+  Impl& m = *impl_;
+  const ActorOutput out = m.actor->from_features(anchor_features);
+  const auto [q1, q2] = m.critic->q_of(m.critic->encoder->head(anchor_features.detach()), out.pi);
+  const torch::Tensor a_loss = actor_loss(m.log_alpha.exp(), out.log_pi, q1, q2);
+  m.actor_opt->zero_grad();
+  a_loss.backward();
+  m.actor_opt->step();
+  const torch::Tensor t_loss = temperature_loss(m.log_alpha, out.log_pi, opt_.target_entropy);
+  m.alpha_opt->zero_grad();
+  t_loss.backward();
+  m.alpha_opt->step();
+  stats.actor_loss = a_loss.item<double>();
+  stats.temperature_loss = t_loss.item<double>();
+  stats.actor_updated = true;
+}
+
+void Agent::soft_update_targets() {
+  Impl& m = *impl_;
+  polyak_update(m.q_params, m.q_target_params, opt_.critic_tau);
+  polyak_update(m.enc_params, m.enc_target_params, opt_.encoder_tau);
+}
+
+void Agent::update_curl(const torch::Tensor& anchor_features, const torch::Tensor& positive, UpdateStats& stats) {
+  Impl& m = *impl_;
+  torch::Tensor z_pos;
+  {
+    torch::NoGradGuard no_grad;
+    z_pos = m.critic_target->encoder->forward(positive);  // the key encoder: the momentum (target) one
+  }
+  const torch::Tensor z_anchor = m.critic->encoder->head(anchor_features);
+  const torch::Tensor loss = curl_loss(z_anchor, z_pos, m.curl_W);
+  m.curl_opt->zero_grad();
+  loss.backward();
+  m.curl_opt->step();
+  stats.curl_loss = loss.item<double>();
+  stats.curl_updated = true;
+}
+
 UpdateStats Agent::update(const ReplayBatch& batch, int64_t step, Rng& rng) {
   Impl& m = *impl_;
   const int64_t B = batch.size;
@@ -99,76 +166,31 @@ UpdateStats Agent::update(const ReplayBatch& batch, int64_t step, Rng& rng) {
   random_crop(batch.obs.data(), B, C, S, c, rng, m.crop_obs);        // anchor = the critic's crop
   random_crop(batch.next_obs.data(), B, C, S, c, rng, m.crop_next);
   if (opt_.curl) random_crop(batch.obs.data(), B, C, S, c, rng, m.crop_pos);  // an independent crop
-  const torch::Tensor obs = m.bytes(m.crop_obs, B, C, c), next_obs = m.bytes(m.crop_next, B, C, c);
-  const torch::Tensor action = m.floats(batch.action, B, 2), reward = m.floats(batch.reward, B, 1);
-  const torch::Tensor not_done = m.floats(batch.not_done, B, 1), weight = m.floats(batch.weight, B, 1);
+  UpdateBatch b;
+  b.obs = m.bytes(m.crop_obs, B, C, c);
+  b.next_obs = m.bytes(m.crop_next, B, C, c);
+  if (opt_.curl) b.positive = m.bytes(m.crop_pos, B, C, c);
+  b.action = m.floats(batch.action, B, 2);
+  b.reward = m.floats(batch.reward, B, 1);
+  b.not_done = m.floats(batch.not_done, B, 1);
+  b.weight = m.floats(batch.weight, B, 1);
   UpdateStats stats;
 
-  // Critic.
-  torch::Tensor target;
-  {
-    torch::NoGradGuard no_grad;
-    const ActorOutput next = m.actor->forward(next_obs);
-    const auto [tq1, tq2] = m.critic_target->forward(next_obs, next.pi);
-    target = critic_target(reward, not_done, opt_.discount, tq1, tq2, m.log_alpha.exp(), next.log_pi);
-  }
-  const auto [q1, q2] = m.critic->forward(obs, action);
-  const torch::Tensor c_loss = critic_loss(q1, q2, target, weight);
-  m.critic_opt->zero_grad();
-  c_loss.backward();
-  m.critic_opt->step();
-  {
-    torch::NoGradGuard no_grad;
-    const torch::Tensor td = (((q1 - target).abs() + (q2 - target).abs()) / 2).to(torch::kDouble).to(torch::kCPU).contiguous();
-    stats.mean_abs_td.assign(td.data_ptr<double>(), td.data_ptr<double>() + B);
-    stats.q_mean = q1.mean().item<double>();
-  }
-  stats.critic_loss = c_loss.item<double>();
-
+  update_critic(b, stats);
   // One trunk pass on the anchor after the critic step, shared by the actor step (detached; the actor
   // step does not change the trunk) and the CURL anchor (with gradient): the faithful order, one pass less.
-  torch::Tensor anchor_features;
   const bool do_actor = step % opt_.actor_update_every == 0;
   const bool do_curl = opt_.curl && step % opt_.curl_update_every == 0;
+  torch::Tensor anchor_features;
   if (do_curl) {
-    anchor_features = m.critic->encoder->trunk(obs);
+    anchor_features = m.critic->encoder->trunk(b.obs);
   } else if (do_actor) {
     torch::NoGradGuard no_grad;
-    anchor_features = m.critic->encoder->trunk(obs);
+    anchor_features = m.critic->encoder->trunk(b.obs);
   }
-  if (do_actor) {
-    const ActorOutput out = m.actor->from_features(anchor_features);
-    const auto [aq1, aq2] = m.critic->q_of(m.critic->encoder->head(anchor_features.detach()), out.pi);
-    const torch::Tensor a_loss = actor_loss(m.log_alpha.exp(), out.log_pi, aq1, aq2);
-    m.actor_opt->zero_grad();
-    a_loss.backward();
-    m.actor_opt->step();
-    const torch::Tensor t_loss = temperature_loss(m.log_alpha, out.log_pi, -2.0);
-    m.alpha_opt->zero_grad();
-    t_loss.backward();
-    m.alpha_opt->step();
-    stats.actor_loss = a_loss.item<double>();
-    stats.temperature_loss = t_loss.item<double>();
-    stats.actor_updated = true;
-  }
-  if (step % opt_.target_update_every == 0) {
-    polyak_update(m.q_params, m.q_target_params, opt_.critic_tau);
-    polyak_update(m.enc_params, m.enc_target_params, opt_.encoder_tau);
-  }
-  if (do_curl) {
-    torch::Tensor z_pos;
-    {
-      torch::NoGradGuard no_grad;
-      z_pos = m.critic_target->encoder->forward(m.bytes(m.crop_pos, B, C, c));
-    }
-    const torch::Tensor z_anchor = m.critic->encoder->head(anchor_features);
-    const torch::Tensor l = curl_loss(z_anchor, z_pos, m.curl_W);
-    m.curl_opt->zero_grad();
-    l.backward();
-    m.curl_opt->step();
-    stats.curl_loss = l.item<double>();
-    stats.curl_updated = true;
-  }
+  if (do_actor) update_actor_and_alpha(anchor_features, stats);
+  if (step % opt_.target_update_every == 0) soft_update_targets();
+  if (do_curl) update_curl(anchor_features, b.positive, stats);
   stats.alpha = m.log_alpha.exp().item<double>();
   return stats;
 }

@@ -10,6 +10,10 @@
 #include "core/rng.h"
 #include "rl_train/replay_buffer.h"
 
+namespace at {
+class Tensor;
+}
+
 namespace dcuprl {
 
 struct AgentOptions {
@@ -22,6 +26,7 @@ struct AgentOptions {
   double actor_lr = 1e-3, critic_lr = 1e-3, encoder_lr = 1e-3, alpha_lr = 1e-4;
   double actor_beta1 = 0.9, critic_beta1 = 0.9, alpha_beta1 = 0.5;
   double critic_tau = 0.01, encoder_tau = 0.05;
+  double target_entropy = -2.0;  // -|A| (SAC's heuristic, CURL's): the temperature's target
   int actor_update_every = 2, target_update_every = 2, curl_update_every = 1;
   std::string device = "cpu";
 };
@@ -49,6 +54,12 @@ class Agent {
 
  private:
   struct Impl;
+  struct UpdateBatch;
+  void update_critic(const UpdateBatch& batch, UpdateStats& stats);
+  void update_actor_and_alpha(const at::Tensor& anchor_features, UpdateStats& stats);
+  void soft_update_targets();
+  void update_curl(const at::Tensor& anchor_features, const at::Tensor& positive, UpdateStats& stats);
+
   AgentOptions opt_;
   std::unique_ptr<Impl> impl_;
 };

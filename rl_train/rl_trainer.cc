@@ -30,6 +30,7 @@
 #include "rl_train/agent_checkpoint.h"
 #include "rl_train/episode_runner.h"
 #include "rl_train/observation_source.h"
+#include "rl_train/training_log.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -184,50 +185,276 @@ TrainState state_from(const json& j) {
 
 std::array<double, 3> pose_of(const EnvState& st) { return {st.vehicle.x, st.vehicle.y, st.vehicle.yaw}; }
 
+// One run of Algorithm 1, in its order: act -> step -> store -> update -> evaluate -> checkpoint. Every
+// random draw is derived from (seed, purpose, counter), so a run resumed from a checkpoint continues exactly.
+class Trainer {
+ public:
+  Trainer(const RlSettings& s, const RlRequest& req, const std::string& config_json);
+  // The state a resumed run continues from (none: a fresh run); re-flies the open episode.
+  void resume();
+  bool finished() const { return st_.step >= s_.steps; }
+  const TrainState& state() const { return st_; }
+  void open_run(const std::string& config_json);
+  void train();
+
+ private:
+  void begin_episode();
+  void choose_action(float action[2]);
+  void step_and_store(const float action[2]);
+  void end_episode(bool crashed, double path_length_m);
+  void update();
+  void evaluate();
+  void save_checkpoint();
+
+  const RlSettings& s_;
+  const RlRequest& req_;
+  const fs::path out_, ckpt_, best_;
+  const FrameKind kind_;
+  std::shared_ptr<const World> world_;
+  int64_t max_steps_;
+  std::string model_path_;
+  ObservationSource train_obs_, eval_obs_;
+  VectorEnv env_, eval_env_;
+  Agent agent_;
+  ReplayBuffer replay_;
+  AgentIdentity identity_;
+  std::vector<uint64_t> eval_seeds_;
+  std::vector<uint8_t> frame_, obs_;
+  TrainState st_;
+  std::unique_ptr<Registry> registry_;
+  int64_t run_id_ = 0;
+  std::unique_ptr<TrainingLog> log_;
+  std::unique_ptr<Progress> progress_;
+};
+
+AgentOptions agent_options(const RlSettings& s, const RlRequest& req) {
+  AgentOptions o = s.agent;
+  o.device = req.device;
+  return o;
+}
+
+int64_t episode_limit(const RlSettings& s, const World& world) {
+  return s.max_episode_steps > 0 ? std::min<int64_t>(s.max_episode_steps, world.spec().max_steps) : world.spec().max_steps;
+}
+
+Trainer::Trainer(const RlSettings& s, const RlRequest& req, const std::string& config_json)
+    : s_(s),
+      req_(req),
+      out_(req.out),
+      ckpt_(out_ / "checkpoint"),
+      best_(out_ / "best"),
+      kind_(agent_frame_kind(s.method, req.depth_source)),
+      world_(World::load(req.world, s.reward_edit)),
+      max_steps_(episode_limit(s, *world_)),
+      model_path_(kind_ == FrameKind::predicted_depth ? req.depth_model : ""),
+      train_obs_(kind_, model_path_, s.agent.obs_size, 1, req.device),
+      eval_obs_(kind_, model_path_, s.agent.obs_size, s.eval_episodes, req.device),
+      env_(world_, 1, thread_budget()),
+      eval_env_(world_, s.eval_episodes, thread_budget()),
+      agent_(agent_options(s, req), derive_seed(req.seed, "rl.init")),
+      replay_(replay_options_for_run(s)) {
+  env_.set_action_repeat(s.action_repeat);
+  eval_env_.set_action_repeat(s.action_repeat);
+  identity_.method = s.method.name;
+  identity_.world = req.world;
+  identity_.depth_source = req.depth_source;
+  identity_.seed = req.seed;
+  identity_.max_episode_steps = max_steps_;
+  identity_.action_repeat = s.action_repeat;
+  identity_.obs_size = s.agent.obs_size;
+  identity_.crop = s.agent.crop;
+  identity_.config_json = config_json;
+  if (!model_path_.empty()) identity_.depth_model = model_path_, identity_.depth_model_sha256 = train_obs_.model()->sha256();
+  for (int k = 0; k < s.eval_episodes; ++k) eval_seeds_.push_back(derive_seed(req.seed, "rl.eval_episode", static_cast<uint64_t>(k)));
+  frame_.resize(train_obs_.frame_bytes());
+  obs_.resize(replay_.stack_bytes());
+}
+
+void Trainer::resume() {
+  if (!req_.resume || !fs::exists(ckpt_ / "state.json")) return;
+  json train_state;
+  const AgentIdentity saved = read_checkpoint_state(out_.string(), &train_state);
+  if (saved.method != s_.method.name || saved.world != req_.world) {
+    throw InputError(ckpt_.string() + ": this checkpoint is of method " + saved.method + " on " + saved.world + ", not " +
+                     s_.method.name + " on " + req_.world);
+  }
+  st_ = state_from(train_state);
+  agent_.load(ckpt_.string());
+  replay_.load((ckpt_ / "replay.h5").string());
+  spdlog::info("resuming {} at step {} ({} updates, replay {} transitions)", out_.string(), st_.step, st_.updates,
+               replay_.transitions());
+  if (finished() || !st_.episode_open) return;
+  // Re-fly the open episode: the env is deterministic given its seed and actions.
+  env_.reset({0}, {derive_seed(req_.seed, "rl.train_episode", static_cast<uint64_t>(st_.episode))}, max_steps_);
+  for (size_t k = 0; k < st_.episode_actions.size() / 2; ++k) {
+    env_.step({st_.episode_actions[2 * k], st_.episode_actions[2 * k + 1]});
+  }
+  if (pose_of(env_.state(0)) != st_.pose) {
+    throw RunError(ckpt_.string() + ": re-flying the open episode did not reach the saved pose (different build or world?)");
+  }
+}
+
+void Trainer::open_run(const std::string& config_json) {
+  registry_ = std::make_unique<Registry>(req_.registry_path);
+  json registry_config = json::parse(config_json);  // + what the report groups runs by
+  registry_config["run"] = {{"method", s_.method.name}, {"world", req_.world}, {"seed", req_.seed},
+                            {"depth_source", req_.depth_source}, {"depth_model", model_path_}};
+  run_id_ = registry_->start_run("rl_train", out_.string(), registry_config.dump(), req_.resume, TORCH_VERSION, "");
+  // What a killed run recorded after its checkpoint is recorded again from there (no duplicated metrics).
+  if (req_.resume) registry_->remove_metrics_after(run_id_, st_.step);
+  if (!model_path_.empty()) {
+    registry_->add_input(run_id_, registry_->run_of_artifact(model_path_), model_path_, train_obs_.model()->sha256());
+  }
+  registry_->guard_run(run_id_, [&] { log_ = std::make_unique<TrainingLog>(out_.string(), st_.step, *registry_, run_id_); });
+}
+
+void Trainer::train() {
+  progress_ = std::make_unique<Progress>("rl_train " + s_.method.name, static_cast<uint64_t>(s_.steps), "steps",
+                                         static_cast<uint64_t>(st_.step));
+  registry_->record_run(run_id_, [&] {
+    while (st_.step < s_.steps) {
+      if (!st_.episode_open) begin_episode();
+      float action[2];
+      choose_action(action);
+      step_and_store(action);
+      if (st_.step > s_.init_random_steps) update();
+      progress_->advance(1);
+      if (st_.step % s_.eval_every == 0 || st_.step == s_.steps) evaluate();
+      if (st_.step % s_.checkpoint_every == 0 || st_.step == s_.steps || stop_requested()) save_checkpoint();
+      throw_if_stop_requested("rl_train");
+    }
+    progress_->finish();
+    registry_->add_file_artifact(run_id_, "rl_state", (ckpt_ / "state.json").string());
+  });
+}
+
+void Trainer::begin_episode() {
+  env_.reset({0}, {derive_seed(req_.seed, "rl.train_episode", static_cast<uint64_t>(st_.episode))}, max_steps_);
+  train_obs_.observe(env_, {0}, frame_.data());
+  replay_.start_episode(frame_.data());
+  st_.episode_open = true;
+  st_.episode_return = 0;
+  st_.episode_actions.clear();
+}
+
+// Uniform random actions for the first init_random_steps, then the stochastic policy on the latest stack.
+void Trainer::choose_action(float action[2]) {
+  if (st_.step < s_.init_random_steps) {
+    Rng rng(derive_seed(req_.seed, "rl.random_action", static_cast<uint64_t>(st_.step)));
+    action[0] = static_cast<float>(rng.uniform(-1, 1));
+    action[1] = static_cast<float>(rng.uniform(-1, 1));
+    return;
+  }
+  torch::manual_seed(derive_seed(req_.seed, "rl.act", static_cast<uint64_t>(st_.step)));
+  replay_.latest_stack(obs_.data());
+  agent_.act(obs_.data(), 1, false, action);
+}
+
+void Trainer::step_and_store(const float action[2]) {
+  env_.step({action[0], action[1]});
+  const EnvState& es = env_.state(0);
+  const StepResult& r = env_.last_step(0);
+  train_obs_.observe(env_, {0}, frame_.data());
+  replay_.add_step(action, static_cast<float>(r.reward), r.crashed, frame_.data());
+  st_.episode_return += r.reward;
+  st_.episode_actions.push_back(action[0]);
+  st_.episode_actions.push_back(action[1]);
+  st_.pose = pose_of(es);
+  ++st_.step;
+  if (es.done()) end_episode(r.crashed, es.path_length_m);
+}
+
+void Trainer::end_episode(bool crashed, double path_length_m) {
+  TrainingEpisode e;
+  e.step = st_.step;
+  e.episode = st_.episode;
+  e.episode_return = st_.episode_return;
+  e.steps = static_cast<int64_t>(st_.episode_actions.size() / 2);
+  e.crashed = crashed;
+  e.path_length_m = path_length_m;
+  log_->episode(e);
+  st_.train_return_sum += st_.episode_return;
+  ++st_.train_episodes;
+  ++st_.episode;
+  st_.episode_open = false;
+}
+
+void Trainer::update() {
+  for (int u = 0; u < s_.updates_per_step; ++u) {
+    torch::manual_seed(derive_seed(req_.seed, "rl.update", static_cast<uint64_t>(st_.updates)));
+    Rng rng(derive_seed(req_.seed, "rl.sample", static_cast<uint64_t>(st_.updates)));
+    const ReplayBatch batch = replay_.sample(s_.batch_size, rng);
+    const UpdateStats stats = agent_.update(batch, st_.updates, rng);
+    for (double v : {stats.critic_loss, stats.actor_loss, stats.temperature_loss, stats.curl_loss}) {
+      if (!std::isfinite(v)) {
+        throw RunError("non-finite loss at step " + std::to_string(st_.step) + " (critic " + std::to_string(stats.critic_loss) +
+                       ", actor " + std::to_string(stats.actor_loss) + ", curl " + std::to_string(stats.curl_loss) +
+                       "); the last good checkpoint is in " + ckpt_.string());
+      }
+    }
+    replay_.update_priorities(batch.slot, stats.mean_abs_td);
+    st_.losses.add(stats);
+    ++st_.updates;
+  }
+}
+
+// eval_episodes deterministic episodes of fixed seeds; the row averages what happened since the last one.
+void Trainer::evaluate() {
+  const auto outcomes = run_episodes(eval_env_, eval_obs_, eval_seeds_, max_steps_, s_.stack,
+                                     [&](const uint8_t* o, int64_t n, float* a) { agent_.act(o, n, true, a); });
+  TrainingEvaluation e;
+  e.step = st_.step;
+  e.episodes = static_cast<int>(outcomes.size());
+  e.best_return = -1e300;
+  for (const auto& o : outcomes) {
+    e.mean_return += o.episode_return / static_cast<double>(outcomes.size());
+    e.best_return = std::max(e.best_return, o.episode_return);
+    e.successes += o.success ? 1 : 0;
+  }
+  e.train_episodes = st_.train_episodes;
+  e.train_mean_return = st_.train_episodes ? st_.train_return_sum / st_.train_episodes : 0;
+  const LossMeans::Means m = st_.losses.means();
+  e.critic_loss = m.critic, e.actor_loss = m.actor, e.temperature_loss = m.temperature, e.curl_loss = m.curl;
+  e.alpha = m.alpha, e.q_mean = m.q;
+  e.steps_per_s = progress_->rate_per_s();
+  log_->evaluation(e);
+  if (e.mean_return > st_.best_eval) {  // best/ is replaced as a set, like checkpoint/
+    st_.best_eval = e.mean_return;
+    write_directory(best_.string(), [&](const std::string& partial) {
+      agent_.save(partial);
+      write_file_atomically(partial + "/step.txt", std::to_string(e.step) + "\n");
+    });
+  }
+  st_.losses = LossMeans();
+  st_.train_return_sum = 0;
+  st_.train_episodes = 0;
+}
+
+void Trainer::save_checkpoint() {
+  write_directory(ckpt_.string(), [&](const std::string& dir) {
+    agent_.save(dir);
+    replay_.save(dir + "/replay.h5");
+    write_checkpoint_state(dir, out_.string(), identity_, state_json(st_));
+  });
+}
+
 }  // namespace
 
 RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::string& config_json) {
   if (req.out.empty()) throw InputError("--out is required");
-  const FrameKind kind = agent_frame_kind(s.method, req.depth_source);
-  const fs::path out = req.out, ckpt = out / "checkpoint", best = out / "best";
+  agent_frame_kind(s.method, req.depth_source);  // a bad --depth-source before anything is touched
+  const fs::path out = req.out, ckpt = out / "checkpoint";
   recover_directory(ckpt.string());  // a kill inside a save (before: checkpoint.old blocked every later save)
-  recover_directory(best.string());
+  recover_directory((out / "best").string());
   if (fs::exists(ckpt) && !req.resume) {
     throw InputError(ckpt.string() + ": a run is already here; pass --resume to continue it, or remove " + out.string());
   }
-
-  std::shared_ptr<const World> world = World::load(req.world, s.reward_edit);
-  const int64_t max_steps = s.max_episode_steps > 0 ? std::min<int64_t>(s.max_episode_steps, world->spec().max_steps)
-                                                    : world->spec().max_steps;
-  const int threads = thread_budget();
-  at::set_num_threads(threads);
-  const std::string model_path = kind == FrameKind::predicted_depth ? req.depth_model : "";
-  ObservationSource train_obs(kind, model_path, s.agent.obs_size, 1, req.device);
-  ObservationSource eval_obs(kind, model_path, s.agent.obs_size, s.eval_episodes, req.device);
-  VectorEnv env(world, 1, threads), eval_env(world, s.eval_episodes, threads);
-  env.set_action_repeat(s.action_repeat);
-  eval_env.set_action_repeat(s.action_repeat);
-  AgentOptions agent_opt = s.agent;
-  agent_opt.device = req.device;
-  Agent agent(agent_opt, derive_seed(req.seed, "rl.init"));
-  ReplayBuffer replay(replay_options_for_run(s));
-
-  TrainState st;
-  if (req.resume && fs::exists(ckpt / "state.json")) {
-    json train_state;
-    const AgentIdentity saved = read_checkpoint_state(out.string(), &train_state);
-    if (saved.method != s.method.name || saved.world != req.world) {
-      throw InputError(ckpt.string() + ": this checkpoint is of method " + saved.method + " on " + saved.world + ", not " +
-                       s.method.name + " on " + req.world);
-    }
-    st = state_from(train_state);
-    agent.load(ckpt.string());
-    replay.load((ckpt / "replay.h5").string());
-    spdlog::info("resuming {} at step {} ({} updates, replay {} transitions)", out.string(), st.step, st.updates,
-                 replay.transitions());
-  }
+  at::set_num_threads(thread_budget());
+  Trainer trainer(s, req, config_json);
+  trainer.resume();
   RlSummary summary;
-  if (st.step >= s.steps) {
+  if (trainer.finished()) {
+    const TrainState& st = trainer.state();
     spdlog::info("{}: already at step {} (>= --steps {})", out.string(), st.step, s.steps);
     summary.steps = st.step;
     summary.updates = st.updates;
@@ -237,188 +464,13 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
     Registry(req.registry_path).settle_completed_run("rl_train", out.string(), "rl_state", (ckpt / "state.json").string());
     return summary;
   }
-  if (st.episode_open) {  // re-fly the open episode: the env is deterministic given its seed and actions
-    env.reset({0}, {derive_seed(req.seed, "rl.train_episode", static_cast<uint64_t>(st.episode))}, max_steps);
-    for (size_t k = 0; k < st.episode_actions.size() / 2; ++k) {
-      env.step({st.episode_actions[2 * k], st.episode_actions[2 * k + 1]});
-    }
-    if (pose_of(env.state(0)) != st.pose) {
-      throw RunError(ckpt.string() + ": re-flying the open episode did not reach the saved pose (different build or world?)");
-    }
-  }
-
-  Registry registry(req.registry_path);
-  json registry_config = json::parse(config_json);  // + what the report groups runs by
-  registry_config["run"] = {{"method", s.method.name}, {"world", req.world}, {"seed", req.seed},
-                            {"depth_source", req.depth_source}, {"depth_model", model_path}};
-  const int64_t run_id = registry.start_run("rl_train", out.string(), registry_config.dump(), req.resume, TORCH_VERSION, "");
-  // What a killed run recorded after its checkpoint is recorded again from there (no duplicated metrics).
-  if (req.resume) registry.remove_metrics_after(run_id, st.step);
-  if (!model_path.empty()) {
-    registry.add_input(run_id, registry.run_of_artifact(model_path), model_path, train_obs.model()->sha256());
-  }
-  const std::string eval_header =
-      "step,eval_mean_return,eval_best_return,eval_successes,eval_episodes,train_mean_return,train_episodes,"
-      "critic_loss,actor_loss,temperature_loss,curl_loss,alpha,q_mean,steps_per_s";
-  const std::string episode_header = "step,episode,return,steps,crashed,path_length_m";
-  std::ofstream eval_csv, episode_csv;
-  std::unique_ptr<EventWriter> events;  // <out>/tensorboard: every value of both CSVs, tagged <csv>/<column>
-  registry.guard_run(run_id, [&] {
-    fs::create_directories(out);
-    keep_csv_rows_through((out / "eval.csv").string(), eval_header, st.step);
-    keep_csv_rows_through((out / "episodes.csv").string(), episode_header, st.step);
-    eval_csv.open(out / "eval.csv", std::ios::app);
-    episode_csv.open(out / "episodes.csv", std::ios::app);
-    if (!eval_csv || !episode_csv) throw RunError(out.string() + ": cannot write eval.csv or episodes.csv (read-only folder?)");
-    events = std::make_unique<EventWriter>((out / "tensorboard").string(), st.step);
-  });
-
-  AgentIdentity identity;
-  identity.method = s.method.name;
-  identity.world = req.world;
-  identity.depth_source = req.depth_source;
-  identity.seed = req.seed;
-  identity.max_episode_steps = max_steps;
-  identity.action_repeat = s.action_repeat;
-  identity.obs_size = s.agent.obs_size;
-  identity.crop = s.agent.crop;
-  identity.config_json = config_json;
-  if (!model_path.empty()) identity.depth_model = model_path, identity.depth_model_sha256 = train_obs.model()->sha256();
-  auto save_checkpoint = [&] {
-    write_directory(ckpt.string(), [&](const std::string& dir) {
-      agent.save(dir);
-      replay.save(dir + "/replay.h5");
-      write_checkpoint_state(dir, out.string(), identity, state_json(st));
-    });
-  };
-
-  std::vector<uint64_t> eval_seeds;
-  for (int k = 0; k < s.eval_episodes; ++k) eval_seeds.push_back(derive_seed(req.seed, "rl.eval_episode", static_cast<uint64_t>(k)));
-  std::vector<uint8_t> frame(train_obs.frame_bytes()), obs(replay.stack_bytes());
-  Progress progress("rl_train " + s.method.name, static_cast<uint64_t>(s.steps), "steps", static_cast<uint64_t>(st.step));
+  trainer.open_run(config_json);
   const auto t0 = std::chrono::steady_clock::now();
-
-  registry.record_run(run_id, [&] {
-    while (st.step < s.steps) {
-      if (!st.episode_open) {
-        env.reset({0}, {derive_seed(req.seed, "rl.train_episode", static_cast<uint64_t>(st.episode))}, max_steps);
-        train_obs.observe(env, {0}, frame.data());
-        replay.start_episode(frame.data());
-        st.episode_open = true;
-        st.episode_return = 0;
-        st.episode_actions.clear();
-      }
-      float action[2];
-      if (st.step < s.init_random_steps) {
-        Rng rng(derive_seed(req.seed, "rl.random_action", static_cast<uint64_t>(st.step)));
-        action[0] = static_cast<float>(rng.uniform(-1, 1));
-        action[1] = static_cast<float>(rng.uniform(-1, 1));
-      } else {
-        torch::manual_seed(derive_seed(req.seed, "rl.act", static_cast<uint64_t>(st.step)));
-        replay.latest_stack(obs.data());
-        agent.act(obs.data(), 1, false, action);
-      }
-      env.step({action[0], action[1]});
-      const EnvState& es = env.state(0);
-      const StepResult& r = env.last_step(0);
-      train_obs.observe(env, {0}, frame.data());
-      replay.add_step(action, static_cast<float>(r.reward), r.crashed, frame.data());
-      st.episode_return += r.reward;
-      st.episode_actions.push_back(action[0]);
-      st.episode_actions.push_back(action[1]);
-      st.pose = pose_of(es);
-      ++st.step;
-      const int64_t ep_steps = static_cast<int64_t>(st.episode_actions.size() / 2);
-      if (es.done()) {
-        episode_csv << st.step << "," << st.episode << "," << st.episode_return << "," << ep_steps << ","
-                    << (r.crashed ? 1 : 0) << "," << es.path_length_m << "\n";
-        const std::pair<const char*, double> row[] = {{"episode", static_cast<double>(st.episode)}, {"return", st.episode_return},
-                                                     {"steps", static_cast<double>(ep_steps)}, {"crashed", r.crashed ? 1.0 : 0.0},
-                                                     {"path_length_m", es.path_length_m}};
-        for (const auto& [column, value] : row) events->scalar(st.step, std::string("episodes/") + column, value);
-        registry.add_metric(run_id, st.step, "train_return", st.episode_return);
-        st.train_return_sum += st.episode_return;
-        ++st.train_episodes;
-        ++st.episode;
-        st.episode_open = false;
-      }
-      if (st.step > s.init_random_steps) {
-        for (int u = 0; u < s.updates_per_step; ++u) {
-          torch::manual_seed(derive_seed(req.seed, "rl.update", static_cast<uint64_t>(st.updates)));
-          Rng rng(derive_seed(req.seed, "rl.sample", static_cast<uint64_t>(st.updates)));
-          const ReplayBatch batch = replay.sample(s.batch_size, rng);
-          const UpdateStats stats = agent.update(batch, st.updates, rng);
-          for (double v : {stats.critic_loss, stats.actor_loss, stats.temperature_loss, stats.curl_loss}) {
-            if (!std::isfinite(v)) {
-              throw RunError("non-finite loss at step " + std::to_string(st.step) + " (critic " +
-                             std::to_string(stats.critic_loss) + ", actor " + std::to_string(stats.actor_loss) + ", curl " +
-                             std::to_string(stats.curl_loss) + "); the last good checkpoint is in " + ckpt.string());
-            }
-          }
-          replay.update_priorities(batch.slot, stats.mean_abs_td);
-          st.losses.add(stats);
-          ++st.updates;
-        }
-      }
-      progress.advance(1);
-      if (st.step % s.eval_every == 0 || st.step == s.steps) {
-        const auto outcomes = run_episodes(eval_env, eval_obs, eval_seeds, max_steps, s.stack,
-                                           [&](const uint8_t* o, int64_t n, float* a) { agent.act(o, n, true, a); });
-        EvalPoint p;
-        p.step = st.step;
-        p.episodes = static_cast<int>(outcomes.size());
-        p.best_return = -1e300;
-        for (const auto& e : outcomes) {
-          p.mean_return += e.episode_return / static_cast<double>(outcomes.size());
-          p.best_return = std::max(p.best_return, e.episode_return);
-          p.successes += e.success ? 1 : 0;
-        }
-        p.train_episodes = st.train_episodes;
-        p.train_mean_return = st.train_episodes ? st.train_return_sum / st.train_episodes : 0;
-        summary.curve.push_back(p);
-        const double rate = progress.rate_per_s();
-        const LossMeans::Means m = st.losses.means();
-        char row[512];
-        std::snprintf(row, sizeof(row), "%lld,%.4f,%.4f,%d,%d,%.4f,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.3f",
-                      static_cast<long long>(p.step), p.mean_return, p.best_return, p.successes, p.episodes,
-                      p.train_mean_return, p.train_episodes, m.critic, m.actor, m.temperature, m.curl, m.alpha, m.q, rate);
-        eval_csv << row << "\n";
-        eval_csv.flush();
-        episode_csv.flush();
-        // eval.csv's columns: all to TensorBoard, all but the two episode counts to the registry.
-        const std::pair<const char*, double> columns[] = {
-            {"eval_mean_return", p.mean_return}, {"eval_best_return", p.best_return}, {"eval_successes", p.successes},
-            {"eval_episodes", p.episodes}, {"train_mean_return", p.train_mean_return}, {"train_episodes", p.train_episodes},
-            {"critic_loss", m.critic}, {"actor_loss", m.actor}, {"temperature_loss", m.temperature}, {"curl_loss", m.curl},
-            {"alpha", m.alpha}, {"q_mean", m.q}, {"steps_per_s", rate}};
-        for (const auto& [column, value] : columns) {
-          events->scalar(p.step, std::string("eval/") + column, value);
-          if (std::strcmp(column, "eval_episodes") != 0 && std::strcmp(column, "train_episodes") != 0) {
-            registry.add_metric(run_id, p.step, column, value);
-          }
-        }
-        events->flush();
-        if (p.mean_return > st.best_eval) {  // best/ is replaced as a set, like checkpoint/
-          st.best_eval = p.mean_return;
-          write_directory(best.string(), [&](const std::string& partial) {
-            agent.save(partial);
-            write_file_atomically(partial + "/step.txt", std::to_string(p.step) + "\n");
-          });
-        }
-        st.losses = LossMeans();
-        st.train_return_sum = 0;
-        st.train_episodes = 0;
-      }
-      if (st.step % s.checkpoint_every == 0 || st.step == s.steps || stop_requested()) save_checkpoint();
-      throw_if_stop_requested("rl_train");
-    }
-    progress.finish();
-    registry.add_file_artifact(run_id, "rl_state", (ckpt / "state.json").string());
-  });
+  trainer.train();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  summary.steps = st.step;
-  summary.updates = st.updates;
-  summary.episodes = st.episode;
+  summary.steps = trainer.state().step;
+  summary.updates = trainer.state().updates;
+  summary.episodes = trainer.state().episode;
   summary.steps_per_s = seconds > 0 ? static_cast<double>(s.steps) / seconds : 0;
   summary.curve = read_learning_curve((out / "eval.csv").string());  // the whole run, resumed parts included
   return summary;
