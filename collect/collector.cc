@@ -2,14 +2,10 @@
 
 #include <spdlog/spdlog.h>
 
-#include <atomic>
 #include <chrono>
-#include <condition_variable>
-#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <mutex>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -119,75 +115,6 @@ class WorldCache {
   std::map<std::string, std::shared_ptr<const World>> worlds_;
 };
 
-// Flies sequences on worker threads, in index order, a bounded number ahead of the writer.
-class SequenceProducer {
- public:
-  SequenceProducer(std::vector<int64_t> indices, int threads, size_t max_ahead,
-                   std::function<Sequence(int64_t)> fly)
-      : indices_(std::move(indices)), max_ahead_(max_ahead), fly_(std::move(fly)) {
-    for (int w = 0; w < threads; ++w) workers_.emplace_back([this] { work(); });
-  }
-  ~SequenceProducer() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      abort_ = true;
-    }
-    cv_.notify_all();
-    for (auto& t : workers_) t.join();
-  }
-
-  // The sequence at position k of the index list; throws on worker errors or a stop request.
-  Sequence take(size_t k) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    for (;;) {
-      if (error_) std::rethrow_exception(error_);
-      auto it = done_.find(k);
-      if (it != done_.end()) {
-        Sequence s = std::move(it->second);
-        done_.erase(it);
-        taken_ = k + 1;
-        cv_.notify_all();
-        return s;
-      }
-      if (stop_requested()) throw_if_stop_requested("collect");
-      cv_.wait_for(lock, std::chrono::milliseconds(100));
-    }
-  }
-
- private:
-  void work() {
-    for (;;) {
-      size_t k;
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        cv_.wait(lock, [&] { return abort_ || error_ || next_ >= indices_.size() || next_ < taken_ + max_ahead_; });
-        if (abort_ || error_ || next_ >= indices_.size() || stop_requested()) return;
-        k = next_++;
-      }
-      try {
-        Sequence s = fly_(indices_[k]);
-        std::lock_guard<std::mutex> lock(mutex_);
-        done_[k] = std::move(s);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (!error_) error_ = std::current_exception();
-      }
-      cv_.notify_all();
-    }
-  }
-
-  std::vector<int64_t> indices_;
-  size_t max_ahead_;
-  std::function<Sequence(int64_t)> fly_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::map<size_t, Sequence> done_;
-  size_t next_ = 0, taken_ = 0;
-  bool abort_ = false;
-  std::exception_ptr error_;
-  std::vector<std::thread> workers_;
-};
-
 // A block file is reusable on --resume when it opens, carries the same configuration and holds exactly
 // the expected sequences, each readable in full. A block from another configuration is an error (mixing
 // them would corrupt the dataset); a damaged one is collected again.
@@ -231,6 +158,98 @@ void record_collect_metrics(Registry& registry, int64_t run_id, const CollectSum
   if (with_rate) registry.add_metric(run_id, 0, "frames_per_s", summary.frames_per_s);
 }
 
+// The header every block and the output carry: the configuration as given plus what the command line
+// decided, so that a --resume with other arguments is refused.
+std::string collect_header_config(const std::string& config_json, const CollectRequest& req) {
+  nlohmann::json file_config = nlohmann::json::parse(config_json);
+  file_config["world"] = req.world;
+  file_config["seed"] = req.seed;
+  file_config["sequences"] = req.sequences;
+  file_config["length"] = req.length;
+  return file_config.dump();
+}
+
+SequencesHeader sequences_header(const World& first_world, const std::string& header_config) {
+  SequencesHeader header;
+  header.camera_K = first_world.camera().K();
+  header.image_width = first_world.camera().width;
+  header.image_height = first_world.camera().height;
+  header.dt_s = first_world.spec().vehicle.dt_s;
+  header.far_m = first_world.camera().far_m;
+  header.config_json = header_config;
+  header.created_by = git_revision();
+  return header;
+}
+
+// --resume over a finished output: check it is this collection's and report it. Killed after the final
+// rename, the run had the blocks and the registry row left to tidy; they are done here.
+CollectSummary settle_complete_output(const CollectRequest& req, const std::string& header_config) {
+  CollectSummary summary;
+  summary.out = req.out;
+  SequencesReader existing(req.out);
+  if (existing.header().config_json != header_config) {
+    throw InputError(req.out + ": written with another configuration; remove it or use another --out");
+  }
+  summary.already_complete = true;
+  summary.sequences = static_cast<int64_t>(existing.names().size());
+  for (const auto& name : existing.names()) summary.frames += static_cast<int64_t>(existing.frames(name));
+  summary.sha256 = sha256_file(req.out);
+  remove_block_folder(req.out);
+  Registry registry(req.registry_path);
+  registry.settle_completed_run("collect", req.out, "sequences", req.out, [&](int64_t run_id) {
+    for (const auto& name : existing.names()) summary.crashed += existing.read(name).terminated_by == "crash";
+    record_collect_metrics(registry, run_id, summary, false);
+  });
+  return summary;
+}
+
+// Flies the sequences of the pending blocks on worker threads (a bounded number ahead of the writer) and
+// commits each block as its last sequence is written. Returns the frames flown; counts crashes into
+// *crashed. Stops with Interrupted between blocks, or while waiting for a sequence, on a stop request.
+int64_t collect_pending_blocks(const std::vector<Block>& pending, const CollectSettings& settings,
+                               const CollectRequest& req, const SequencesHeader& header, WorldCache& worlds,
+                               Progress& progress, int64_t* crashed) {
+  std::vector<int64_t> indices;
+  for (const Block& block : pending) {
+    for (int64_t i = block.begin; i < block.end; ++i) indices.push_back(i);
+  }
+  const int threads = thread_budget();
+  int64_t new_frames = 0;
+  OrderedProducer<Sequence> producer(indices.size(), threads, static_cast<size_t>(2 * threads), [&](size_t k) {
+    const int64_t i = indices[k];
+    return fly_sequence(*worlds.for_sequence(i), settings, req.seed, i, req.length);
+  }, "collect");
+  for (const Block& block : pending) {
+    commit_block(block, [&](const std::string& partial_path) {
+      SequencesWriter writer(partial_path, header, settings.deflate_level);
+      for (int64_t i = block.begin; i < block.end; ++i) {
+        Sequence s = producer.next();
+        new_frames += static_cast<int64_t>(s.frames());
+        *crashed += s.terminated_by == "crash";
+        writer.write(s);
+        progress.advance(1);
+      }
+      writer.close();
+    });
+    throw_if_stop_requested("collect");
+  }
+  return new_frames;
+}
+
+// The output from the blocks, in order (chunks are copied, not recompressed).
+void join_sequence_blocks(const std::vector<std::string>& block_paths, const std::string& out,
+                          const SequencesHeader& header, int deflate_level) {
+  require_free_space(out, total_file_size(block_paths) + (1 << 20));
+  PartialFile file(out);
+  SequencesWriter writer(file.partial_path(), header, deflate_level);
+  for (const std::string& path : block_paths) {
+    SequencesReader reader(path);
+    for (const std::string& name : reader.names()) writer.copy_from(reader, name);
+  }
+  writer.close();
+  file.commit();
+}
+
 }  // namespace
 
 CollectSummary run_collect(const CollectSettings& settings, const CollectRequest& req, const std::string& config_json) {
@@ -241,127 +260,38 @@ CollectSummary run_collect(const CollectSettings& settings, const CollectRequest
   const int64_t begin = shard.first, end = shard.second;  // plain names: lambdas capture them
   WorldCache worlds(expand_world_names(req.world));
   auto first_world = worlds.for_sequence(begin);  // fails early on a bad world
+  const std::string header_config = collect_header_config(config_json, req);
 
-  nlohmann::json file_config = nlohmann::json::parse(config_json);
-  file_config["world"] = req.world;
-  file_config["seed"] = req.seed;
-  file_config["sequences"] = req.sequences;
-  file_config["length"] = req.length;
-  const std::string header_config = file_config.dump();
-
-  CollectSummary summary;
-  summary.out = req.out;
   if (fs::exists(req.out)) {
     if (!req.resume) throw InputError(req.out + ": already exists; pass --resume to check and keep it, or remove it");
-    SequencesReader existing(req.out);
-    if (existing.header().config_json != header_config) {
-      throw InputError(req.out + ": written with another configuration; remove it or use another --out");
-    }
-    summary.already_complete = true;
-    summary.sequences = static_cast<int64_t>(existing.names().size());
-    for (const auto& name : existing.names()) summary.frames += static_cast<int64_t>(existing.frames(name));
-    summary.sha256 = sha256_file(req.out);
-    // Killed after the final rename: the blocks and the registry row are what that run had left to tidy.
-    fs::remove_all(req.out + ".d");
-    Registry registry(req.registry_path);
-    registry.settle_completed_run("collect", req.out, "sequences", req.out, [&](int64_t run_id) {
-      for (const auto& name : existing.names()) summary.crashed += existing.read(name).terminated_by == "crash";
-      record_collect_metrics(registry, run_id, summary, false);
-    });
-    return summary;
+    return settle_complete_output(req, header_config);
   }
-  if (fs::exists(req.out + ".d") && !req.resume) {
+  if (fs::exists(block_folder_path(req.out)) && !req.resume) {
     throw InputError(req.out + ".d: an interrupted collect left blocks here; pass --resume to continue, or remove it");
   }
 
+  CollectSummary summary;
+  summary.out = req.out;
   Registry registry(req.registry_path);
   const int64_t run_id = registry.start_run("collect", req.out, header_config, req.resume);
   const auto started = std::chrono::steady_clock::now();
-  // A run that fails or stops before its first block leaves no empty block folder behind (it would make the
-  // next run demand --resume for nothing to resume).
-  struct RemoveEmptyBlockFolder {
-    std::string path;
-    ~RemoveEmptyBlockFolder() {
-      std::error_code ec;
-      if (fs::is_directory(path, ec) && fs::is_empty(path, ec)) fs::remove(path, ec);
-    }
-  } remove_empty_block_folder{req.out + ".d"};
+  EmptyBlockFolderRemover remove_empty_block_folder(req.out);
   registry.record_run(run_id, [&] {
-    SequencesHeader header;
-    header.camera_K = first_world->camera().K();
-    header.image_width = first_world->camera().width;
-    header.image_height = first_world->camera().height;
-    header.dt_s = first_world->spec().vehicle.dt_s;
-    header.far_m = first_world->camera().far_m;
-    header.config_json = header_config;
-    header.created_by = git_revision();
+    const SequencesHeader header = sequences_header(*first_world, header_config);
+    int64_t done_frames = 0;
+    const BlockPlan plan = plan_blocks(req.out, begin, end, settings.block_sequences, [&](const Block& block) {
+      return req.resume && block_is_complete(block.path, header_config, block.begin, block.end, &done_frames, &summary.crashed);
+    });
+    if (plan.reused_items > 0) spdlog::info("resuming: {} of {} sequences already collected", plan.reused_items, end - begin);
 
-    // Blocks are numbered by global index, so shards and resumes agree on their contents.
-    const int64_t B = settings.block_sequences;
-    struct Block {
-      int64_t id, begin, end;
-    };
-    std::vector<Block> pending, all;
-    int64_t done_frames = 0, done_sequences = 0;
-    for (int64_t b = begin / B; b * B < end; ++b) {
-      Block block{b, std::max(begin, b * B), std::min(end, (b + 1) * B)};
-      all.push_back(block);
-      const std::string path = block_file_path(req.out, b);
-      if (req.resume && fs::exists(path) &&
-          block_is_complete(path, header_config, block.begin, block.end, &done_frames, &summary.crashed)) {
-        done_sequences += block.end - block.begin;
-        continue;
-      }
-      pending.push_back(block);
-    }
-    if (done_sequences > 0) spdlog::info("resuming: {} of {} sequences already collected", done_sequences, end - begin);
-
-    std::vector<int64_t> indices;
-    for (const Block& block : pending) {
-      for (int64_t i = block.begin; i < block.end; ++i) indices.push_back(i);
-    }
-    const int threads = thread_budget();
     Progress progress("collect " + req.out, static_cast<uint64_t>(end - begin), "seq",
-                      static_cast<uint64_t>(done_sequences));
-    int64_t new_frames = 0;
-    {
-      SequenceProducer producer(indices, threads, static_cast<size_t>(2 * threads), [&](int64_t i) {
-        return fly_sequence(*worlds.for_sequence(i), settings, req.seed, i, req.length);
-      });
-      size_t k = 0;
-      for (const Block& block : pending) {
-        // Not fsynced: a block damaged by a power cut fails block_is_complete() and is collected again.
-        PartialFile file(block_file_path(req.out, block.id), false);
-        SequencesWriter writer(file.partial_path(), header, settings.deflate_level);
-        for (int64_t i = block.begin; i < block.end; ++i, ++k) {
-          Sequence s = producer.take(k);
-          new_frames += static_cast<int64_t>(s.frames());
-          summary.crashed += s.terminated_by == "crash";
-          writer.write(s);
-          progress.advance(1);
-        }
-        writer.close();
-        file.commit();
-        throw_if_stop_requested("collect");
-      }
-    }
+                      static_cast<uint64_t>(plan.reused_items));
+    const int64_t new_frames = collect_pending_blocks(plan.pending, settings, req, header, worlds, progress, &summary.crashed);
     progress.finish();
-
-    // Assemble the output from the blocks (chunks are copied, not recompressed).
-    {
-      std::vector<std::string> block_paths;
-      for (const Block& block : all) block_paths.push_back(block_file_path(req.out, block.id));
-      require_free_space(req.out, total_file_size(block_paths) + (1 << 20));
-      PartialFile file(req.out);
-      SequencesWriter writer(file.partial_path(), header, settings.deflate_level);
-      for (const Block& block : all) {
-        SequencesReader reader(block_file_path(req.out, block.id));
-        for (const std::string& name : reader.names()) writer.copy_from(reader, name);
-      }
-      writer.close();
-      file.commit();
-    }
-    fs::remove_all(req.out + ".d");
+    assemble_blocks(plan.all, [&](const std::vector<std::string>& block_paths) {
+      join_sequence_blocks(block_paths, req.out, header, settings.deflate_level);
+    });
+    remove_block_folder(req.out);
 
     summary.sequences = end - begin;
     summary.frames = done_frames + new_frames;

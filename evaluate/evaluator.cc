@@ -141,9 +141,18 @@ void record_results(Registry& registry, int64_t run_id, const EvaluationSummary&
   }
 }
 
-}  // namespace
+// What is evaluated, resolved from the request: the world, the policy (an agent's checkpoint or a
+// baseline), the depth model it observes through, and the header every episode file of the run carries.
+struct ResolvedEvaluation {
+  std::shared_ptr<const World> world;
+  std::unique_ptr<EvalPolicy> policy;
+  EpisodesHeader header;
+  std::string depth_model;                     // "" unless the policy observes the network's depth
+  AgentCheckpoint checkpoint;                  // the agent's (empty for a baseline)
+  std::unique_ptr<ObservationSource> source;   // null for a policy that does not observe
+};
 
-EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRequest& req, const std::string& config_json) {
+void check_request(const EvaluationRequest& req) {
   if (req.out.empty()) throw InputError("--out is required");
   if (req.agent.empty() == req.policy.empty()) throw InputError("give exactly one of --agent DIR and --policy NAME");
   if (req.episodes < 1) throw InputError("--episodes must be >= 1");
@@ -151,6 +160,9 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
     throw InputError("--episode " + std::to_string(req.episode) + ": the evaluation has episodes 0.." +
                      std::to_string(req.episodes - 1));
   }
+}
+
+ResolvedEvaluation resolve_evaluation(const EvaluationSettings& s, const EvaluationRequest& req, const std::string& config_json) {
   std::shared_ptr<const World> world = World::load(req.world, s.reward_edit);
   std::unique_ptr<EvalPolicy> policy;
   EpisodesHeader h;
@@ -200,70 +212,197 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
   h.dt_s = world->spec().vehicle.dt_s * static_cast<double>(h.action_repeat);
   h.image_width = world->camera().width;
   h.image_height = world->camera().height;
-  const int threads = thread_budget();
   std::unique_ptr<ObservationSource> source;
   if (policy->observes()) {
     source = std::make_unique<ObservationSource>(policy->frame_kind(), depth_model, policy->obs_size(), s.batch, req.device);
     h.obs_size = source->size();  // the stored observation frames are the source's, one per step
     h.obs_channels = source->frame_channels();
   }
-  VectorEnv env(world, s.batch, threads);
-  env.set_action_repeat(policy->action_repeat());
-  EpisodeRunOptions base_options;
-  base_options.max_steps = h.max_steps;
-  base_options.stack = policy->stack();
-  base_options.observe = policy->observes();
-  base_options.record_traces = true;
-  auto run = [&](const std::vector<uint64_t>& seeds, const EpisodeRunOptions& opt) {
-    run_episodes(env, source.get(), seeds, opt, [&](const uint8_t* obs, const std::vector<int>& envs, float* a) {
-      policy->act(env, obs, envs, a);
+  ResolvedEvaluation ev;
+  ev.world = std::move(world);
+  ev.policy = std::move(policy);
+  ev.header = std::move(h);
+  ev.depth_model = std::move(depth_model);
+  ev.checkpoint = std::move(ckpt);
+  ev.source = std::move(source);
+  return ev;
+}
+
+// The env instances the episodes fly in (`batch` of them) with the policy acting in all at once.
+class EpisodeFlight {
+ public:
+  EpisodeFlight(const ResolvedEvaluation& ev, const EvaluationSettings& s) : ev_(ev), env_(ev.world, s.batch, thread_budget()) {
+    env_.set_action_repeat(ev.policy->action_repeat());
+  }
+
+  // What every run starts from: the step limit, the policy's frame stack, traces recorded.
+  EpisodeRunOptions base_options() const {
+    EpisodeRunOptions options;
+    options.max_steps = ev_.header.max_steps;
+    options.stack = ev_.policy->stack();
+    options.observe = ev_.policy->observes();
+    options.record_traces = true;
+    return options;
+  }
+
+  void run(const std::vector<uint64_t>& seeds, const EpisodeRunOptions& options) {
+    run_episodes(env_, ev_.source.get(), seeds, options, [&](const uint8_t* obs, const std::vector<int>& envs, float* a) {
+      ev_.policy->act(env_, obs, envs, a);
     });
-  };
-  auto to_record = [&](int64_t k, const EpisodeOutcome& o, EpisodeTrace& trace) {
+  }
+
+  EpisodeRecord to_record(int64_t k, const EpisodeOutcome& o, EpisodeTrace& trace) const {
     EpisodeRecord r;
     r.episode = k;
     r.outcome = o;
-    if (o.crash_mesh >= 0) r.crash_obstacle = world->meshes().at(static_cast<size_t>(o.crash_mesh)).name;
+    if (o.crash_mesh >= 0) r.crash_obstacle = ev_.world->meshes().at(static_cast<size_t>(o.crash_mesh)).name;
     r.trace = std::move(trace);
     return r;
-  };
-
-  const fs::path out = req.out;
-  EvaluationSummary summary;
-  summary.out = req.out;
-  summary.policy = h.policy;
-  summary.input = h.input;
-  summary.world = req.world;
-  const auto t0 = std::chrono::steady_clock::now();
-  auto seconds_since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-
-  if (req.episode >= 0) {  // one episode alone, frames included: the replay of an episode of a large evaluation
-    std::vector<EpisodeRecord> records;
-    EpisodeRunOptions opt = base_options;
-    opt.record_frames = {true};
-    opt.on_done = [&](size_t, const EpisodeOutcome& o, EpisodeTrace& trace) { records.push_back(to_record(req.episode, o, trace)); };
-    run({evaluation_episode_seed(req.seed, req.episode)}, opt);
-    const std::string path = (out / ("episode_" + std::to_string(req.episode) + ".h5")).string();
-    write_episodes(path, h, records);
-    summary.stats = summarize(outcomes_of(records), h.dt_s);
-    summary.first_episode = req.episode;
-    summary.end_episode = req.episode + 1;
-    summary.seconds = seconds_since();
-    summary.steps_per_s = static_cast<double>(summary.stats.steps) / std::max(1e-9, summary.seconds);
-    spdlog::info("episode {} (seed {}): {} after {} steps, return {:.3f}, path {:.2f} m -> {}", req.episode,
-                 records[0].outcome.seed, records[0].outcome.crashed ? "crash" : "success", records[0].outcome.steps,
-                 records[0].outcome.episode_return, records[0].outcome.path_length_m, path);
-    return summary;
   }
 
+ private:
+  const ResolvedEvaluation& ev_;
+  VectorEnv env_;
+};
+
+EvaluationSummary summary_of(const ResolvedEvaluation& ev, const EvaluationRequest& req) {
+  EvaluationSummary summary;
+  summary.out = req.out;
+  summary.policy = ev.header.policy;
+  summary.input = ev.header.input;
+  summary.world = req.world;
+  return summary;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// One episode alone, frames included, to <out>/episode_K.h5: the replay of an episode of a large evaluation.
+EvaluationSummary replay_episode(const ResolvedEvaluation& ev, EpisodeFlight& flight, const EvaluationRequest& req) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const EpisodesHeader& h = ev.header;
+  EvaluationSummary summary = summary_of(ev, req);
+  std::vector<EpisodeRecord> records;
+  EpisodeRunOptions opt = flight.base_options();
+  opt.record_frames = {true};
+  opt.on_done = [&](size_t, const EpisodeOutcome& o, EpisodeTrace& trace) { records.push_back(flight.to_record(req.episode, o, trace)); };
+  flight.run({evaluation_episode_seed(req.seed, req.episode)}, opt);
+  const std::string path = (fs::path(req.out) / ("episode_" + std::to_string(req.episode) + ".h5")).string();
+  write_episodes(path, h, records);
+  summary.stats = summarize(outcomes_of(records), h.dt_s);
+  summary.first_episode = req.episode;
+  summary.end_episode = req.episode + 1;
+  summary.seconds = seconds_since(t0);
+  summary.steps_per_s = static_cast<double>(summary.stats.steps) / std::max(1e-9, summary.seconds);
+  spdlog::info("episode {} (seed {}): {} after {} steps, return {:.3f}, path {:.2f} m -> {}", req.episode,
+               records[0].outcome.seed, records[0].outcome.crashed ? "crash" : "success", records[0].outcome.steps,
+               records[0].outcome.episode_return, records[0].outcome.path_length_m, path);
+  return summary;
+}
+
+// --resume over a complete episodes.h5 (`done_records` its outcomes): killed between the episodes' rename
+// and the end, the run had the summary, the metric rows and the blocks left to do; they are done here.
+void settle_complete_evaluation(Registry& registry, int64_t run_id, const std::vector<EpisodeRecord>& done_records,
+                                const EpisodesHeader& h, const fs::path& out, EvaluationSummary& summary) {
+  registry.add_episodes(run_id, [&] {
+    std::vector<EpisodeRow> rows;
+    for (const auto& r : done_records) rows.push_back(row_of(r));
+    return rows;
+  }());
+  summary.stats = summarize(outcomes_of(done_records), h.dt_s);
+  summary.already_complete = true;
+  if (!fs::exists(out / "summary.json")) write_summary(out, summary, h);
+  const auto recorded = registry.query("SELECT count(*) FROM metrics WHERE run_id=" + std::to_string(run_id) +
+                                       " AND key='success_rate';");
+  record_results(registry, run_id, summary, out, recorded.empty() || recorded[0][0] == "0");
+  remove_block_folder((out / "episodes.h5").string());
+}
+
+// Runs the episodes of the pending blocks as one stream over the env instances, each block written as soon
+// as its last episode ends and then handed to commit(records). Returns the agent steps run.
+int64_t fly_pending_blocks(const std::vector<Block>& pending, const EvaluationSettings& s, const EvaluationRequest& req,
+                           const ResolvedEvaluation& ev, EpisodeFlight& flight, int64_t end, Progress& progress,
+                           const std::function<void(std::vector<EpisodeRecord>& records)>& commit) {
+  struct OpenBlock {
+    int64_t lo = 0;
+    std::string path;
+    std::vector<EpisodeRecord> records;
+    size_t done = 0;
+  };
+  const int64_t B = s.block_episodes;
+  const EpisodesHeader& h = ev.header;
+  std::map<int64_t, OpenBlock> open;
+  std::vector<int64_t> todo;
+  for (const Block& block : pending) {
+    open[block.id] = OpenBlock{block.begin, block.path, std::vector<EpisodeRecord>(static_cast<size_t>(block.size())), 0};
+    for (int64_t k = block.begin; k < block.end; ++k) todo.push_back(k);
+  }
+  int64_t steps_run = 0;
+  std::vector<uint64_t> seeds;
+  EpisodeRunOptions opt = flight.base_options();
+  for (int64_t k : todo) seeds.push_back(evaluation_episode_seed(req.seed, k));
+  // Frames: the first evaluate.frames_episodes episodes, and the first crash of block 0 (what the report's
+  // crash video shows). Which episode that is is known only once block 0's episodes have ended, so they
+  // record frames while their index is below the lowest crash so far, and the frames that turn out not
+  // to be needed are dropped before the block is written: its contents depend on the episodes alone.
+  // (A replay alone would not do: the policy's float results differ in the last bits between a batch
+  // and a single row at some network sizes, so the replayed episode is not the same.)
+  const bool crash_frames = s.frames_episodes > 0 && ev.policy->observes() && open.count(0) > 0;
+  int64_t lowest_crash = crash_frames ? std::min<int64_t>(B, end) : 0;
+  std::vector<signed char> records_frames(todo.size(), -1);  // decided at each episode's first step
+  if (s.frames_episodes > 0) {  // (without frames the renderer stays off for policies that do not observe)
+    opt.record_frames_when = [&](size_t i) {
+      if (records_frames[i] < 0) records_frames[i] = todo[i] < s.frames_episodes || todo[i] < lowest_crash;
+      return records_frames[i] > 0;
+    };
+  }
+  auto drop_frames = [](EpisodeRecord& r) {
+    r.trace.rgb = std::vector<uint8_t>();
+    r.trace.observation = std::vector<uint8_t>();
+  };
+  opt.on_done = [&](size_t i, const EpisodeOutcome& o, EpisodeTrace& trace) {
+    const int64_t k = todo[i];
+    OpenBlock& block = open.at(k / B);
+    EpisodeRecord& record = block.records[static_cast<size_t>(k - block.lo)];
+    record = flight.to_record(k, o, trace);
+    if (crash_frames && k < B) {
+      if (o.crashed && k < lowest_crash) {
+        const int64_t previous = lowest_crash;  // a crash that is no longer the first, if any
+        if (previous < std::min<int64_t>(B, end) && previous >= s.frames_episodes) {
+          drop_frames(block.records[static_cast<size_t>(previous - block.lo)]);
+        }
+        lowest_crash = k;
+      } else if (k >= s.frames_episodes) {
+        drop_frames(record);
+      }
+    }
+    steps_run += o.steps;
+    progress.advance(1);
+    if (++block.done < block.records.size()) return;
+    write_episodes(block.path, h, block.records);  // as <path>.partial and renamed: commit_block's contract
+    commit(block.records);
+    open.erase(k / B);
+  };
+  opt.stop = [] { return stop_requested(); };
+  flight.run(seeds, opt);
+  return steps_run;
+}
+
+// The evaluation of the shard's episodes in resumable blocks of <out>/episodes.h5.d, assembled into
+// <out>/episodes.h5 with <out>/summary.json and the registry's episode and metric rows.
+EvaluationSummary run_evaluation_blocks(const EvaluationSettings& s, const EvaluationRequest& req,
+                                        const ResolvedEvaluation& ev, EpisodeFlight& flight) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const EpisodesHeader& h = ev.header;
+  const fs::path out = req.out;
+  EvaluationSummary summary = summary_of(ev, req);
   const std::pair<int64_t, int64_t> shard = shard_range(req.episodes, req.shard_index, req.shard_count);
   const int64_t begin = shard.first, end = shard.second;  // plain names: lambdas capture them
   summary.first_episode = begin;
   summary.end_episode = end;
   const std::string episodes_path = (out / "episodes.h5").string();
-  std::vector<EpisodeRecord> done_records;
-  const std::string blocks_dir = episodes_path + ".d";
-  if (!req.resume && (fs::exists(episodes_path) || fs::exists(blocks_dir))) {
+  if (!req.resume && (fs::exists(episodes_path) || fs::exists(block_folder_path(episodes_path)))) {
     throw InputError(req.out + ": an evaluation is already here; pass --resume to continue or check it, or remove " + req.out);
   }
   Registry registry(req.registry_path);
@@ -273,42 +412,18 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
   if (!req.agent.empty()) {
     const std::string state = req.agent + "/checkpoint/state.json";
     registry.add_input(run_id, registry.run_of_artifact(state), state, sha256_file(state));
-    if (!depth_model.empty()) registry.add_input(run_id, registry.run_of_artifact(depth_model), depth_model, ckpt.depth_model_sha256);
+    if (!ev.depth_model.empty()) {
+      registry.add_input(run_id, registry.run_of_artifact(ev.depth_model), ev.depth_model, ev.checkpoint.depth_model_sha256);
+    }
   }
+  std::vector<EpisodeRecord> done_records;
   if (read_complete(episodes_path, h, begin, end, &done_records)) {
-    registry.record_run(run_id, [&] {
-      registry.add_episodes(run_id, [&] {
-        std::vector<EpisodeRow> rows;
-        for (const auto& r : done_records) rows.push_back(row_of(r));
-        return rows;
-      }());
-      summary.stats = summarize(outcomes_of(done_records), h.dt_s);
-      summary.already_complete = true;
-      // Killed between the episodes' rename and the end: the summary, the metric rows and the blocks are
-      // what that run had left to do.
-      if (!fs::exists(out / "summary.json")) write_summary(out, summary, h);
-      const auto recorded = registry.query("SELECT count(*) FROM metrics WHERE run_id=" + std::to_string(run_id) +
-                                           " AND key='success_rate';");
-      record_results(registry, run_id, summary, out, recorded.empty() || recorded[0][0] == "0");
-      fs::remove_all(blocks_dir);
-    });
+    registry.record_run(run_id, [&] { settle_complete_evaluation(registry, run_id, done_records, h, out, summary); });
     return summary;
   }
 
   registry.record_run(run_id, [&] {
-    // Blocks already on disk are kept; the rest run as one stream of episodes over the env instances, each
-    // block written as soon as its last episode ends.
-    struct OpenBlock {
-      int64_t lo = 0;
-      std::string path;
-      std::vector<EpisodeRecord> records;
-      size_t done = 0;
-    };
-    const int64_t B = s.block_episodes;
-    std::vector<std::string> block_files;
-    std::map<int64_t, OpenBlock> open;
-    std::vector<EpisodeRecord> all;
-    std::vector<int64_t> todo;
+    std::vector<EpisodeRecord> all;  // every episode of the range, without its trace
     auto commit = [&](std::vector<EpisodeRecord>& block) {
       std::vector<EpisodeRow> rows;
       for (auto& r : block) {
@@ -318,79 +433,37 @@ EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRe
       }
       registry.add_episodes(run_id, rows);
     };
-    for (int64_t b = begin / B; b * B < end; ++b) {
-      const int64_t lo = std::max(begin, b * B), hi = std::min(end, (b + 1) * B);
-      const std::string path = block_file_path(episodes_path, b);
-      block_files.push_back(path);
-      std::vector<EpisodeRecord> block;
-      if (read_complete(path, h, lo, hi, &block)) {
-        commit(block);
-        continue;
-      }
-      open[b] = OpenBlock{lo, path, std::vector<EpisodeRecord>(static_cast<size_t>(hi - lo)), 0};
-      for (int64_t k = lo; k < hi; ++k) todo.push_back(k);
-    }
+    // Blocks already on disk are kept (their episodes committed first, in block order); the rest run.
+    const BlockPlan plan = plan_blocks(episodes_path, begin, end, s.block_episodes, [&](const Block& block) {
+      std::vector<EpisodeRecord> records;
+      if (!read_complete(block.path, h, block.begin, block.end, &records)) return false;
+      commit(records);
+      return true;
+    });
     Progress progress("evaluate " + h.policy + " on " + req.world, static_cast<uint64_t>(end - begin), "episodes",
                       static_cast<uint64_t>(all.size()));
-    int64_t steps_run = 0;
-    std::vector<uint64_t> seeds;
-    EpisodeRunOptions opt = base_options;
-    for (int64_t k : todo) seeds.push_back(evaluation_episode_seed(req.seed, k));
-    // Frames: the first evaluate.frames_episodes episodes, and the first crash of block 0 (what the report's
-    // crash video shows). Which episode that is is known only once block 0's episodes have ended, so they
-    // record frames while their index is below the lowest crash so far, and the frames that turn out not
-    // to be needed are dropped before the block is written: its contents depend on the episodes alone.
-    // (A replay alone would not do: the policy's float results differ in the last bits between a batch
-    // and a single row at some network sizes, so the replayed episode is not the same.)
-    const bool crash_frames = s.frames_episodes > 0 && policy->observes() && open.count(0) > 0;
-    int64_t lowest_crash = crash_frames ? std::min<int64_t>(B, end) : 0;
-    std::vector<signed char> records_frames(todo.size(), -1);  // decided at each episode's first step
-    if (s.frames_episodes > 0) {  // (without frames the renderer stays off for policies that do not observe)
-      opt.record_frames_when = [&](size_t i) {
-        if (records_frames[i] < 0) records_frames[i] = todo[i] < s.frames_episodes || todo[i] < lowest_crash;
-        return records_frames[i] > 0;
-      };
-    }
-    auto drop_frames = [](EpisodeRecord& r) {
-      r.trace.rgb = std::vector<uint8_t>();
-      r.trace.observation = std::vector<uint8_t>();
-    };
-    opt.on_done = [&](size_t i, const EpisodeOutcome& o, EpisodeTrace& trace) {
-      const int64_t k = todo[i];
-      OpenBlock& block = open.at(k / B);
-      EpisodeRecord& record = block.records[static_cast<size_t>(k - block.lo)];
-      record = to_record(k, o, trace);
-      if (crash_frames && k < B) {
-        if (o.crashed && k < lowest_crash) {
-          const int64_t previous = lowest_crash;  // a crash that is no longer the first, if any
-          if (previous < std::min<int64_t>(B, end) && previous >= s.frames_episodes) {
-            drop_frames(block.records[static_cast<size_t>(previous - block.lo)]);
-          }
-          lowest_crash = k;
-        } else if (k >= s.frames_episodes) {
-          drop_frames(record);
-        }
-      }
-      steps_run += o.steps;
-      progress.advance(1);
-      if (++block.done < block.records.size()) return;
-      write_episodes(block.path, h, block.records);
-      commit(block.records);
-      open.erase(k / B);
-    };
-    opt.stop = [] { return stop_requested(); };
-    run(seeds, opt);
+    const int64_t steps_run = fly_pending_blocks(plan.pending, s, req, ev, flight, end, progress, commit);
     throw_if_stop_requested("evaluate");
     progress.finish();
-    join_episodes(block_files, episodes_path);
+    assemble_blocks(plan.all, [&](const std::vector<std::string>& block_paths) { join_episodes(block_paths, episodes_path); });
     summary.stats = summarize(outcomes_of(all), h.dt_s);
-    summary.seconds = seconds_since();
+    summary.seconds = seconds_since(t0);
     summary.steps_per_s = static_cast<double>(steps_run) / std::max(1e-9, summary.seconds);
     write_summary(out, summary, h);
     record_results(registry, run_id, summary, out);
-    fs::remove_all(blocks_dir);
+    remove_block_folder(episodes_path);
   });
   return summary;
+}
+
+}  // namespace
+
+EvaluationSummary run_evaluation(const EvaluationSettings& s, const EvaluationRequest& req, const std::string& config_json) {
+  check_request(req);
+  const ResolvedEvaluation ev = resolve_evaluation(s, req, config_json);
+  EpisodeFlight flight(ev, s);
+  if (req.episode >= 0) return replay_episode(ev, flight, req);
+  return run_evaluation_blocks(s, req, ev, flight);
 }
 
 EvaluationSummary merge_evaluations(const std::vector<std::string>& shard_dirs, const std::string& out,

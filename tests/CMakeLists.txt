@@ -4,7 +4,7 @@ include(GoogleTest)
 # Unit tests of the libraries.
 add_executable(core_tests
   core/config_test.cc core/motion_test.cc core/registry_test.cc core/rng_test.cc core/sequences_io_test.cc core/sha256_test.cc
-  core/step_csv_test.cc core/tensorboard_events_test.cc core/threads_test.cc)
+  core/step_csv_test.cc core/tensorboard_events_test.cc core/threads_test.cc core/blocks_test.cc)
 target_link_libraries(core_tests PRIVATE dcuprl_core GTest::gtest_main)
 gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60)
 
