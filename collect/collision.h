@@ -26,9 +26,6 @@ class ObstacleField {
 
   bool empty() const { return triangle_mesh_.empty(); }
   ClearanceQuery clearance(const Eigen::Vector3d& point) const;
-  // Smallest distance between two obstacle meshes (world_check's narrowest passage). Caches per-mesh BVHs:
-  // not thread-safe, unlike clearance().
-  double mesh_distance(int mesh_a, int mesh_b) const;
 
  private:
   struct Impl;

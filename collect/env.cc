@@ -38,7 +38,6 @@ void reset_env(const World& world, EnvState& state, uint64_t episode_seed, int64
     if (q.clearance_m >= spec.spawn.min_clearance_m && !world.inside_obstacle(p)) {
       state.vehicle = v;
       state.clearance_m = q.clearance_m;
-      state.nearest_mesh = q.mesh;
       state.visited_cells.insert(coverage_cell(v.x, v.y, spec.reward.coverage_cell_m));
       return;
     }
@@ -83,7 +82,6 @@ StepResult step_env_velocity(const World& world, EnvState& state, const BodyVelo
   state.vehicle = integrate(state.vehicle, velocity, check.fraction * dt);
   state.path_length_m += path_speed(velocity) * dt * check.fraction;
   state.clearance_m = check.at_end.clearance_m;
-  state.nearest_mesh = check.at_end.mesh;
   state.step += 1;
   StepResult result;
   result.clearance_m = state.clearance_m;

@@ -20,7 +20,6 @@ struct EnvState {
   int64_t step = 0;
   int64_t max_steps = 0;     // the episode's step limit (a time limit); 0: the world's episode.max_steps
   double clearance_m = 0;   // at the current frame
-  int nearest_mesh = -1;
   bool crashed = false;
   bool time_limit = false;
   int crash_mesh = -1;

@@ -21,6 +21,7 @@ class VectorEnv {
   void reset(const std::vector<int>& envs, const std::vector<uint64_t>& episode_seeds, int64_t max_steps = 0);
   // Off: reset and step skip the renderer (policies that ignore observations); frames keep old contents.
   void set_rendering(bool on) { rendering_ = on; }
+  bool rendering() const { return rendering_; }
   // Each step() holds the actions for k control periods (CURL's action repeat; fewer, longer decisions)
   // and renders once after them. last_step() then sums their rewards and keeps the lowest clearance;
   // EnvState::step still counts control periods.

@@ -71,6 +71,14 @@ void read_world_settings(const Config& c, WorldSpec& spec) {
   require_range(c, "vehicle.collision_box_m", v.collision_box_m, 0, 100, true);
 
   read_reward_spec(c, "reward", spec.reward);
+  // A crash is the obstacle closer than crash_clearance_m to the vehicle's centre: the airframe's box must
+  // fit inside that sphere, or it would touch an obstacle before the crash is noticed.
+  const double airframe_radius = 0.5 * v.collision_box_m.norm();
+  if (spec.reward.crash_clearance_m < airframe_radius) {
+    throw InputError(c.origin_of("reward.crash_clearance_m") + ": reward.crash_clearance_m " +
+                     std::to_string(spec.reward.crash_clearance_m) + " is inside the airframe (vehicle.collision_box_m: " +
+                     "half-diagonal " + std::to_string(airframe_radius) + " m); the crash must be noticed before it touches");
+  }
 
   RenderSpec& rs = spec.render;
   rs.ambient = c.get_in_range<double>("render.ambient", rs.ambient, 0, 1);

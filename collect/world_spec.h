@@ -42,7 +42,7 @@ struct VehicleSpec {
   double dt_s = 0.2;
   double substep_m = 0.01;          // crash checks at least this often along the path
   double actuation_noise = 0.05;    // sigma, normalised action units
-  Eigen::Vector3d collision_box_m{0.47, 0.47, 0.09};
+  Eigen::Vector3d collision_box_m{0.47, 0.47, 0.09};  // airframe; reward.crash_clearance_m must enclose it
 };
 
 struct RewardSpec {

@@ -24,6 +24,19 @@ void record_frame(const VectorEnv& env, int i, const uint8_t* frame, size_t fram
   t.rgb.insert(t.rgb.end(), env.rgb(i), env.rgb(i) + rgb_bytes);
 }
 
+// Rendering on or off for one run of episodes, and back to what it was afterwards, also on an exception.
+class RenderingScope {
+ public:
+  RenderingScope(VectorEnv& env, bool on) : env_(env), previous_(env.rendering()) { env.set_rendering(on); }
+  ~RenderingScope() { env_.set_rendering(previous_); }
+  RenderingScope(const RenderingScope&) = delete;
+  RenderingScope& operator=(const RenderingScope&) = delete;
+
+ private:
+  VectorEnv& env_;
+  bool previous_;
+};
+
 }  // namespace
 
 std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource* source, const std::vector<uint64_t>& seeds,
@@ -34,8 +47,8 @@ std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource* sour
   auto frames_of = [&](size_t i) {
     return opt.record_frames_when ? opt.record_frames_when(i) : i < opt.record_frames.size() && opt.record_frames[i];
   };
-  env.set_rendering(opt.observe || opt.record_frames_when ||
-                    std::any_of(opt.record_frames.begin(), opt.record_frames.end(), [](bool b) { return b; }));
+  const RenderingScope rendering(env, opt.observe || opt.record_frames_when ||
+                                           std::any_of(opt.record_frames.begin(), opt.record_frames.end(), [](bool b) { return b; }));
   std::vector<EpisodeOutcome> out(n);
   // Per env instance: the episode it runs (index into seeds), its start, its trace and its frame stack.
   std::vector<size_t> episode_of(instances, 0);
@@ -131,7 +144,6 @@ std::vector<EpisodeOutcome> run_episodes(VectorEnv& env, ObservationSource* sour
     }
     observe();
   }
-  env.set_rendering(true);
   return out;
 }
 

@@ -34,10 +34,7 @@ EncoderImpl::EncoderImpl(ConvTrunk shared_trunk, int feature_dim) : trunk(std::m
 
 torch::Tensor EncoderImpl::head(const torch::Tensor& conv_features) { return ln(fc(conv_features)); }
 
-torch::Tensor EncoderImpl::forward(const torch::Tensor& obs_uint8, bool detach) {
-  torch::Tensor h = trunk(obs_uint8);
-  return head(detach ? h.detach() : h);
-}
+torch::Tensor EncoderImpl::forward(const torch::Tensor& obs_uint8) { return head(trunk(obs_uint8)); }
 
 namespace {
 nn::Sequential mlp(int64_t in, int64_t hidden, int64_t out) {
@@ -87,9 +84,8 @@ std::pair<torch::Tensor, torch::Tensor> CriticImpl::q_of(const torch::Tensor& fe
   return {q1->forward(x), q2->forward(x)};
 }
 
-std::pair<torch::Tensor, torch::Tensor> CriticImpl::forward(const torch::Tensor& obs_uint8, const torch::Tensor& action,
-                                                            bool detach_encoder) {
-  return q_of(encoder->forward(obs_uint8, detach_encoder), action);
+std::pair<torch::Tensor, torch::Tensor> CriticImpl::forward(const torch::Tensor& obs_uint8, const torch::Tensor& action) {
+  return q_of(encoder->forward(obs_uint8), action);
 }
 
 void orthogonal_init(nn::Module& module) {

@@ -25,8 +25,7 @@ TORCH_MODULE(ConvTrunk);
 
 struct EncoderImpl : torch::nn::Module {
   EncoderImpl(ConvTrunk trunk, int feature_dim);
-  // detach: stop gradients after the convs (the actor's and the actor-loss critic's view).
-  torch::Tensor forward(const torch::Tensor& obs_uint8, bool detach = false);
+  torch::Tensor forward(const torch::Tensor& obs_uint8);  // head(trunk(obs)); the actor detaches in from_features
   torch::Tensor head(const torch::Tensor& conv_features);  // Linear + LayerNorm on trunk output
   ConvTrunk trunk{nullptr};
   torch::nn::Linear fc{nullptr};
@@ -51,8 +50,7 @@ TORCH_MODULE(Actor);
 
 struct CriticImpl : torch::nn::Module {
   CriticImpl(ConvTrunk trunk, const NetworkShape& shape);
-  std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& obs_uint8, const torch::Tensor& action,
-                                                  bool detach_encoder = false);
+  std::pair<torch::Tensor, torch::Tensor> forward(const torch::Tensor& obs_uint8, const torch::Tensor& action);
   std::pair<torch::Tensor, torch::Tensor> q_of(const torch::Tensor& features, const torch::Tensor& action);
   Encoder encoder{nullptr};
   torch::nn::Sequential q1{nullptr}, q2{nullptr};

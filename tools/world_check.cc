@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "collect/env.h"
+#include "collect/mesh_distance.h"
 #include "collect/world.h"
 #include "core/cli.h"
 #include "core/error.h"
@@ -63,7 +64,7 @@ int main(int argc, char** argv) {
     std::string between;
     for (size_t a = 0; a < obstacles.size(); ++a) {
       for (size_t b = a + 1; b < obstacles.size(); ++b) {
-        double d = world->obstacles().mesh_distance(obstacles[a], obstacles[b]);
+        const double d = mesh_distance(meshes[static_cast<size_t>(obstacles[a])], meshes[static_cast<size_t>(obstacles[b])]);
         if (d > 1e-3 && d < narrowest) {
           narrowest = d;
           between = meshes[static_cast<size_t>(obstacles[a])].name + " - " + meshes[static_cast<size_t>(obstacles[b])].name;

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "collect/mesh_distance.h"
 #include "collect/mesh_primitives.h"
 #include "collect/obj_writer.h"
 #include "core/build_info.h"
@@ -70,7 +71,7 @@ TEST(World, Stage2LeavesPassagesOfAtLeast1_6m) {
   EXPECT_GE(ids.size(), 4u + 4u + 8u);
   for (size_t a = 0; a < ids.size(); ++a) {
     for (size_t b = a + 1; b < ids.size(); ++b) {
-      const double gap = world->obstacles().mesh_distance(ids[a], ids[b]);
+      const double gap = mesh_distance(world->meshes()[ids[a]], world->meshes()[ids[b]]);
       EXPECT_TRUE(gap < 1e-3 || gap >= 1.6) << world->meshes()[ids[a]].name << " - " << world->meshes()[ids[b]].name
                                             << ": " << gap;
     }
@@ -186,6 +187,17 @@ TEST(World, NumbersOutOfTheirRangeNameFileKeyAndValue) {
     EXPECT_NE(msg.find(key), std::string::npos) << yaml << " -> " << msg;
     EXPECT_NE(msg.find("world.yaml"), std::string::npos) << yaml << " -> " << msg;
   }
+}
+
+// The crash sphere (reward.crash_clearance_m around the centre) must hold the airframe's box.
+TEST(World, TheCrashClearanceMustEncloseTheAirframe) {
+  fs::path dir = write_small_world("airframe", "vehicle: {collision_box_m: [1.2, 1.2, 0.1]}\n");
+  const std::string msg = world_error(dir.string());
+  EXPECT_NE(msg.find("reward.crash_clearance_m"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("vehicle.collision_box_m"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("world.yaml"), std::string::npos) << msg;
+  dir = write_small_world("airframe_fits", "vehicle: {collision_box_m: [0.8, 0.8, 0.1]}\n");
+  EXPECT_EQ(world_error(dir.string()), "");  // half-diagonal 0.57 m inside 0.62 m
 }
 
 TEST(World, AProfileRewardReplacesTheWorldsKeyByKey) {
