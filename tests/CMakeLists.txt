@@ -23,8 +23,10 @@ add_dependencies(collect_cli_tests collect dataset_inspect dataset_export datase
 gtest_discover_tests(collect_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
 # The depth network: warping, losses, networks, learning checks.
-add_executable(depth_tests depth_train/warp_test.cc depth_train/losses_test.cc depth_train/overfit_test.cc
-  depth_train/metrics_test.cc depth_train/data_test.cc depth_train/depth_train_cli_test.cc
+add_executable(depth_tests depth_train/inverse_warp_test.cc depth_train/losses_test.cc depth_train/overfit_test.cc
+  depth_train/metrics_test.cc depth_train/frame_store_test.cc depth_train/snippet_dataset_test.cc depth_train/model_file_test.cc
+  depth_train/depth_model_test.cc depth_train/depth_networks_test.cc depth_train/snippet_objective_test.cc
+  depth_train/depth_train_cli_test.cc
   depth_train/self_supervised_test.cc cli_runner.cc kill_resume.cc)
 target_link_libraries(depth_tests PRIVATE dcuprl_depth GTest::gtest_main)
 target_compile_definitions(depth_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
@@ -42,7 +44,7 @@ endif()
 gtest_discover_tests(depth_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT ${DCUPRL_LEARNING_TEST_TIMEOUT} RESOURCE_LOCK torch_cores)
 
 # The agent: sum tree, replay, losses, crops, updates; rl_train end to end (resume, learning check).
-add_executable(rl_tests rl_train/agent_checkpoint_test.cc rl_train/sum_tree_test.cc rl_train/replay_test.cc rl_train/sac_losses_test.cc
+add_executable(rl_tests rl_train/agent_checkpoint_test.cc rl_train/agent_test.cc rl_train/crops_test.cc rl_train/episode_runner_test.cc rl_train/sum_tree_test.cc rl_train/replay_test.cc rl_train/sac_losses_test.cc
   rl_train/rl_train_cli_test.cc cli_runner.cc kill_resume.cc)
 target_link_libraries(rl_tests PRIVATE dcuprl_agent GTest::gtest_main)
 target_compile_definitions(rl_tests PRIVATE DCUPRL_BIN_DIR="${CMAKE_BINARY_DIR}/bin" DCUPRL_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")

@@ -1,35 +1,14 @@
+// Inverse warping: zero motion, the pose-vector round trip, and simulator frames aligned by their true depth and pose.
 #include "depth_train/inverse_warp.h"
 
 #include <gtest/gtest.h>
 
+#include "camera_frames.h"
 #include "collect/world.h"
 #include "depth_train/losses.h"
 
 using namespace dcuprl;
-
-namespace {
-
-torch::Tensor intrinsics(double fx, double cx, double cy, int64_t batch = 1) {
-  return torch::tensor({fx, 0.0, cx, 0.0, fx, cy, 0.0, 0.0, 1.0}, torch::kFloat).view({1, 3, 3}).repeat({batch, 1, 1});
-}
-
-struct RenderedFrame {
-  torch::Tensor rgb;    // [1,3,H,W] in 0..1
-  torch::Tensor depth;  // [1,1,H,W]
-};
-
-RenderedFrame render(const World& world, const VehicleState& s) {
-  const PinholeCamera& cam = world.camera();
-  std::vector<uint8_t> rgb(static_cast<size_t>(cam.width) * cam.height * 3);
-  std::vector<float> depth(static_cast<size_t>(cam.width) * cam.height);
-  world.render(s, rgb.data(), depth.data());
-  RenderedFrame f;
-  f.rgb = torch::from_blob(rgb.data(), {1, cam.height, cam.width, 3}, torch::kByte).permute({0, 3, 1, 2}).to(torch::kFloat) / 255.0;
-  f.depth = torch::from_blob(depth.data(), {1, 1, cam.height, cam.width}, torch::kFloat).clone();
-  return f;
-}
-
-}  // namespace
+using namespace dcuprl::testing;
 
 TEST(InverseWarp, ZeroMotionReproducesTheImageForAnyDepth) {
   torch::manual_seed(0);
@@ -76,36 +55,4 @@ TEST(InverseWarp, GroundTruthDepthAndPoseAlignSimulatorFrames) {
   const double depth_gap = mean_on_mask(((r.computed_depth - r.projected_depth).abs() /
                                          (r.computed_depth + r.projected_depth)), valid, 0).item<double>();
   EXPECT_LT(depth_gap, 0.01);
-}
-
-TEST(Objective, PrefersTheTrueDepthToAFarConstantUnderRotation) {
-  // A stage1 snippet with the motion of collect's random flight between frames 4 apart (0.4 m forward,
-  // 0.1 m sideways, 0.3 rad of yaw each way). With the true poses, SC-SfMLearner's loss must be lower for the
-  // rendered depth than for a constant far depth (which explains the rotation but not the parallax), or
-  // self-supervised training has no reason to leave the far solution.
-  auto world = World::load("stage1");
-  const VehicleState tgt_state{2.6, -3.6, 2.0, 2.4};
-  const VehicleState prev = integrate(tgt_state, {-0.5, -0.125, -0.375}, 0.8), next = integrate(tgt_state, {0.5, 0.125, 0.375}, 0.8);
-  const RenderedFrame tgt = render(*world, tgt_state), a = render(*world, prev), b = render(*world, next);
-  auto pose_of = [&](const VehicleState& ref, const VehicleState& target) {
-    const auto v = pose_vec_from_transform(world_from_camera(ref).inverse() * world_from_camera(target));
-    return torch::tensor({v[0], v[1], v[2], v[3], v[4], v[5]}, torch::kFloat).view({1, 6});
-  };
-  const std::vector<torch::Tensor> poses = {pose_of(prev, tgt_state), pose_of(next, tgt_state)};
-  const std::vector<torch::Tensor> poses_inv = {pose_of(tgt_state, prev), pose_of(tgt_state, next)};
-  const PinholeCamera& cam = world->camera();
-  const torch::Tensor K = intrinsics(cam.fx, cam.cx, cam.cy);
-  auto norm = [](const torch::Tensor& x) { return (x - 0.45) / 0.225; };
-  auto loss_with = [&](const torch::Tensor& dt, const torch::Tensor& da, const torch::Tensor& db) {
-    return snippet_loss(norm(tgt.rgb), {norm(a.rgb), norm(b.rgb)}, {dt}, {{da}, {db}}, poses, poses_inv, K, LossWeights());
-  };
-  const SnippetLoss truth = loss_with(tgt.depth, a.depth, b.depth);
-  const torch::Tensor far = torch::full_like(tgt.depth, 50.0f);
-  const SnippetLoss constant = loss_with(far, far, far);
-  std::printf("true depth: total %.4f photometric %.4f geometry %.4f smoothness %.4f\n", truth.total.item<float>(),
-              truth.photometric.item<float>(), truth.geometry.item<float>(), truth.smoothness.item<float>());
-  std::printf("far constant: total %.4f photometric %.4f geometry %.4f smoothness %.4f\n", constant.total.item<float>(),
-              constant.photometric.item<float>(), constant.geometry.item<float>(), constant.smoothness.item<float>());
-  EXPECT_LT(truth.photometric.item<float>(), constant.photometric.item<float>());
-  EXPECT_LT(truth.total.item<float>(), constant.total.item<float>());
 }

@@ -1,19 +1,17 @@
+// SC-SfMLearner's loss terms against hand computation, and the whole snippet loss on rendered stage1 frames.
 #include "depth_train/losses.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
-#include "depth_train/depth_networks.h"
-#include "depth_train/snippet_objective.h"
+#include "camera_frames.h"
+#include "collect/world.h"
+#include "depth_train/inverse_warp.h"
 
 using namespace dcuprl;
-
-namespace {
-torch::Tensor intrinsics(double fx, double cx, double cy) {
-  return torch::tensor({fx, 0.0, cx, 0.0, fx, cy, 0.0, 0.0, 1.0}, torch::kFloat).view({1, 3, 3});
-}
-}  // namespace
+using namespace dcuprl::testing;
 
 TEST(Ssim, OfAnImageWithItselfIsOne) {
   torch::manual_seed(1);
@@ -95,94 +93,34 @@ TEST(PairLoss, GeometryConsistencyIsZeroForConsistentDepthsUnderMotion) {
   EXPECT_NEAR(bad.geometry.item<float>(), 1.5 / 5.5, 1e-4);
 }
 
-TEST(Networks, ShapesAndDisparityRange) {
-  torch::NoGradGuard no_grad;
-  DispResNet disp(18, 4);
-  PoseResNet pose;
-  const torch::Tensor x = normalize_images(torch::randint(0, 256, {2, 3, 64, 96}, torch::kByte));
-  disp->train();
-  std::vector<torch::Tensor> out = disp->forward(x);
-  ASSERT_EQ(out.size(), 4u);
-  EXPECT_EQ(out[0].sizes(), (std::vector<int64_t>{2, 1, 64, 96}));
-  EXPECT_EQ(out[3].sizes(), (std::vector<int64_t>{2, 1, 8, 12}));
-  EXPECT_GE(out[0].min().item<float>(), 0.01f);
-  EXPECT_LE(out[0].max().item<float>(), 10.01f);
-  disp->eval();
-  EXPECT_EQ(disp->forward(x).size(), 1u);
-  EXPECT_EQ(pose->forward(x, x).sizes(), (std::vector<int64_t>{2, 6}));
-  // torchvision names, so PyTorch ResNet weights load into the encoder.
-  const auto params = disp->named_parameters();
-  EXPECT_TRUE(params.contains("encoder.encoder.conv1.weight"));
-  EXPECT_TRUE(params.contains("encoder.encoder.layer4.1.bn2.bias"));
-  EXPECT_TRUE(disp->named_parameters().contains("encoder.encoder.layer2.0.downsample.0.weight"));
-  EXPECT_TRUE(pose->named_parameters().contains("encoder.encoder.conv1.weight"));
-  EXPECT_EQ(pose->named_parameters()["encoder.encoder.conv1.weight"].size(1), 6);
-}
-
-TEST(PoseWarmStart, TheTruePosesDriveTheWarpAndPoseNetRegressesThem) {
-  torch::NoGradGuard no_grad;
-  torch::manual_seed(3);
-  DispResNet disp(18, 1);
-  PoseResNet pose;
-  disp->eval();
-  pose->eval();
-  const torch::Tensor tgt = normalize_images(torch::randint(0, 256, {1, 3, 64, 64}, torch::kByte));
-  const std::vector<torch::Tensor> refs = {normalize_images(torch::randint(0, 256, {1, 3, 64, 64}, torch::kByte)),
-                                           normalize_images(torch::randint(0, 256, {1, 3, 64, 64}, torch::kByte))};
-  const torch::Tensor K = intrinsics(32, 32, 32);
-  const torch::Tensor truth = torch::tensor({0.02f, 0.0f, -0.03f, 0.0f, 0.05f, 0.0f}).view({1, 1, 6}).expand({2, 1, 6});
-  LossWeights w;
-  w.pose_supervision = 1.0;
-  const SnippetLoss warm = snippet_objective(disp, pose, tgt, refs, K, w, {}, 100.0, truth, -truth);
-  // The photometric term is the one of the true poses...
-  std::vector<std::vector<torch::Tensor>> ref_depths;
-  for (const auto& r : refs) ref_depths.push_back({1.0 / disp->forward(r)[0]});
-  const SnippetLoss by_hand = snippet_loss(tgt, refs, {1.0 / disp->forward(tgt)[0]}, ref_depths, {truth[0], truth[1]},
-                                           {-truth[0], -truth[1]}, K, LossWeights{});
-  EXPECT_NEAR(warm.photometric.item<float>(), by_hand.photometric.item<float>(), 1e-6);
-  // ...and the pose term the mean L1 of PoseNet's outputs against them, both directions of both pairs.
-  double l1 = 0;
-  for (int r = 0; r < 2; ++r) {
-    l1 += (pose->forward(tgt, refs[static_cast<size_t>(r)]) - truth[r]).abs().mean().item<double>();
-    l1 += (pose->forward(refs[static_cast<size_t>(r)], tgt) + truth[r]).abs().mean().item<double>();
-  }
-  EXPECT_NEAR(warm.pose.item<float>(), l1 / 4, 1e-6);
-  EXPECT_NEAR(warm.total.item<float>(), (warm.photometric + 0.1 * warm.smoothness + 0.5 * warm.geometry + warm.pose).item<float>(), 1e-5);
-  // Without the warm start the same call is the paper's objective: no pose term.
-  EXPECT_EQ(snippet_objective(disp, pose, tgt, refs, K, LossWeights{}, {}, 100.0, truth, -truth).pose.item<float>(), 0.0f);
-}
-
-// depth.warmup_trains_pose_net: false skips PoseNet during the warm start; the depth network's loss and
-// gradients are the same bits, PoseNet gets none.
-TEST(PoseWarmStart, WithoutPoseNetTheDepthNetworkLearnsTheSame) {
-  torch::manual_seed(4);
-  DispResNet disp(18, 1);
-  PoseResNet pose;
-  disp->eval();  // batch statistics of one image would be all the BatchNorm sees; eval keeps it deterministic
-  const torch::Tensor tgt = normalize_images(torch::randint(0, 256, {1, 3, 64, 64}, torch::kByte));
-  const std::vector<torch::Tensor> refs = {normalize_images(torch::randint(0, 256, {1, 3, 64, 64}, torch::kByte)),
-                                           normalize_images(torch::randint(0, 256, {1, 3, 64, 64}, torch::kByte))};
-  const torch::Tensor K = intrinsics(32, 32, 32);
-  const torch::Tensor truth = torch::tensor({0.02f, 0.0f, -0.03f, 0.0f, 0.05f, 0.0f}).view({1, 1, 6}).expand({2, 1, 6});
-  auto gradients = [&](bool trains_pose, SnippetLoss* loss) {
-    disp->zero_grad();
-    pose->zero_grad();
-    LossWeights w;
-    w.pose_supervision = 1.0;
-    w.warmup_trains_pose = trains_pose;
-    *loss = snippet_objective(disp, pose, tgt, refs, K, w, {}, 100.0, truth, -truth);
-    loss->total.backward();
-    std::vector<torch::Tensor> g;
-    for (const auto& p : disp->parameters()) g.push_back(p.grad().clone());
-    return g;
+TEST(Objective, PrefersTheTrueDepthToAFarConstantUnderRotation) {
+  // A stage1 snippet with the motion of collect's random flight between frames 4 apart (0.4 m forward,
+  // 0.1 m sideways, 0.3 rad of yaw each way). With the true poses, SC-SfMLearner's loss must be lower for the
+  // rendered depth than for a constant far depth (which explains the rotation but not the parallax), or
+  // self-supervised training has no reason to leave the far solution.
+  auto world = World::load("stage1");
+  const VehicleState tgt_state{2.6, -3.6, 2.0, 2.4};
+  const VehicleState prev = integrate(tgt_state, {-0.5, -0.125, -0.375}, 0.8), next = integrate(tgt_state, {0.5, 0.125, 0.375}, 0.8);
+  const RenderedFrame tgt = render(*world, tgt_state), a = render(*world, prev), b = render(*world, next);
+  auto pose_of = [&](const VehicleState& ref, const VehicleState& target) {
+    const auto v = pose_vec_from_transform(world_from_camera(ref).inverse() * world_from_camera(target));
+    return torch::tensor({v[0], v[1], v[2], v[3], v[4], v[5]}, torch::kFloat).view({1, 6});
   };
-  SnippetLoss with_pose, without_pose;
-  const auto g_with = gradients(true, &with_pose);
-  const auto g_without = gradients(false, &without_pose);
-  EXPECT_EQ(with_pose.photometric.item<float>(), without_pose.photometric.item<float>());
-  EXPECT_GT(with_pose.pose.item<float>(), 0.0f);
-  EXPECT_EQ(without_pose.pose.item<float>(), 0.0f);
-  ASSERT_EQ(g_with.size(), g_without.size());
-  for (size_t i = 0; i < g_with.size(); ++i) EXPECT_TRUE(torch::equal(g_with[i], g_without[i])) << i;
-  for (const auto& p : pose->parameters()) EXPECT_FALSE(p.grad().defined() && p.grad().abs().sum().item<float>() > 0);
+  const std::vector<torch::Tensor> poses = {pose_of(prev, tgt_state), pose_of(next, tgt_state)};
+  const std::vector<torch::Tensor> poses_inv = {pose_of(tgt_state, prev), pose_of(tgt_state, next)};
+  const PinholeCamera& cam = world->camera();
+  const torch::Tensor K = intrinsics(cam.fx, cam.cx, cam.cy);
+  auto norm = [](const torch::Tensor& x) { return (x - 0.45) / 0.225; };
+  auto loss_with = [&](const torch::Tensor& dt, const torch::Tensor& da, const torch::Tensor& db) {
+    return snippet_loss(norm(tgt.rgb), {norm(a.rgb), norm(b.rgb)}, {dt}, {{da}, {db}}, poses, poses_inv, K, LossWeights());
+  };
+  const SnippetLoss truth = loss_with(tgt.depth, a.depth, b.depth);
+  const torch::Tensor far = torch::full_like(tgt.depth, 50.0f);
+  const SnippetLoss constant = loss_with(far, far, far);
+  std::printf("true depth: total %.4f photometric %.4f geometry %.4f smoothness %.4f\n", truth.total.item<float>(),
+              truth.photometric.item<float>(), truth.geometry.item<float>(), truth.smoothness.item<float>());
+  std::printf("far constant: total %.4f photometric %.4f geometry %.4f smoothness %.4f\n", constant.total.item<float>(),
+              constant.photometric.item<float>(), constant.geometry.item<float>(), constant.smoothness.item<float>());
+  EXPECT_LT(truth.photometric.item<float>(), constant.photometric.item<float>());
+  EXPECT_LT(truth.total.item<float>(), constant.total.item<float>());
 }
