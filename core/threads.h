@@ -51,7 +51,8 @@ class WorkerPool {
 // Produces items 0, 1, ..., count - 1 on `threads` worker threads and hands them to one consumer in that
 // order, whatever order they finish in. At most `max_ahead` items are in flight or finished but not yet
 // taken (a worker starts item p only once p < taken + max_ahead), which bounds the memory they hold.
-// produce(p) runs on the workers, several at once: it must be safe to call concurrently.
+// produce(p) runs on the workers, several at once: it must be safe to call concurrently. One thread calls
+// next(). threads and max_ahead below 1 count as 1; stop_where (a literal) must outlive the producer.
 //
 // Errors: the first exception a produce call throws is rethrown by the next next() (even if earlier items
 // are ready: the run is failing), and workers start nothing more. A stop request (core/signals.h) makes the
