@@ -28,11 +28,7 @@ int main(int argc, char** argv) {
   app.add_flag("--resume", req.resume, "keep complete blocks of an interrupted run and collect the rest");
   return run_cli(app, argc, argv, [&] {
     Config config = load_config(common);
-    config.allow_subtree("depth");
-    config.allow_subtree("rl");
-    config.allow_subtree("evaluate");
-    config.allow_subtree("pipeline");
-    config.get<std::string>("profile", "custom");
+    allow_other_sections(config, "collect");
     const CollectSettings settings = read_collect_settings(config);
     // The command line wins over the profile; both keys are read so that neither is reported unknown.
     const int64_t config_sequences = config.get_in_range<int64_t>("collect.sequences", 8, 1, 1e8);

@@ -19,6 +19,15 @@ void add_common_options(CLI::App& app, CommonOptions& options, bool with_config)
   app.add_option("--set", options.overrides, "override a config key, e.g. --set collect.length=200");
 }
 
+void allow_other_sections(Config& config, const std::string& own_section) {
+  for (const char* section : {"collect", "depth", "rl", "evaluate", "pipeline"}) {
+    if (section != own_section) config.allow_subtree(section);
+  }
+  config.get<std::string>("profile", "custom");
+}
+
+std::string stage_config_json(const Config& config) { return config.resolved_json_without("pipeline"); }
+
 Config load_config(const CommonOptions& options) {
   Config config = options.config_path.empty() ? Config() : Config::load_file(options.config_path);
   for (const std::string& assignment : options.overrides) config.set_override(assignment);

@@ -367,6 +367,12 @@ nlohmann::json to_json(const YAML::Node& node) {
 }
 }  // namespace
 
+std::string Config::resolved_json_without(const std::string& section) const {
+  nlohmann::json j = to_json(nodes_->resolved);
+  j.erase(section);
+  return j.dump();
+}
+
 std::string Config::resolved_json(const std::string& subtree) const {
   if (subtree.empty()) return to_json(nodes_->resolved).dump();
   const YAML::Node node = find_node(nodes_->resolved, subtree, origin_);

@@ -50,6 +50,8 @@ class Config {
   std::string resolved_yaml() const;
   // The whole configuration, or one section of it ("collect"): what a stage's outputs record as their identity.
   std::string resolved_json(const std::string& subtree = "") const;
+  // The whole configuration less one top-level section.
+  std::string resolved_json_without(const std::string& section) const;
 
  private:
   struct Nodes;

@@ -24,11 +24,6 @@ std::vector<std::string> split_commas(const std::string& s) {
   return out;
 }
 
-void allow_other_stages(dcuprl::Config& config) {
-  for (const char* section : {"collect", "rl", "evaluate", "pipeline"}) config.allow_subtree(section);
-  config.get<std::string>("profile", "custom");
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -75,7 +70,7 @@ int main(int argc, char** argv) {
 
   return run_cli(app, argc, argv, [&] {
     Config config = load_config(common);
-    allow_other_stages(config);
+    allow_other_sections(config, "depth");
     cv::setNumThreads(1);
     at::set_num_threads(thread_budget());
     if (*pretrain || *finetune) {
@@ -93,7 +88,7 @@ int main(int argc, char** argv) {
       train.data = split_commas(data);
       train.registry_path = common.registry_path;
       train.device = device;
-      const TrainSummary s = run_training(settings, train, config.resolved_json());
+      const TrainSummary s = run_training(settings, train, stage_config_json(config));
       std::printf("%s: %lld iterations, loss %.4f -> %.4f, %.2f it/s, metric scale %.4f\n", s.out.c_str(),
                   static_cast<long long>(s.iterations), s.first_loss, s.last_loss, s.iterations_per_s, s.scale);
       return;

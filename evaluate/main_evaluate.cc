@@ -69,9 +69,7 @@ int main(int argc, char** argv) {
 
   return run_cli(app, argc, argv, [&] {
     Config config = load_config(common);
-    for (const char* section : {"collect", "depth", "rl", "pipeline"}) config.allow_subtree(section);
-    config.get<std::string>("profile", "custom");
-    config.get<int>("threads", 0);
+    allow_other_sections(config, "evaluate");
     const EvaluationSettings settings = read_evaluation_settings(config);
     config.check_all_keys_known();
     if (common.print_config) {
@@ -87,7 +85,7 @@ int main(int argc, char** argv) {
       req.shard_count = sh.count;
       req.episodes = episodes > 0 ? episodes : settings.episodes;
       req.registry_path = common.registry_path;
-      const EvaluationSummary s = run_evaluation(settings, req, config.resolved_json());
+      const EvaluationSummary s = run_evaluation(settings, req, stage_config_json(config));
       std::printf("%s: %s", s.out.c_str(), format_evaluation_summary(s).c_str());
     } else if (*render_cmd) {
       if (render.out_dir.empty()) {

@@ -32,9 +32,7 @@ int main(int argc, char** argv) {
 
   return run_cli(app, argc, argv, [&] {
     Config config = load_config(common);
-    for (const char* section : {"collect", "depth", "evaluate", "pipeline"}) config.allow_subtree(section);
-    config.get<std::string>("profile", "custom");
-    config.get<int>("threads", 0);
+    allow_other_sections(config, "rl");
     RlSettings settings = read_rl_settings(config, method);
     if (steps > 0) settings.steps = steps;
     config.check_all_keys_known();
@@ -46,7 +44,7 @@ int main(int argc, char** argv) {
     req.registry_path = common.registry_path;
     cv::setNumThreads(1);
     at::set_num_threads(thread_budget());
-    const RlSummary s = run_rl_training(settings, req, config.resolved_json());
+    const RlSummary s = run_rl_training(settings, req, stage_config_json(config));
     if (!req.quiet) {
       std::printf("%s: %s on %s, %lld steps, %lld updates, %lld episodes, %.1f steps/s\n", req.out.c_str(),
                   settings.method.name.c_str(), req.world.c_str(), static_cast<long long>(s.steps),

@@ -75,3 +75,11 @@ evaluate:                  # evaluate run: 200 episodes per agent and baseline (
   batch: 10                # env instances = fixed network batch (an instance whose episode ends starts the next)
   block_episodes: 50
   frames_episodes: 2
+pipeline:                  # what workflow/Snakefile runs of this profile (no stage reads or records it)
+  worlds: [stage1, stage2]  # the four methods on both worlds, three seeds
+  # each seed's agents, plus depth_cuprl on ground-truth depth (the upper bound)
+  methods: [depth_cuprl, curl_depth, curl_rgb, sac_cnn_prio]
+  seeds: [1, 2, 3]         # training seeds (DCUPRL_SEEDS replaces them); the first also seeds the data
+  pretrain: {worlds: "procedural:100:16", sequences: 32, length: 100}  # depth pretraining on procedural worlds
+  heldout: {sequences: 8, length: 100}  # a held-out stage1 set for the depth metrics
+  resources: small         # each job's memory and time limits (workflow/Snakefile RESOURCES)

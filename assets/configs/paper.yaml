@@ -70,3 +70,11 @@ evaluate:                  # evaluate run (DESIGN.md, evaluation)
   batch: 32                # env instances = fixed network batch
   block_episodes: 50       # resumable block files
   frames_episodes: 3       # RGB + observation frames stored for the first 3 episodes
+pipeline:                  # what workflow/Snakefile runs of this profile (no stage reads or records it)
+  worlds: [stage1, stage2]  # the four methods on both worlds, three seeds
+  # each seed's agents, plus depth_cuprl on ground-truth depth (the upper bound)
+  methods: [depth_cuprl, curl_depth, curl_rgb, sac_cnn_prio]
+  seeds: [1, 2, 3]         # training seeds (DCUPRL_SEEDS replaces them); the first also seeds the data
+  pretrain: {worlds: "procedural:100:200", sequences: 400, length: 500}  # depth pretraining on procedural worlds
+  heldout: {sequences: 50, length: 500}  # a held-out stage1 set for the depth metrics
+  resources: paper         # each job's memory and time limits (workflow/Snakefile RESOURCES)

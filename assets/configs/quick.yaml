@@ -72,3 +72,10 @@ evaluate:                  # evaluate run; quick: 50 episodes per agent and base
   batch: 10                # env instances = fixed network batch (an instance whose episode ends starts the next)
   block_episodes: 25
   frames_episodes: 2
+pipeline:                  # what workflow/Snakefile runs of this profile (no stage reads or records it)
+  worlds: [stage1]         # Depth-CUPRL alone on stage1: what fits 45 minutes on 2 cores while it learns
+  methods: [depth_cuprl]   # each seed's agents, plus depth_cuprl on ground-truth depth (the upper bound)
+  seeds: [1]               # training seeds (DCUPRL_SEEDS replaces them); the first also seeds the data
+  pretrain: {worlds: "procedural:100:16", sequences: 32, length: 100}  # depth pretraining on procedural worlds
+  heldout: {sequences: 8, length: 100}  # a held-out stage1 set for the depth metrics
+  resources: small         # each job's memory and time limits (workflow/Snakefile RESOURCES)

@@ -26,3 +26,11 @@ evaluate:
   batch: 2
   block_episodes: 2
   frames_episodes: 1
+pipeline:                  # what workflow/Snakefile runs of this profile (no stage reads or records it)
+  worlds: [stage1, stage2]  # all four methods on both worlds, at tiny sizes: a check of every stage
+  # each seed's agents, plus depth_cuprl on ground-truth depth (the upper bound)
+  methods: [depth_cuprl, curl_depth, curl_rgb, sac_cnn_prio]
+  seeds: [1]               # training seeds (DCUPRL_SEEDS replaces them); the first also seeds the data
+  pretrain: {worlds: "procedural:100:2", sequences: 2, length: 12}  # depth pretraining on procedural worlds
+  heldout: {sequences: 1, length: 12}  # a held-out stage1 set for the depth metrics
+  resources: smoke         # each job's memory and time limits (workflow/Snakefile RESOURCES)
