@@ -23,6 +23,8 @@ struct RayHit {
 
 class Renderer {
  public:
+  // Copies what it needs of the meshes but keeps a pointer to `textures`: they must outlive the renderer
+  // (the World owns both).
   Renderer(const std::vector<TriangleMesh>& meshes, const std::vector<Texture>& textures, const RenderSpec& spec);
   ~Renderer();
   Renderer(const Renderer&) = delete;
