@@ -203,6 +203,150 @@ void save_checkpoint(const fs::path& dir, Networks& nets, torch::optim::Adam& ad
   });
 }
 
+// A finished run asked to resume: its summary from the model file, and what a kill after the model's
+// rename left to tidy (the checkpoint, the registry row).
+TrainSummary finished_run(const TrainSettings& s, const TrainRequest& req, const fs::path& ckpt) {
+  TrainSummary summary;
+  summary.out = req.out;
+  const DepthModelMeta meta = read_depth_model_meta(req.out);
+  summary.iterations = meta.iterations;
+  summary.scale = meta.scale;
+  spdlog::info("{}: already complete ({} iterations)", req.out, meta.iterations);
+  fs::remove_all(ckpt);
+  Registry registry(req.registry_path);
+  registry.settle_completed_run("depth_" + s.stage, req.out, "depth_model", req.out, [&](int64_t run_id) {
+    registry.set_metric(run_id, meta.iterations, "metric_scale", meta.scale);
+  });
+  return summary;
+}
+
+// The iteration a checkpoint continues from (0 without one), its networks and Adam state loaded.
+int64_t load_checkpoint(const fs::path& ckpt, Networks& nets, torch::optim::Adam& adam, const torch::Device& device) {
+  if (!fs::exists(ckpt / "state.json")) return 0;
+  std::ifstream in(ckpt / "state.json");
+  const int64_t start = nlohmann::json::parse(in).at("iteration").get<int64_t>();
+  torch::load(nets.disp, (ckpt / "disp.pt").string(), device);
+  torch::load(nets.pose, (ckpt / "pose.pt").string(), device);
+  torch::load(adam, (ckpt / "adam.pt").string(), device);
+  return start;
+}
+
+LossWeights loss_weights(const TrainSettings& s) {
+  LossWeights w;
+  w.photometric = s.photometric_weight;
+  w.smoothness = s.smoothness_weight;
+  w.geometry = s.geometry_weight;
+  w.supervision = s.supervision_weight;
+  w.warmup_trains_pose = s.warmup_trains_pose_net;
+  if (w.supervision > 0) spdlog::info("ground-truth depth supervision, weight {} (not in the paper's objective)", w.supervision);
+  if (s.pose_warmup > 0) {
+    spdlog::info("pose warm start: the first {} iterations warp with the true poses{} (not in the paper's objective; "
+                 "no depth labels)", s.pose_warmup,
+                 s.warmup_trains_pose_net ? " and regress PoseNet on them" : "; PoseNet is not run (depth.warmup_trains_pose_net)");
+  }
+  return w;
+}
+
+// <out>.metrics.csv (rows after a resumed run's checkpoint dropped), the same values in TensorBoard, and
+// the loss terms as registry metrics.
+class TrainingMetrics {
+ public:
+  TrainingMetrics(const TrainRequest& req, int64_t start, Registry& registry, int64_t run_id)
+      : csv_path_(req.out + ".metrics.csv"), registry_(registry), run_id_(run_id) {
+    std::string header = "iteration";
+    for (const char* c : kColumns) header += std::string(",") + c;
+    keep_csv_rows_through(csv_path_.string(), header, start);
+    csv_.open(csv_path_, std::ios::app);
+    if (!csv_) throw RunError(csv_path_.string() + ": cannot write (read-only folder?)");
+    events_ = std::make_unique<EventWriter>(tensorboard_dir(req.out), start);
+  }
+  EventWriter& events() { return *events_; }
+  // A run that fails with neither a model nor a checkpoint to resume from leaves no metrics CSV either.
+  void remove_unless_resumable(const TrainRequest& req, const fs::path& ckpt) {
+    std::error_code ec;
+    if (fs::exists(req.out, ec) || fs::exists(ckpt / "state.json", ec)) return;
+    csv_.close();
+    fs::remove(csv_path_, ec);
+  }
+  void log(int64_t iteration, const SnippetLoss& loss, double rate, const LossWeights& weights) {
+    const double total = loss.total.item<double>();
+    const double values[] = {total, loss.photometric.item<double>(), loss.smoothness.item<double>(), loss.geometry.item<double>(),
+                             rate, loss.supervision.item<double>(), loss.pose.item<double>()};
+    csv_ << iteration;
+    for (size_t c = 0; c < std::size(kColumns); ++c) {
+      csv_ << "," << values[c];
+      events_->scalar(iteration, std::string("metrics/") + kColumns[c], values[c]);
+    }
+    csv_ << "\n";
+    csv_.flush();
+    events_->flush();
+    registry_.add_metric(run_id_, iteration, "loss_total", total);
+    registry_.add_metric(run_id_, iteration, "loss_photometric", values[1]);
+    registry_.add_metric(run_id_, iteration, "loss_smoothness", values[2]);
+    registry_.add_metric(run_id_, iteration, "loss_geometry", values[3]);
+    registry_.add_metric(run_id_, iteration, "iterations_per_s", rate);
+    if (weights.supervision > 0) registry_.add_metric(run_id_, iteration, "loss_supervision", values[5]);
+    if (weights.pose_supervision > 0 && weights.warmup_trains_pose) registry_.add_metric(run_id_, iteration, "loss_pose", values[6]);
+  }
+
+ private:
+  static constexpr const char* kColumns[] = {"total", "photometric", "smoothness", "geometry", "iterations_per_s",
+                                             "supervision", "pose"};
+  fs::path csv_path_;
+  Registry& registry_;
+  int64_t run_id_;
+  std::ofstream csv_;
+  std::unique_ptr<EventWriter> events_;
+};
+
+// One iteration: a batch drawn from (seed, iteration), the snippet objective, one Adam step.
+SnippetLoss train_step(const SnippetDataset& data, Networks& nets, torch::optim::Adam& adam, LossWeights& weights,
+                       const TrainSettings& s, const TrainRequest& req, const torch::Device& device, int64_t it) {
+  Rng rng(derive_seed(req.seed, "depth.batch", static_cast<uint64_t>(it)));
+  std::vector<SnippetRef> refs;
+  for (int b = 0; b < s.batch_size; ++b) refs.push_back(data.train()[rng.uniform_int(data.train().size())]);
+  weights.pose_supervision = it < s.pose_warmup ? 1.0 : 0.0;
+  const SnippetBatch batch = data.load(refs, s.augment, rng, weights.supervision > 0, weights.pose_supervision > 0,
+                                       s.pose_warmup_translation_scale);
+  const torch::Tensor tgt = normalize_images(batch.target.to(device));
+  std::vector<torch::Tensor> ref_images;
+  for (const auto& r : batch.references) ref_images.push_back(normalize_images(r.to(device)));
+  auto on_device = [&](const torch::Tensor& t) { return t.defined() ? t.to(device) : torch::Tensor(); };
+  const SnippetLoss loss = snippet_objective(nets.disp, nets.pose, tgt, ref_images, batch.K.to(device), weights,
+                                             on_device(batch.target_depth), data.stores().front()->far_m(),
+                                             on_device(batch.ref_from_target), on_device(batch.target_from_ref));
+  if (!std::isfinite(loss.total.item<double>())) {
+    throw RunError("non-finite loss at iteration " + std::to_string(it) + "; the last good checkpoint is in " + req.out +
+                   ".ckpt (rerun with --resume, perhaps with a lower learning rate)");
+  }
+  adam.zero_grad();
+  loss.total.backward();
+  adam.step();
+  return loss;
+}
+
+// The model file: networks on the CPU, the metric scale (calibrated on ground truth for gt_median).
+double save_model(const SnippetDataset& data, Networks& nets, const TrainSettings& s, const TrainRequest& req,
+                  const std::string& config_json, const torch::Device& device) {
+  DepthModelMeta meta;
+  meta.layers = s.layers;
+  meta.width = s.width;
+  meta.height = s.height;
+  meta.iterations = s.iterations;
+  meta.stage = s.stage;
+  meta.config_json = config_json;
+  meta.scale_kind = s.scale;
+  meta.scale = s.scale == "fixed" ? s.fixed_scale : 1.0;
+  if (s.scale == "gt_median") {
+    meta.scale = calibrate(data, nets.disp, s.calibration_frames, s, device);
+    spdlog::info("metric scale (median of ground truth / prediction): {:.4f}", meta.scale);
+  }
+  nets.disp->to(torch::kCPU);  // the model file holds CPU tensors whatever the training device
+  nets.pose->to(torch::kCPU);
+  save_depth_model(req.out, nets.disp, nets.pose, meta);
+  return meta.scale;
+}
+
 }  // namespace
 
 TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const std::string& config_json) {
@@ -214,21 +358,7 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   if (fs::exists(ckpt) && !req.resume) {
     throw InputError(ckpt.string() + ": an interrupted run left a checkpoint here; pass --resume to continue, or remove it");
   }
-  TrainSummary summary;
-  summary.out = req.out;
-  if (fs::exists(req.out)) {  // --resume of a finished run
-    const DepthModelMeta meta = read_depth_model_meta(req.out);
-    summary.iterations = meta.iterations;
-    summary.scale = meta.scale;
-    spdlog::info("{}: already complete ({} iterations)", req.out, meta.iterations);
-    // Killed after the model's rename: the checkpoint and the registry row are what that run had left to tidy.
-    fs::remove_all(ckpt);
-    Registry registry(req.registry_path);
-    registry.settle_completed_run("depth_" + s.stage, req.out, "depth_model", req.out, [&](int64_t run_id) {
-      registry.set_metric(run_id, meta.iterations, "metric_scale", meta.scale);
-    });
-    return summary;
-  }
+  if (fs::exists(req.out)) return finished_run(s, req, ckpt);  // --resume of a finished run
   at::set_num_threads(thread_budget());
   torch::manual_seed(req.seed);
   const SnippetDataset data(req.data, s.stride, s.width, s.height, s.val_fraction, req.seed, s.selection);
@@ -245,15 +375,8 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   std::vector<torch::Tensor> params = nets.disp->parameters();
   for (const auto& p : nets.pose->parameters()) params.push_back(p);
   torch::optim::Adam adam(params, torch::optim::AdamOptions(s.learning_rate).betas({0.9, 0.999}));
-  int64_t start = 0;
-  if (req.resume && fs::exists(ckpt / "state.json")) {
-    std::ifstream in(ckpt / "state.json");
-    start = nlohmann::json::parse(in).at("iteration").get<int64_t>();
-    torch::load(nets.disp, (ckpt / "disp.pt").string(), device);
-    torch::load(nets.pose, (ckpt / "pose.pt").string(), device);
-    torch::load(adam, (ckpt / "adam.pt").string(), device);
-    spdlog::info("resuming {} at iteration {}", req.out, start);
-  }
+  const int64_t start = req.resume ? load_checkpoint(ckpt, nets, adam, device) : 0;
+  if (start > 0) spdlog::info("resuming {} at iteration {}", req.out, start);
 
   Registry registry(req.registry_path);
   const int64_t run_id = registry.start_run("depth_" + s.stage, req.out, config_json, req.resume, TORCH_VERSION, "");
@@ -265,98 +388,32 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   registry.set_metric(run_id, 0, "snippets_train", static_cast<double>(data.train().size()));
   registry.set_metric(run_id, 0, "snippets_dropped_static", static_cast<double>(data.dropped_static()));
   registry.set_metric(run_id, 0, "snippets_dropped_rotation", static_cast<double>(data.dropped_rotation()));
-  // Metrics CSV beside the checkpoint; rows after the checkpoint of a resumed run are dropped.
-  const fs::path csv_path = req.out + ".metrics.csv";
-  const std::vector<std::string> columns = {"total", "photometric", "smoothness", "geometry", "iterations_per_s", "supervision", "pose"};
-  std::string header = "iteration";
-  for (const auto& c : columns) header += "," + c;
-  std::ofstream csv;
-  std::unique_ptr<EventWriter> events;
-  registry.guard_run(run_id, [&] {
-    keep_csv_rows_through(csv_path.string(), header, start);
-    csv.open(csv_path, std::ios::app);
-    if (!csv) throw RunError(csv_path.string() + ": cannot write (read-only folder?)");
-    events = std::make_unique<EventWriter>(tensorboard_dir(req.out), start);
-  });
+  std::unique_ptr<TrainingMetrics> metrics;
+  registry.guard_run(run_id, [&] { metrics = std::make_unique<TrainingMetrics>(req, start, registry, run_id); });
   const std::vector<SampleFrame> samples = sample_frames(data, 2);
-
-  LossWeights weights;
-  weights.photometric = s.photometric_weight;
-  weights.smoothness = s.smoothness_weight;
-  weights.geometry = s.geometry_weight;
-  weights.supervision = s.supervision_weight;
-  weights.warmup_trains_pose = s.warmup_trains_pose_net;
-  if (weights.supervision > 0) spdlog::info("ground-truth depth supervision, weight {} (not in the paper's objective)", weights.supervision);
-  if (s.pose_warmup > 0) {
-    spdlog::info("pose warm start: the first {} iterations warp with the true poses{} (not in the paper's objective; "
-                 "no depth labels)", s.pose_warmup,
-                 s.warmup_trains_pose_net ? " and regress PoseNet on them" : "; PoseNet is not run (depth.warmup_trains_pose_net)");
-  }
+  LossWeights weights = loss_weights(s);
   nets.disp->train();
   nets.pose->train();
   Progress progress("depth_train " + s.stage, static_cast<uint64_t>(s.iterations), "it", static_cast<uint64_t>(start));
   const auto t0 = std::chrono::steady_clock::now();
-  // A run that fails with neither a model nor a checkpoint to resume from leaves no metrics CSV either.
+  TrainSummary summary;
+  summary.out = req.out;
   struct RemoveOrphanCsv {
+    TrainingMetrics& metrics;
     const TrainRequest& req;
-    const fs::path &csv, &ckpt;
-    std::ofstream& stream;
-    ~RemoveOrphanCsv() {
-      std::error_code ec;
-      if (fs::exists(req.out, ec) || fs::exists(ckpt / "state.json", ec)) return;
-      stream.close();
-      fs::remove(csv, ec);
-    }
-  } remove_orphan_csv{req, csv_path, ckpt, csv};
+    const fs::path& ckpt;
+    ~RemoveOrphanCsv() { metrics.remove_unless_resumable(req, ckpt); }
+  } remove_orphan_csv{*metrics, req, ckpt};
   registry.record_run(run_id, [&] {
     for (int64_t it = start; it < s.iterations; ++it) {
-      Rng rng(derive_seed(req.seed, "depth.batch", static_cast<uint64_t>(it)));
-      std::vector<SnippetRef> refs;
-      for (int b = 0; b < s.batch_size; ++b) refs.push_back(data.train()[rng.uniform_int(data.train().size())]);
-      weights.pose_supervision = it < s.pose_warmup ? 1.0 : 0.0;
-      const SnippetBatch batch = data.load(refs, s.augment, rng, weights.supervision > 0, weights.pose_supervision > 0,
-                                           s.pose_warmup_translation_scale);
-      const torch::Tensor tgt = normalize_images(batch.target.to(device));
-      std::vector<torch::Tensor> ref_images;
-      for (const auto& r : batch.references) ref_images.push_back(normalize_images(r.to(device)));
-      auto on_device = [&](const torch::Tensor& t) { return t.defined() ? t.to(device) : torch::Tensor(); };
-      const SnippetLoss loss = snippet_objective(nets.disp, nets.pose, tgt, ref_images, batch.K.to(device), weights,
-                                                 on_device(batch.target_depth), data.stores().front()->far_m(),
-                                                 on_device(batch.ref_from_target), on_device(batch.target_from_ref));
-      const double total = loss.total.item<double>();
-      if (!std::isfinite(total)) {
-        throw RunError("non-finite loss at iteration " + std::to_string(it) + "; the last good checkpoint is in " +
-                       ckpt.string() + " (rerun with --resume, perhaps with a lower learning rate)");
-      }
-      adam.zero_grad();
-      loss.total.backward();
-      adam.step();
-      if (it == start) summary.first_loss = total;
-      summary.last_loss = total;
+      const SnippetLoss loss = train_step(data, nets, adam, weights, s, req, device, it);
+      if (it == start) summary.first_loss = loss.total.item<double>();
+      summary.last_loss = loss.total.item<double>();
       const int64_t done = it + 1;
       progress.advance(1);
-      if (done % s.log_every == 0 || done == s.iterations) {
-        const double rate = progress.rate_per_s();
-        const double values[] = {total, loss.photometric.item<double>(), loss.smoothness.item<double>(), loss.geometry.item<double>(),
-                                 rate, loss.supervision.item<double>(), loss.pose.item<double>()};
-        csv << done;
-        for (size_t c = 0; c < columns.size(); ++c) {
-          csv << "," << values[c];
-          events->scalar(done, "metrics/" + columns[c], values[c]);
-        }
-        csv << "\n";
-        csv.flush();
-        events->flush();
-        registry.add_metric(run_id, done, "loss_total", total);
-        registry.add_metric(run_id, done, "loss_photometric", loss.photometric.item<double>());
-        registry.add_metric(run_id, done, "loss_smoothness", loss.smoothness.item<double>());
-        registry.add_metric(run_id, done, "loss_geometry", loss.geometry.item<double>());
-        registry.add_metric(run_id, done, "iterations_per_s", rate);
-        if (weights.supervision > 0) registry.add_metric(run_id, done, "loss_supervision", loss.supervision.item<double>());
-        if (weights.pose_supervision > 0 && weights.warmup_trains_pose) registry.add_metric(run_id, done, "loss_pose", loss.pose.item<double>());
-      }
+      if (done % s.log_every == 0 || done == s.iterations) metrics->log(done, loss, progress.rate_per_s(), weights);
       if (done % s.checkpoint_every == 0 && !samples.empty()) {
-        log_sample_image(*events, done, samples, nets.disp, s, device);
+        log_sample_image(metrics->events(), done, samples, nets.disp, s, device);
       }
       if (done % s.checkpoint_every == 0 || stop_requested()) save_checkpoint(ckpt, nets, adam, done);
       throw_if_stop_requested("depth training");
@@ -365,26 +422,9 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary.iterations = s.iterations;
     summary.iterations_per_s = seconds > 0 ? static_cast<double>(s.iterations - start) / seconds : 0;
-
-    DepthModelMeta meta;
-    meta.layers = s.layers;
-    meta.width = s.width;
-    meta.height = s.height;
-    meta.iterations = s.iterations;
-    meta.stage = s.stage;
-    meta.config_json = config_json;
-    meta.scale_kind = s.scale;
-    meta.scale = s.scale == "fixed" ? s.fixed_scale : 1.0;
-    if (s.scale == "gt_median") {
-      meta.scale = calibrate(data, nets.disp, s.calibration_frames, s, device);
-      spdlog::info("metric scale (median of ground truth / prediction): {:.4f}", meta.scale);
-    }
-    summary.scale = meta.scale;
-    nets.disp->to(torch::kCPU);  // the model file holds CPU tensors whatever the training device
-    nets.pose->to(torch::kCPU);
-    save_depth_model(req.out, nets.disp, nets.pose, meta);
+    summary.scale = save_model(data, nets, s, req, config_json, device);
     registry.add_file_artifact(run_id, "depth_model", req.out);
-    registry.set_metric(run_id, s.iterations, "metric_scale", meta.scale);
+    registry.set_metric(run_id, s.iterations, "metric_scale", summary.scale);
     fs::remove_all(ckpt);
   });
   return summary;
