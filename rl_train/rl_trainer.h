@@ -12,6 +12,7 @@
 #include "collect/world_spec.h"
 #include "rl_train/agent.h"
 #include "rl_train/replay_buffer.h"
+#include "rl_train/training_log.h"
 
 namespace dcuprl {
 
@@ -54,14 +55,6 @@ struct RlRequest {
   uint64_t seed = 1;
   bool resume = false;
   bool quiet = false;  // no summary table on stdout (tests)
-};
-
-struct EvalPoint {
-  int64_t step = 0;
-  double mean_return = 0, best_return = 0;
-  int successes = 0, episodes = 0;
-  double train_mean_return = 0;
-  int train_episodes = 0;
 };
 
 struct RlSummary {

@@ -20,13 +20,17 @@ struct TrainingEpisode {
   bool crashed = false;
 };
 
-// One eval.csv row.
-struct TrainingEvaluation {
+// A point of the learning curve: a periodic evaluation and the training episodes since the last one.
+struct EvalPoint {
   int64_t step = 0;
   double mean_return = 0, best_return = 0;
   int successes = 0, episodes = 0;
   double train_mean_return = 0;
   int train_episodes = 0;
+};
+
+// One eval.csv row: the point, the loss terms' means since the last one, the rate.
+struct TrainingEvaluation : EvalPoint {
   double critic_loss = 0, actor_loss = 0, temperature_loss = 0, curl_loss = 0, alpha = 0, q_mean = 0;
   double steps_per_s = 0;
 };
