@@ -170,24 +170,9 @@ ResolvedEvaluation resolve_evaluation(const EvaluationSettings& s, const Evaluat
   AgentCheckpoint ckpt;
   if (!req.agent.empty()) {
     ckpt = resolve_agent_checkpoint(req.agent, req.checkpoint);
-    const std::string source = req.depth_source.empty() ? ckpt.depth_source : req.depth_source;
-    if (source != "model" && source != "groundtruth") throw InputError("--depth-source " + source + ": expected model or groundtruth");
-    policy = make_agent_policy(ckpt, source, s.batch, req.device);
-    if (policy->frame_kind() == FrameKind::predicted_depth) {
-      depth_model = ckpt.depth_model;
-      if (depth_model.empty()) {
-        throw InputError(req.agent + ": trained on ground-truth depth; pass --depth-source groundtruth or retrain on a model");
-      }
-      if (!fs::exists(depth_model)) {
-        throw InputError(req.agent + "/checkpoint/state.json: depth_model " + depth_model + " does not exist");
-      }
-      const std::string sha = sha256_file(depth_model);
-      if (sha != ckpt.depth_model_sha256) {
-        throw InputError(depth_model + ": sha256 " + sha.substr(0, 12) + " does not match the depth model the agent was trained "
-                         "on (depth_model_sha256 " + ckpt.depth_model_sha256.substr(0, 12) + " in " + req.agent +
-                         "/checkpoint/state.json)");
-      }
-    }
+    // The source is checked (model | groundtruth) where the agent's frames are chosen.
+    policy = make_agent_policy(ckpt, req.depth_source.empty() ? ckpt.depth_source : req.depth_source, s.batch, req.device);
+    depth_model = agent_depth_model(ckpt, policy->frame_kind());
     h.agent = req.agent;
     h.checkpoint = ckpt.label;
   } else {
@@ -313,9 +298,7 @@ void settle_complete_evaluation(Registry& registry, int64_t run_id, const std::v
   summary.stats = summarize(outcomes_of(done_records), h.dt_s);
   summary.already_complete = true;
   if (!fs::exists(out / "summary.json")) write_summary(out, summary, h);
-  const auto recorded = registry.query("SELECT count(*) FROM metrics WHERE run_id=" + std::to_string(run_id) +
-                                       " AND key='success_rate';");
-  record_results(registry, run_id, summary, out, recorded.empty() || recorded[0][0] == "0");
+  record_results(registry, run_id, summary, out, registry.metric_series(run_id, "success_rate").empty());
   remove_block_folder((out / "episodes.h5").string());
 }
 
