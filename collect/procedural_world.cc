@@ -29,6 +29,7 @@ std::shared_ptr<const World> build_procedural_world(uint64_t seed, const RewardE
   spec.source = spec.name;
   read_world_settings(Config(), spec);  // defaults of every section
   if (reward_edit) reward_edit(spec.reward);
+  check_crash_clearance_encloses_airframe(spec, spec.source);
 
   const float half = static_cast<float>(rng.uniform(4.0, 7.0));  // inner half-size of the arena
   std::vector<Texture> textures;

@@ -32,6 +32,7 @@ std::shared_ptr<const World> load_world_file(const std::string& world_file, cons
   Config file = Config::load_file(world_file);
   WorldSpec spec = parse_world_spec(file, folder);
   if (reward_edit) reward_edit(spec.reward);
+  check_crash_clearance_encloses_airframe(spec, world_file);
   std::vector<TriangleMesh> meshes;
   std::vector<Texture> textures;
   std::map<std::string, int> texture_index;

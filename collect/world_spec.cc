@@ -35,6 +35,15 @@ void read_reward_spec(const Config& c, const std::string& section, RewardSpec& r
   r.speed_target_m_s = c.get_in_range<double>(p + "speed_target_m_s", r.speed_target_m_s, 0, 1e3);
 }
 
+void check_crash_clearance_encloses_airframe(const WorldSpec& spec, const std::string& where) {
+  const double airframe_radius = 0.5 * spec.vehicle.collision_box_m.norm();
+  if (spec.reward.crash_clearance_m < airframe_radius) {
+    throw InputError(where + ": reward.crash_clearance_m " + std::to_string(spec.reward.crash_clearance_m) +
+                     " is inside the airframe (vehicle.collision_box_m: half-diagonal " + std::to_string(airframe_radius) +
+                     " m); the crash must be noticed before it touches");
+  }
+}
+
 RewardEdit profile_reward_edit(const Config& profile) {
   if (!profile.has("rl.reward")) return {};
   RewardSpec probe;
@@ -71,14 +80,6 @@ void read_world_settings(const Config& c, WorldSpec& spec) {
   require_range(c, "vehicle.collision_box_m", v.collision_box_m, 0, 100, true);
 
   read_reward_spec(c, "reward", spec.reward);
-  // A crash is the obstacle closer than crash_clearance_m to the vehicle's centre: the airframe's box must
-  // fit inside that sphere, or it would touch an obstacle before the crash is noticed.
-  const double airframe_radius = 0.5 * v.collision_box_m.norm();
-  if (spec.reward.crash_clearance_m < airframe_radius) {
-    throw InputError(c.origin_of("reward.crash_clearance_m") + ": reward.crash_clearance_m " +
-                     std::to_string(spec.reward.crash_clearance_m) + " is inside the airframe (vehicle.collision_box_m: " +
-                     "half-diagonal " + std::to_string(airframe_radius) + " m); the crash must be noticed before it touches");
-  }
 
   RenderSpec& rs = spec.render;
   rs.ambient = c.get_in_range<double>("render.ambient", rs.ambient, 0, 1);

@@ -76,6 +76,11 @@ struct WorldSpec {
   int max_steps = 1000;
 };
 
+// A crash is an obstacle closer than reward.crash_clearance_m to the vehicle's centre: the airframe's box
+// must fit inside that sphere, or it would touch an obstacle before the crash is noticed. InputError naming
+// `where` (the world file) and both keys otherwise; checked after a profile's reward edit.
+void check_crash_clearance_encloses_airframe(const WorldSpec& spec, const std::string& where);
+
 // Reads and validates; unknown keys are errors naming the file and the key path.
 WorldSpec parse_world_spec(const Config& world_file, const std::string& folder);
 // Applies defaults and validation to sections other than meshes (shared with procedural worlds).

@@ -3,6 +3,7 @@
 #include <sqlite3.h>
 
 #include <filesystem>
+#include <limits>
 
 #include "core/atomic_file.h"
 #include "core/build_info.h"
@@ -66,7 +67,11 @@ class Statement {
     return t ? reinterpret_cast<const char*>(t) : "";
   }
   int64_t integer(int col) const { return sqlite3_column_int64(stmt_, col); }
-  double real(int col) const { return sqlite3_column_double(stmt_, col); }
+  // SQLite stores a NaN as NULL: read back as NaN, not 0.
+  double real(int col) const {
+    return sqlite3_column_type(stmt_, col) == SQLITE_NULL ? std::numeric_limits<double>::quiet_NaN()
+                                                          : sqlite3_column_double(stmt_, col);
+  }
   int columns() const { return sqlite3_column_count(stmt_); }
 
  private:

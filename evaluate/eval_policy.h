@@ -1,5 +1,5 @@
-// The policies evaluate runs: a trained agent from its rl_train folder (checkpoint last | best | STEP, with
-// the depth model it was trained on, checked by sha256), or a baseline that needs no training: random
+// The policies evaluate runs: a trained agent from its rl_train folder (rl_train/agent_checkpoint.h resolves
+// which weights and the depth model it was trained on), or a baseline that needs no training: random
 // (i.i.d. uniform actions from the episode's seed), circle (a = (+1, +1)) and stationary (a = (-1, 0)).
 #pragma once
 #include <cstdint>

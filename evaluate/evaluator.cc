@@ -213,7 +213,8 @@ ResolvedEvaluation resolve_evaluation(const EvaluationSettings& s, const Evaluat
   return ev;
 }
 
-// The env instances the episodes fly in (`batch` of them) with the policy acting in all at once.
+// The env instances the episodes fly in (`batch` of them) with the policy acting in all at once. Keeps a
+// reference to the resolved evaluation, which must outlive it.
 class EpisodeFlight {
  public:
   EpisodeFlight(const ResolvedEvaluation& ev, const EvaluationSettings& s) : ev_(ev), env_(ev.world, s.batch, thread_budget()) {
@@ -363,7 +364,7 @@ int64_t fly_pending_blocks(const std::vector<Block>& pending, const EvaluationSe
     steps_run += o.steps;
     progress.advance(1);
     if (++block.done < block.records.size()) return;
-    write_episodes(block.path, h, block.records);  // as <path>.partial and renamed: commit_block's contract
+    write_episodes(block.path, h, block.records);  // writes <path>.partial and renames it itself
     commit(block.records);
     open.erase(k / B);
   };

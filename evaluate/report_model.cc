@@ -77,7 +77,7 @@ std::string training_task(const json& config) {
   const json rl = config.value("rl", json::object());
   const json reward = rl.value("reward", json::object());
   const std::string kind = reward.value("kind", std::string());
-  const double crash = reward.value("crash", -1.0);
+  const double crash = reward.value("crash", -1.0), step = reward.value("step", 0.01);
   const double target = reward.value("speed_target_m_s", 0.0);
   const auto g = [](double v) { return format_number("%g", v); };
   const std::string pace = target > 0 ? "min(forward speed, " + g(target) + " m/s) / " + g(target) + " m/s" : "forward speed / maximum";
@@ -85,7 +85,7 @@ std::string training_task(const json& config) {
                                          " on a crash; not the paper's: hovering earns nothing)"
                   : kind == "coverage" ? "reward 'coverage' (the alive reward + a bonus a new cell, " + g(crash) +
                                              " on a crash; not the paper's)"
-                  : kind == "paper"    ? "the paper's reward (+0.01 a step alive, " + g(crash) + " on a crash" +
+                  : kind == "paper"    ? "the paper's reward (+" + g(step) + " a step alive, " + g(crash) + " on a crash" +
                                              (crash == -1.0 ? ")" : "; paper -1)")
                                        : "the world's reward block (the shipped worlds': the paper's, +0.01 a step "
                                          "alive, -1 on a crash)";

@@ -92,9 +92,7 @@ void Agent::act(const uint8_t* obs, int64_t n, bool deterministic, float* action
   std::copy(a.data_ptr<float>(), a.data_ptr<float>() + 2 * n, actions);
 }
 
-// The update in curl_sac.py's order: critic, actor and temperature (every actor_update_every), Polyak
-// targets (every target_update_every), CURL (every curl_update_every). Each piece takes the batch's
-// tensors and writes its part of the stats.
+// A replay batch on the device: the crops and the transition's tensors the update's pieces take.
 struct Agent::UpdateBatch {
   torch::Tensor obs, next_obs, positive, action, reward, not_done, weight;  // crops: anchor, next, CURL positive
 };
@@ -159,6 +157,8 @@ void Agent::update_curl(const torch::Tensor& anchor_features, const torch::Tenso
   stats.curl_updated = true;
 }
 
+// The update in curl_sac.py's order: critic, actor and temperature (every actor_update_every), Polyak
+// targets (every target_update_every), CURL (every curl_update_every); each piece writes its part of the stats.
 UpdateStats Agent::update(const ReplayBatch& batch, int64_t step, Rng& rng) {
   Impl& m = *impl_;
   const int64_t B = batch.size;

@@ -1,6 +1,7 @@
 // One CURL-SAC agent (Algorithm 1's learner): actor, twin critics with Polyak targets, learned temperature
 // and, when enabled, the CURL contrastive head; act() for batched inference, update() for one step of
-// learning on a replay batch. LibTorch stays out of this header.
+// learning on a replay batch. LibTorch's headers stay out of this one (the update's private pieces name
+// at::Tensor by a forward declaration only).
 #pragma once
 #include <cstdint>
 #include <memory>

@@ -72,6 +72,10 @@ AgentIdentity read_checkpoint_state(const std::string& agent_dir, json* train_st
   return a;
 }
 
+void write_best_step(const std::string& dir, int64_t step) {
+  write_file_atomically(dir + "/step.txt", std::to_string(step) + "\n");
+}
+
 namespace {
 
 int64_t read_best_step(const fs::path& best) {

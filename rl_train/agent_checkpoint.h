@@ -43,6 +43,9 @@ void write_checkpoint_state(const std::string& dir, const std::string& agent_dir
 // receives the trainer's counters.
 AgentIdentity read_checkpoint_state(const std::string& agent_dir, nlohmann::json* train_state = nullptr);
 
+// best/step.txt: the training step of the weights in best/ (written into the checkpoint being written, dir).
+void write_best_step(const std::string& dir, int64_t step);
+
 // What evaluate needs of an rl_train folder: the agent and which of its weights.
 struct AgentCheckpoint : AgentIdentity {
   std::string agent_dir, weights_dir;  // weights_dir: checkpoint/ or best/

@@ -187,6 +187,7 @@ std::array<double, 3> pose_of(const EnvState& st) { return {st.vehicle.x, st.veh
 
 // One run of Algorithm 1, in its order: act -> step -> store -> update -> evaluate -> checkpoint. Every
 // random draw is derived from (seed, purpose, counter), so a run resumed from a checkpoint continues exactly.
+// Keeps references to the settings and the request, which must outlive it.
 class Trainer {
  public:
   Trainer(const RlSettings& s, const RlRequest& req, const std::string& config_json);
@@ -422,7 +423,7 @@ void Trainer::evaluate() {
     st_.best_eval = e.mean_return;
     write_directory(best_.string(), [&](const std::string& partial) {
       agent_.save(partial);
-      write_file_atomically(partial + "/step.txt", std::to_string(e.step) + "\n");
+      write_best_step(partial, e.step);
     });
   }
   st_.losses = LossMeans();

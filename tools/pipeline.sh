@@ -7,10 +7,11 @@
 # Stages: collect (stage1 random-flight sequences, procedural pretraining worlds, a held-out stage1 set) ->
 # depth_train pretrain -> finetune -> eval -> rl_train (one job per agent) -> evaluate run (each agent and the
 # random/circle/stationary baselines on its world, DCUPRL_EVAL_SHARDS shards each) -> evaluate report.
-# Environment: DCUPRL_SEEDS (training seeds; default "1", paper and compare "1 2 3"; agents of seeds after the
-# first get a _seed<N> suffix), DCUPRL_EVAL_SEED (default 7), DCUPRL_RUNS_DIR (default runs), DCUPRL_CORES
-# (default nproc), DCUPRL_JOB_THREADS (each job's --threads, default 2; results are bit-identical for a given
-# value whatever the cores and the order of jobs), DCUPRL_EVAL_SHARDS (default 1), DCUPRL_DEVICE (cpu|cuda),
+# Environment: DCUPRL_SEEDS (training seeds; default the profile's pipeline.seeds: "1", paper and compare
+# "1 2 3"; agents of seeds after the first get a _seed<N> suffix), DCUPRL_EVAL_SEED (default 7), DCUPRL_RUNS_DIR
+# (default runs), DCUPRL_CORES (default nproc), DCUPRL_JOB_THREADS (each job's --threads, default 2; results
+# are bit-identical for a given value whatever the cores and the order of jobs), DCUPRL_EVAL_SHARDS (default 1),
+# DCUPRL_DEVICE (cpu|cuda),
 # DCUPRL_BIN_DIR (use these binaries: no setup, no build; the tests use it).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)

@@ -198,6 +198,14 @@ TEST(World, TheCrashClearanceMustEncloseTheAirframe) {
   EXPECT_NE(msg.find("world.yaml"), std::string::npos) << msg;
   dir = write_small_world("airframe_fits", "vehicle: {collision_box_m: [0.8, 0.8, 0.1]}\n");
   EXPECT_EQ(world_error(dir.string()), "");  // half-diagonal 0.57 m inside 0.62 m
+  // Also when a profile's reward edit sets the clearance.
+  const Config profile = Config::from_text("rl:\n  reward: {crash_clearance_m: 0.2}\n", "quick.yaml");
+  try {
+    World::load("stage1", profile_reward_edit(profile));
+    FAIL() << "a crash clearance inside the airframe was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("reward.crash_clearance_m"), std::string::npos) << e.what();
+  }
 }
 
 TEST(World, AProfileRewardReplacesTheWorldsKeyByKey) {

@@ -8,6 +8,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "../cli_runner.h"
+#include "episode_record.h"
 #include "collect/world.h"
 #include "core/error.h"
 #include "evaluate/episode_video.h"
@@ -40,13 +41,7 @@ EpisodesHeader stage1_header() {
 
 // From the paper's start (3.6, -2.6) towards -x at 0.1 m a step; frames when asked.
 EpisodeRecord flight(int64_t k, int64_t steps, bool crashed, bool frames) {
-  EpisodeRecord r;
-  r.episode = k;
-  r.outcome.seed = 100 + static_cast<uint64_t>(k);
-  r.outcome.steps = steps;
-  r.outcome.crashed = crashed;
-  r.outcome.success = !crashed;
-  r.crash_obstacle = crashed ? "cylinder_se" : "";
+  EpisodeRecord r = dcuprl::testing::episode_record(k, steps, crashed, "cylinder_se");
   for (int64_t t = 0; t <= steps; ++t) {
     r.trace.pose.insert(r.trace.pose.end(), {3.6 - 0.1 * static_cast<double>(t), -2.6, 2.0, M_PI});
     r.trace.clearance.push_back(1.0f);

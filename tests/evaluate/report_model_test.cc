@@ -1,16 +1,15 @@
-// The report's sections: what gather_report reads from a small registry and its episode files, and what
-// the renderers write from a model made by hand.
+// The report's model: what gather_report reads from a small registry and its episode files.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <filesystem>
 
 #include "../cli_runner.h"
+#include "episode_record.h"
 #include "core/registry.h"
 #include "evaluate/episodes_file.h"
 #include "evaluate/report.h"
 #include "evaluate/report_model.h"
-#include "evaluate/report_render.h"
 #include "evaluate/statistics.h"
 
 using namespace dcuprl;
@@ -18,14 +17,8 @@ using namespace dcuprl;
 namespace {
 
 EpisodeRecord make_record(int64_t k, int64_t steps, bool crashed) {
-  EpisodeRecord r;
-  r.episode = k;
-  r.outcome.seed = 100 + static_cast<uint64_t>(k);
-  r.outcome.steps = steps;
-  r.outcome.crashed = crashed;
-  r.outcome.success = !crashed;
+  EpisodeRecord r = dcuprl::testing::episode_record(k, steps, crashed, "pillar");
   r.outcome.path_length_m = crashed ? 2.0 : 12.0;  // the success flies far enough to count as moving
-  r.crash_obstacle = crashed ? "pillar" : "";
   for (int64_t t = 0; t <= steps; ++t) r.trace.pose.insert(r.trace.pose.end(), {static_cast<double>(t), 0.0, 2.0, 0.0});
   for (int64_t t = 0; t < steps; ++t) {
     r.trace.action.insert(r.trace.action.end(), {0.5f, 0.0f});
@@ -178,88 +171,4 @@ TEST(ReportModel, CurvesDepthAndRunsComeFromTheRegistry) {
   EXPECT_NE(m.scale.find("Profile: unit."), std::string::npos) << m.scale;
   EXPECT_NE(m.scale.find("Training steps per agent: 40 decisions"), std::string::npos) << m.scale;
   EXPECT_NE(m.scale.find("evaluation episodes per method and world: 2 "), std::string::npos) << m.scale;
-}
-
-namespace {
-
-ReportModel hand_made_model() {
-  ReportModel m;
-  m.title = "Depth-CUPRL report: runs/t";
-  m.registry_path = "runs/registry.sqlite";
-  m.written_at = "2026-01-02T03:04:05Z";
-  m.revision = "abc123";
-  m.scale = "Profile: t.";
-  m.problems = {"collect run #3 (x) is failed"};
-  m.results.push_back({"w<1>", {{"method", "note"}, {{"circle", "a & b"}}}, "results_w_1_.csv"});
-  WorldCurves curves;
-  curves.world = "w<1>";
-  curves.eval_episodes = {2, 5};
-  curves.svg = "curves_w.svg";
-  curves.csv = "curves_w.csv";
-  m.curves.push_back(curves);
-  ReportEvaluation e;
-  e.label = "circle";
-  e.world = "w<1>";
-  e.map_svg = "map_w_circle.svg";
-  e.map_crashes_csv = "map_w_circle_crashes.csv";
-  RenderedEpisode v;
-  v.episode = 4;
-  v.role = "crash";
-  v.path = "videos/w_circle/episode_4_crash.mp4";
-  v.poster = "videos/w_circle/episode_4_crash.png";
-  v.frames = 12;
-  v.fps = 5;
-  v.camera = true;
-  e.videos.push_back(v);
-  m.evaluations.push_back(e);
-  m.runs = {{"id", "stage"}, {{"3", "collect"}}};
-  m.configurations.push_back({3, "collect x", "{}"});
-  return m;
-}
-
-}  // namespace
-
-TEST(ReportRender, MarkdownHasEverySectionOfTheModel) {
-  const std::string md = render_markdown(hand_made_model());
-  EXPECT_EQ(md.rfind("# Depth-CUPRL report: runs/t\n\nProfile: t.\n\nWritten 2026-01-02T03:04:05Z from runs/registry.sqlite.", 0), 0u) << md;
-  EXPECT_NE(md.find("a path >= " + format_number("%g", kMovingSuccessPathM) + " m."), std::string::npos);
-  EXPECT_NE(md.find("**1 problem(s):**"), std::string::npos);
-  EXPECT_NE(md.find("- collect run #3 (x) is failed\n"), std::string::npos);
-  EXPECT_NE(md.find("## Results on w<1>\n\n| method | note |\n|---|---|\n| circle | a & b |\n\nCSV: results_w_1_.csv\n"), std::string::npos) << md;
-  EXPECT_NE(md.find("(moving average of " + std::to_string(kTrainingReturnAverageEpisodes) + ")"), std::string::npos);
-  EXPECT_NE(md.find("![circle on w<1>](map_w_circle.svg) (crash points: map_w_circle_crashes.csv)"), std::string::npos);
-  EXPECT_NE(md.find("- circle on w<1>, first crash, episode 4: [video](videos/w_circle/episode_4_crash.mp4)"), std::string::npos) << md;
-  EXPECT_NE(md.find("No depth evaluation in this folder."), std::string::npos);
-  EXPECT_EQ(md.find("No evaluations in this folder."), std::string::npos);
-  EXPECT_NE(md.find("| 3 | collect |"), std::string::npos);
-}
-
-TEST(ReportRender, HtmlEscapesAndTakesCaptionNumbersFromTheModel) {
-  const std::string html = render_html(hand_made_model());
-  EXPECT_EQ(html.rfind("<!DOCTYPE html>\n", 0), 0u);
-  EXPECT_NE(html.find("<h2>Results on w&lt;1&gt;</h2>"), std::string::npos);
-  EXPECT_NE(html.find("<td>a &amp; b</td>"), std::string::npos);
-  EXPECT_EQ(html.find("w<1>"), std::string::npos) << "unescaped text in the HTML";
-  EXPECT_NE(html.find("periodic deterministic evaluation (2 or 5 fixed seeds)."), std::string::npos);
-  EXPECT_NE(html.find("a path of at least " + format_number("%g", kMovingSuccessPathM) + " m"), std::string::npos);
-  EXPECT_NE(html.find("12 frames at 5 frames/s"), std::string::npos);
-  EXPECT_NE(html.find("<details><summary>#3 collect x</summary><pre>{}</pre></details>"), std::string::npos);
-  EXPECT_NE(html.find("by evaluate abc123 from runs/registry.sqlite"), std::string::npos);
-  EXPECT_EQ(html.substr(html.size() - 16), "</body>\n</html>\n");
-}
-
-TEST(ReportRender, AnEmptyModelSaysWhatIsMissing) {
-  ReportModel m;
-  m.title = "t";
-  const std::string html = render_html(m), md = render_markdown(m);
-  for (const std::string* text : {&html, &md}) {
-    EXPECT_NE(text->find("No evaluations in this folder."), std::string::npos);
-    EXPECT_NE(text->find("No depth evaluation in this folder."), std::string::npos);
-    EXPECT_EQ(text->find("problem(s)"), std::string::npos);
-    EXPECT_EQ(text->find("Learning curves"), std::string::npos);
-  }
-}
-
-TEST(ReportRender, CsvQuotesEveryCell) {
-  EXPECT_EQ(table_csv({{"a", "b"}, {{"1", "x, y"}, {"2", ""}}}), "\"a\",\"b\"\n\"1\",\"x, y\"\n\"2\",\"\"\n");
 }

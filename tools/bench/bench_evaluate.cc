@@ -46,11 +46,18 @@ std::string make_agent(const std::string& method) {
   AgentOptions opt;
   opt.in_channels = method == "curl_rgb" ? 9 : 3;
   Agent(opt, 1).save((dir / "checkpoint").string());
-  const nlohmann::json state{{"format", "dcuprl.rl_checkpoint"}, {"version", 1}, {"method", method},
-                             {"world", "stage1"}, {"depth_source", "model"}, {"config", nlohmann::json::object()},
-                             {"state", {{"step", 0}}}, {"max_episode_steps", 20}, {"obs_size", 100}, {"crop", 84},
-                             {"depth_model", model.string()}, {"depth_model_sha256", sha256_file(model.string())}};
-  std::ofstream(dir / "checkpoint" / "state.json") << state.dump();
+  AgentIdentity agent;
+  agent.method = method;
+  agent.world = "stage1";
+  agent.depth_source = "model";
+  agent.seed = 1;
+  agent.max_episode_steps = 20;
+  agent.obs_size = 100;
+  agent.crop = 84;
+  agent.config_json = "{}";
+  agent.depth_model = model.string();
+  agent.depth_model_sha256 = sha256_file(model.string());
+  write_checkpoint_state((dir / "checkpoint").string(), dir.string(), agent, nlohmann::json{{"step", 0}});
   return dir.string();
 }
 
