@@ -60,11 +60,12 @@ int main(int argc, char** argv) {
                      std::to_string(start.clearance_m) + " m)");
     }
     // Touching pieces (gap ~0) form one obstacle; the narrowest passage is the smallest gap above that.
+    const MeshDistances gaps(meshes);
     double narrowest = std::numeric_limits<double>::infinity();
     std::string between;
     for (size_t a = 0; a < obstacles.size(); ++a) {
       for (size_t b = a + 1; b < obstacles.size(); ++b) {
-        const double d = mesh_distance(meshes[static_cast<size_t>(obstacles[a])], meshes[static_cast<size_t>(obstacles[b])]);
+        const double d = gaps.between(static_cast<size_t>(obstacles[a]), static_cast<size_t>(obstacles[b]));
         if (d > 1e-3 && d < narrowest) {
           narrowest = d;
           between = meshes[static_cast<size_t>(obstacles[a])].name + " - " + meshes[static_cast<size_t>(obstacles[b])].name;

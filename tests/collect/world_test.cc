@@ -69,9 +69,10 @@ TEST(World, Stage2LeavesPassagesOfAtLeast1_6m) {
     if (world->meshes()[i].obstacle) ids.push_back(static_cast<int>(i));
   }
   EXPECT_GE(ids.size(), 4u + 4u + 8u);
+  const MeshDistances gaps(world->meshes());
   for (size_t a = 0; a < ids.size(); ++a) {
     for (size_t b = a + 1; b < ids.size(); ++b) {
-      const double gap = mesh_distance(world->meshes()[ids[a]], world->meshes()[ids[b]]);
+      const double gap = gaps.between(static_cast<size_t>(ids[a]), static_cast<size_t>(ids[b]));
       EXPECT_TRUE(gap < 1e-3 || gap >= 1.6) << world->meshes()[ids[a]].name << " - " << world->meshes()[ids[b]].name
                                             << ": " << gap;
     }
