@@ -14,6 +14,7 @@ struct DepthModel::Impl {
   DepthModelMeta meta;
   torch::Device device{torch::kCPU};
   int max_batch = 32;
+  Precision precision = Precision::fp32;
   std::string sha256, path;
   torch::Tensor input;  // [max_batch,h,w,3] uint8 at the frame size of the last predict() call, reused
 };
@@ -21,7 +22,8 @@ struct DepthModel::Impl {
 DepthModel::DepthModel() : impl_(std::make_unique<Impl>()) {}
 DepthModel::~DepthModel() = default;
 
-std::unique_ptr<DepthModel> DepthModel::load(const std::string& path, const std::string& device, int max_batch) {
+std::unique_ptr<DepthModel> DepthModel::load(const std::string& path, const std::string& device, int max_batch,
+                                             Precision precision) {
   std::unique_ptr<DepthModel> model(new DepthModel());
   Impl& m = *model->impl_;
   const DepthModelMeta meta = read_depth_model_meta(path);
@@ -31,6 +33,7 @@ std::unique_ptr<DepthModel> DepthModel::load(const std::string& path, const std:
   m.disp->to(m.device);
   m.disp->eval();
   m.max_batch = std::max(1, max_batch);
+  m.precision = precision;
   m.sha256 = sha256_file(path);
   m.path = path;
   return model;
@@ -42,6 +45,7 @@ double DepthModel::scale() const { return impl_->meta.scale; }
 const std::string& DepthModel::scale_kind() const { return impl_->meta.scale_kind; }
 const std::string& DepthModel::sha256() const { return impl_->sha256; }
 const std::string& DepthModel::path() const { return impl_->path; }
+Precision DepthModel::precision() const { return impl_->precision; }
 
 void DepthModel::predict(const uint8_t* rgb, int64_t n, int frame_width, int frame_height, float* depth) const {
   Impl& m = *impl_;  // forward() is not const in LibTorch; inference changes no state
@@ -55,7 +59,12 @@ void DepthModel::predict(const uint8_t* rgb, int64_t n, int frame_width, int fra
     uint8_t* in = m.input.data_ptr<uint8_t>();
     std::memcpy(in, rgb + start * h * w * 3, static_cast<size_t>(count) * frame_bytes);
     std::memset(in + static_cast<size_t>(count) * frame_bytes, 0, static_cast<size_t>(B - count) * frame_bytes);
-    const torch::Tensor disparity = frame_disparity(m.disp, m.input.to(m.device).permute({0, 3, 1, 2}), m.meta.height, m.meta.width);
+    torch::Tensor disparity;
+    {
+      const AutocastGuard autocast(m.precision, m.device.is_cuda());
+      disparity = frame_disparity(m.disp, m.input.to(m.device).permute({0, 3, 1, 2}), m.meta.height, m.meta.width);
+    }
+    disparity = disparity.to(torch::kFloat);
     torch::Tensor metric = (m.meta.scale / disparity).slice(0, 0, count).to(torch::kCPU).contiguous();
     std::memcpy(depth + start * h * w, metric.data_ptr<float>(), static_cast<size_t>(count * h * w) * sizeof(float));
   }

@@ -8,13 +8,16 @@
 #include <memory>
 #include <string>
 
+#include "depth_train/precision.h"
+
 namespace dcuprl {
 
 class DepthModel {
  public:
   // device: cpu | cuda | auto (cuda when this LibTorch has it). InputError names the file on bad input.
+  // precision: as resolved by resolve_precision() (bf16 runs the network under autocast; depth is fp32).
   static std::unique_ptr<DepthModel> load(const std::string& path, const std::string& device = "cpu",
-                                          int max_batch = 32);
+                                          int max_batch = 32, Precision precision = Precision::fp32);
   ~DepthModel();
 
   int width() const;   // the network's input size
@@ -23,6 +26,7 @@ class DepthModel {
   const std::string& scale_kind() const;
   const std::string& sha256() const;
   const std::string& path() const;
+  Precision precision() const;
   // rgb [n,frame_height,frame_width,3] -> depth [n,frame_height,frame_width] metres.
   void predict(const uint8_t* rgb, int64_t n, int frame_width, int frame_height, float* depth) const;
 

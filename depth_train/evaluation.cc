@@ -114,7 +114,7 @@ EvalSummary measure_depth(const DepthModel& model, const FrameStore& store, cons
 
 // What the registry row records as the run's configuration: the flags it ran with.
 std::string eval_config_json(const EvalRequest& req) {
-  nlohmann::json run = {{"model", req.model}, {"data", req.data}, {"every", req.every}, {"device", req.device},
+  nlohmann::json run = {{"model", req.model}, {"data", req.data}, {"every", req.every}, {"device", req.device}, {"precision", precision_name(req.precision)},
                         {"samples", req.samples_png}};
   return nlohmann::json{{"run", run}}.dump();
 }
@@ -123,7 +123,7 @@ std::string eval_config_json(const EvalRequest& req) {
 
 EvalSummary run_eval(const EvalRequest& req) {
   // Inputs are checked before the run gets its registry row (as training does): a bad path leaves none.
-  auto model = DepthModel::load(req.model, req.device);
+  auto model = DepthModel::load(req.model, req.device, 32, req.precision);
   auto store = open_frame_store(req.data);
   for (const StoredSequence& s : store->sequences()) {
     if (!s.has_depth) throw InputError(req.data + ": " + s.name + ": no ground-truth depth to evaluate against");
@@ -181,7 +181,7 @@ std::string format_eval_table(const EvalSummary& s) {
 }
 
 void run_predict(const PredictRequest& req) {
-  auto model = DepthModel::load(req.model, req.device);
+  auto model = DepthModel::load(req.model, req.device, 32, req.precision);
   auto store = open_frame_store(req.data);
   if (fs::exists(req.out)) throw InputError(req.out + ": already exists; remove it first");
   PartialFile file(req.out);

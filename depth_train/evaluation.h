@@ -11,12 +11,14 @@
 #include <vector>
 
 #include "depth_train/depth_metrics.h"
+#include "depth_train/precision.h"
 
 namespace dcuprl {
 
 struct EvalRequest {
   std::string model, data, registry_path = "runs/registry.sqlite", device = "cpu", samples_png;
   int every = 1;  // evaluate every n-th frame
+  Precision precision = Precision::fp32;  // of the network's forward pass (resolved)
 };
 
 struct EvalRow {
@@ -37,6 +39,7 @@ std::string format_eval_table(const EvalSummary& summary);
 
 struct PredictRequest {
   std::string model, data, out, registry_path = "runs/registry.sqlite", device = "cpu";
+  Precision precision = Precision::fp32;
 };
 void run_predict(const PredictRequest& request);
 

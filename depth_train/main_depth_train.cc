@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/threads.h"
 #include "depth_train/evaluation.h"
+#include "depth_train/precision.h"
 #include "depth_train/trainer.h"
 
 namespace {
@@ -35,7 +36,7 @@ int main(int argc, char** argv) {
   add_common_options(app, common);
 
   TrainRequest train;
-  std::string data, device = "cpu";
+  std::string data, device = "cpu", precision;
   int64_t iterations = 0;
   int batch_size = 0;
   auto add_train = [&](const std::string& name, const std::string& about) {
@@ -48,6 +49,7 @@ int main(int argc, char** argv) {
     sub->add_option("--seed", train.seed, "seed of initialisation, split, batches and augmentation")->capture_default_str();
     sub->add_flag("--resume", train.resume, "continue from the checkpoint beside --out");
     sub->add_option("--device", device, "cpu | cuda | auto")->capture_default_str();
+    sub->add_option("--precision", precision, "fp32 | bf16: override depth.precision (bf16 needs the hardware; else fp32)");
     return sub;
   };
   CLI::App* pretrain = add_train("pretrain", "train from scratch (default data: collect over procedural worlds)");
@@ -60,6 +62,7 @@ int main(int argc, char** argv) {
   eval_cmd->add_option("--samples", eval.samples_png, "write RGB | ground truth | prediction rows to this PNG");
   eval_cmd->add_option("--every", eval.every, "evaluate every n-th frame")->capture_default_str()->check(CLI::PositiveNumber);
   eval_cmd->add_option("--device", device, "cpu | cuda | auto")->capture_default_str();
+  eval_cmd->add_option("--precision", precision, "fp32 | bf16 inference: override depth.precision");
 
   PredictRequest predict;
   CLI::App* predict_cmd = app.add_subcommand("predict", "metric depth for every frame (depth_predictions HDF5)");
@@ -67,12 +70,14 @@ int main(int argc, char** argv) {
   predict_cmd->add_option("--data", predict.data, "sequences file or KITTI folder")->required();
   predict_cmd->add_option("--out", predict.out, "output HDF5 file")->required();
   predict_cmd->add_option("--device", device, "cpu | cuda | auto")->capture_default_str();
+  predict_cmd->add_option("--precision", precision, "fp32 | bf16 inference: override depth.precision");
 
   return run_cli(app, argc, argv, [&] {
     Config config = load_config(common);
     allow_other_sections(config, "depth");
     cv::setNumThreads(1);
     at::set_num_threads(thread_budget());
+    const Precision resolved = configured_precision(config, "depth.precision", precision, device);
     if (*pretrain || *finetune) {
       const std::string stage = *pretrain ? "pretrain" : "finetune";
       // Flags go into the configuration, so the run's recorded config is the one that ran.
@@ -102,12 +107,14 @@ int main(int argc, char** argv) {
     if (*eval_cmd) {
       eval.registry_path = common.registry_path;
       eval.device = device;
+      eval.precision = resolved;
       const EvalSummary s = run_eval(eval);
       std::fputs(format_eval_table(s).c_str(), stdout);
       return;
     }
     predict.registry_path = common.registry_path;
     predict.device = device;
+    predict.precision = resolved;
     run_predict(predict);
     std::printf("%s: written\n", predict.out.c_str());
   });

@@ -5,11 +5,22 @@ namespace dcuprl {
 SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::Tensor& target,
                               const std::vector<torch::Tensor>& references, const torch::Tensor& K,
                               const LossWeights& weights, const torch::Tensor& target_gt, double far_m,
-                              const torch::Tensor& ref_from_target, const torch::Tensor& target_from_ref) {
+                              const torch::Tensor& ref_from_target, const torch::Tensor& target_from_ref,
+                              Precision precision) {
+  const bool cuda = target.is_cuda();
   auto depths_of = [&](const torch::Tensor& image) {
+    std::vector<torch::Tensor> disparities;
+    {
+      const AutocastGuard autocast(precision, cuda);
+      disparities = disp->forward(image);
+    }
     std::vector<torch::Tensor> depths;
-    for (const auto& d : disp->forward(image)) depths.push_back(1.0 / d);
+    for (const auto& d : disparities) depths.push_back(1.0 / d.to(torch::kFloat));
     return depths;
+  };
+  auto pose_of = [&](const torch::Tensor& from, const torch::Tensor& to) {
+    const AutocastGuard autocast(precision, cuda);
+    return pose->forward(from, to).to(torch::kFloat);
   };
   // Pose warm start: the warp uses the true poses (the depth network learns from the photometric loss as
   // if PoseNet were right) while PoseNet regresses them; afterwards PoseNet's own poses drive the warp.
@@ -21,8 +32,8 @@ SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::T
   for (size_t r = 0; r < references.size(); ++r) {
     reference_depths.push_back(depths_of(references[r]));
     if (run_pose) {
-      poses.push_back(pose->forward(target, references[r]));
-      poses_inv.push_back(pose->forward(references[r], target));
+      poses.push_back(pose_of(target, references[r]));
+      poses_inv.push_back(pose_of(references[r], target));
     }
     warp_poses.push_back(warm_start ? ref_from_target[static_cast<int64_t>(r)] : poses[r]);
     warp_poses_inv.push_back(warm_start ? target_from_ref[static_cast<int64_t>(r)] : poses_inv[r]);

@@ -8,6 +8,7 @@
 
 #include "depth_train/depth_networks.h"
 #include "depth_train/losses.h"
+#include "depth_train/precision.h"
 
 namespace dcuprl {
 
@@ -16,10 +17,12 @@ namespace dcuprl {
 // weights.pose_supervision > 0 (the pose warm start), the true poses [2,B,6] (SnippetBatch) drive the warp
 // instead of PoseNet's, and weights.pose_supervision * the mean L1 of PoseNet's outputs against them (both
 // directions of both pairs) is added, so PoseNet learns them meanwhile (unless weights.warmup_trains_pose is
-// false: then PoseNet is not run).
+// false: then PoseNet is not run). With precision bf16 the two networks' forward passes run under autocast
+// and their outputs are cast back to fp32: the warp (pixel coordinates need fp32) and the losses are fp32.
 SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::Tensor& target,
                               const std::vector<torch::Tensor>& references, const torch::Tensor& K,
                               const LossWeights& weights, const torch::Tensor& target_gt = {}, double far_m = 100.0,
-                              const torch::Tensor& ref_from_target = {}, const torch::Tensor& target_from_ref = {});
+                              const torch::Tensor& ref_from_target = {}, const torch::Tensor& target_from_ref = {},
+                              Precision precision = Precision::fp32);
 
 }  // namespace dcuprl

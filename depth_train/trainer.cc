@@ -65,6 +65,8 @@ TrainSettings read_train_settings(const Config& c, const std::string& stage) {
                      "pose_warmup >= " + p + "iterations (" + std::to_string(s.iterations) +
                      "): after the warm start PoseNet drives the warp, and it would be untrained");
   }
+  s.precision = parse_precision(c.get<std::string>("depth.precision", precision_name(s.precision)),
+                                c.origin_of("depth.precision") + ": depth.precision");
   s.scale = c.get<std::string>("depth.scale", s.scale);
   s.fixed_scale = c.get_in_range<double>("depth.fixed_scale", s.fixed_scale, 0, 1e4, true);
   s.calibration_frames = c.get_in_range<int>("depth.calibration_frames", s.calibration_frames, 1, 1e7);
@@ -314,7 +316,8 @@ SnippetLoss train_step(const SnippetDataset& data, Networks& nets, torch::optim:
   auto on_device = [&](const torch::Tensor& t) { return t.defined() ? t.to(device) : torch::Tensor(); };
   const SnippetLoss loss = snippet_objective(nets.disp, nets.pose, tgt, ref_images, batch.K.to(device), weights,
                                              on_device(batch.target_depth), data.stores().front()->far_m(),
-                                             on_device(batch.ref_from_target), on_device(batch.target_from_ref));
+                                             on_device(batch.ref_from_target), on_device(batch.target_from_ref),
+                                             s.precision);
   if (!std::isfinite(loss.total.item<double>())) {
     throw RunError("non-finite loss at iteration " + std::to_string(it) + "; the last good checkpoint is in " + req.out +
                    ".ckpt (rerun with --resume, perhaps with a lower learning rate)");

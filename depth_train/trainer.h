@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/motion.h"
+#include "depth_train/precision.h"
 
 namespace dcuprl {
 
@@ -42,6 +43,9 @@ struct TrainSettings {
   double fixed_scale = 1.0;
   int calibration_frames = 200;
   SnippetSelection selection;  // depth.select.*: drop static and fast-turning snippets (0 = off)
+  // depth.precision: the networks' forward passes in fp32 or bf16 (autocast; the warp, losses, gradients
+  // and Adam stay fp32). Resolved against the hardware when the run starts (precision.h).
+  Precision precision = Precision::fp32;
 };
 
 // Keys depth.* (and depth.<stage>.* overriding them).

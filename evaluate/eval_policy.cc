@@ -44,7 +44,8 @@ class RandomPolicy : public EvalPolicy {
 
 class AgentPolicy : public EvalPolicy {
  public:
-  AgentPolicy(const AgentCheckpoint& c, const std::string& depth_source, int batch, const std::string& device)
+  AgentPolicy(const AgentCheckpoint& c, const std::string& depth_source, int batch, const std::string& device,
+              Precision precision)
       : batch_(batch) {
     RlSettings s = read_rl_settings(Config::from_text(c.config_json, c.agent_dir + "/checkpoint/state.json"), c.method);
     method_ = s.method;
@@ -53,6 +54,7 @@ class AgentPolicy : public EvalPolicy {
     opt.obs_size = c.obs_size;
     opt.crop = c.crop;
     opt.device = device;
+    opt.precision = precision;
     stack_ = s.stack;
     action_repeat_ = s.action_repeat;
     agent_ = std::make_unique<Agent>(opt, 0);
@@ -104,8 +106,8 @@ std::unique_ptr<EvalPolicy> make_baseline_policy(const std::string& name) {
 }
 
 std::unique_ptr<EvalPolicy> make_agent_policy(const AgentCheckpoint& c, const std::string& depth_source, int batch,
-                                              const std::string& device) {
-  return std::make_unique<AgentPolicy>(c, depth_source, batch, device);
+                                              const std::string& device, Precision precision) {
+  return std::make_unique<AgentPolicy>(c, depth_source, batch, device, precision);
 }
 
 }  // namespace dcuprl

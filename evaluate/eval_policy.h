@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "depth_train/precision.h"
 #include "rl_train/agent_checkpoint.h"
 #include "rl_train/episode_runner.h"
 #include "rl_train/observation_source.h"
@@ -34,6 +35,6 @@ std::unique_ptr<EvalPolicy> make_baseline_policy(const std::string& name);
 // The agent's deterministic (mean) action, always run at batch `batch` (padded) so that an episode's
 // actions do not depend on how many others run beside it.
 std::unique_ptr<EvalPolicy> make_agent_policy(const AgentCheckpoint& checkpoint, const std::string& depth_source,
-                                              int batch, const std::string& device);
+                                              int batch, const std::string& device, Precision precision);
 
 }  // namespace dcuprl

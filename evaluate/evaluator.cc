@@ -41,6 +41,8 @@ EvaluationSettings read_evaluation_settings(const Config& c) {
   s.frames_episodes = c.get_in_range<int>("evaluate.frames_episodes", s.frames_episodes, 0, 1e6);
   s.episodes = c.get_in_range<int64_t>("evaluate.episodes", s.episodes, 1, 1e8);
   s.reward_edit = profile_reward_edit(c);
+  s.precision = parse_precision(c.get<std::string>("evaluate.precision", precision_name(s.precision)),
+                                c.origin_of("evaluate.precision") + ": evaluate.precision");
   return s;
 }
 
@@ -50,8 +52,14 @@ uint64_t evaluation_episode_seed(uint64_t eval_seed, int64_t episode) {
 
 namespace {
 
+// The precision an evaluation ran in (its registry config's run object; files before it: fp32).
+std::string evaluation_precision(const EpisodesHeader& h) {
+  const json config = json::parse(h.config_json.empty() ? "{}" : h.config_json, nullptr, false);
+  return config.is_object() ? config.value("run", json::object()).value("precision", "fp32") : "fp32";
+}
+
 bool same_evaluation(const EpisodesHeader& a, const EpisodesHeader& b) {
-  return a.world == b.world && a.world_sha256 == b.world_sha256 && a.policy == b.policy && a.agent == b.agent &&
+  return evaluation_precision(a) == evaluation_precision(b) && a.world == b.world && a.world_sha256 == b.world_sha256 && a.policy == b.policy && a.agent == b.agent &&
          a.checkpoint == b.checkpoint && a.seed == b.seed && a.max_steps == b.max_steps && a.input == b.input &&
          a.action_repeat == b.action_repeat;
 }
@@ -171,7 +179,8 @@ ResolvedEvaluation resolve_evaluation(const EvaluationSettings& s, const Evaluat
   if (!req.agent.empty()) {
     ckpt = resolve_agent_checkpoint(req.agent, req.checkpoint);
     // The source is checked (model | groundtruth) where the agent's frames are chosen.
-    policy = make_agent_policy(ckpt, req.depth_source.empty() ? ckpt.depth_source : req.depth_source, s.batch, req.device);
+    policy = make_agent_policy(ckpt, req.depth_source.empty() ? ckpt.depth_source : req.depth_source, s.batch, req.device,
+                               s.precision);
     depth_model = agent_depth_model(ckpt, policy->frame_kind());
     h.agent = req.agent;
     h.checkpoint = ckpt.label;
@@ -187,7 +196,7 @@ ResolvedEvaluation resolve_evaluation(const EvaluationSettings& s, const Evaluat
   json registry_config = json::parse(config_json.empty() ? "{}" : config_json);  // + what the report groups by
   registry_config["run"] = {{"policy", h.policy}, {"input", h.input}, {"world", req.world}, {"agent", req.agent},
                             {"checkpoint", h.checkpoint}, {"seed", req.seed}, {"episodes", req.episodes},
-                            {"max_steps", h.max_steps}, {"batch", s.batch},
+                            {"max_steps", h.max_steps}, {"batch", s.batch}, {"precision", precision_name(s.precision)},
                             {"shard", std::to_string(req.shard_index) + "/" + std::to_string(req.shard_count)}};
   h.config_json = registry_config.dump();
   h.created_by = git_revision();
@@ -199,7 +208,8 @@ ResolvedEvaluation resolve_evaluation(const EvaluationSettings& s, const Evaluat
   h.image_height = world->camera().height;
   std::unique_ptr<ObservationSource> source;
   if (policy->observes()) {
-    source = std::make_unique<ObservationSource>(policy->frame_kind(), depth_model, policy->obs_size(), s.batch, req.device);
+    source = std::make_unique<ObservationSource>(policy->frame_kind(), depth_model, policy->obs_size(), s.batch, req.device,
+                                                 s.precision);
     h.obs_size = source->size();  // the stored observation frames are the source's, one per step
     h.obs_channels = source->frame_channels();
   }

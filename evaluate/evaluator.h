@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "collect/world_spec.h"
+#include "depth_train/precision.h"
 #include "evaluate/statistics.h"
 
 namespace dcuprl {
@@ -21,6 +22,7 @@ struct EvaluationSettings {
   int frames_episodes = 0;        // store RGB and observation frames of the first K episodes
   int64_t episodes = 1000;        // default of --episodes
   RewardEdit reward_edit;         // the profile's rl.reward over the world's (the agents' training task)
+  Precision precision = Precision::fp32;  // evaluate.precision: the depth network's and the agent's trunk (resolved)
 };
 EvaluationSettings read_evaluation_settings(const Config& config);  // keys evaluate.*
 

@@ -11,6 +11,7 @@
 #include "core/cli.h"
 #include "core/error.h"
 #include "core/threads.h"
+#include "depth_train/precision.h"
 #include "evaluate/episode_video.h"
 #include "evaluate/evaluator.h"
 #include "evaluate/report.h"
@@ -40,6 +41,8 @@ int main(int argc, char** argv) {
   run->add_option("--checkpoint", req.checkpoint, "last | best | STEP")->capture_default_str();
   run->add_option("--depth-source", req.depth_source, "model | groundtruth (default: as the agent was trained)");
   run->add_option("--device", req.device, "cpu | cuda")->capture_default_str();
+  std::string precision;
+  run->add_option("--precision", precision, "fp32 | bf16 (depth network and agent trunk): override evaluate.precision");
 
   std::vector<std::string> shards;
   std::string merge_out;
@@ -70,6 +73,7 @@ int main(int argc, char** argv) {
   return run_cli(app, argc, argv, [&] {
     Config config = load_config(common);
     allow_other_sections(config, "evaluate");
+    if (*run) configured_precision(config, "evaluate.precision", precision, req.device);
     const EvaluationSettings settings = read_evaluation_settings(config);
     config.check_all_keys_known();
     if (common.print_config) {

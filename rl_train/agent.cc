@@ -54,11 +54,14 @@ Agent::Agent(const AgentOptions& o, uint64_t seed) : opt_(o), impl_(std::make_un
   shape.hidden = o.hidden;
   // The actor's conv trunk is the critic's (CURL ties them); the target critic has its own copy.
   ConvTrunk trunk(o.in_channels, o.crop);
+  trunk->precision = o.precision;
   m.actor = Actor(trunk, shape);
   m.critic = Critic(trunk, shape);
   orthogonal_init(*m.actor);
   orthogonal_init(*m.critic);
-  m.critic_target = Critic(ConvTrunk(o.in_channels, o.crop), shape);
+  ConvTrunk target_trunk(o.in_channels, o.crop);
+  target_trunk->precision = o.precision;
+  m.critic_target = Critic(target_trunk, shape);
   copy_parameters(*m.critic, *m.critic_target);
   m.actor->to(m.device);
   m.critic->to(m.device);

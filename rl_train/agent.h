@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/rng.h"
+#include "depth_train/precision.h"
 #include "rl_train/replay_buffer.h"
 
 namespace at {
@@ -30,6 +31,7 @@ struct AgentOptions {
   double target_entropy = -2.0;  // -|A| (SAC's heuristic, CURL's): the temperature's target
   int actor_update_every = 2, target_update_every = 2, curl_update_every = 1;
   std::string device = "cpu";
+  Precision precision = Precision::fp32;  // of the conv trunks (rl.precision; evaluate.precision in evaluations)
 };
 
 struct UpdateStats {

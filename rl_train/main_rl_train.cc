@@ -8,6 +8,7 @@
 #include "core/cli.h"
 #include "core/error.h"
 #include "core/threads.h"
+#include "depth_train/precision.h"
 #include "rl_train/rl_trainer.h"
 
 int main(int argc, char** argv) {
@@ -28,11 +29,15 @@ int main(int argc, char** argv) {
   app.add_option("--seed", req.seed, "seed of initialisation, episodes, sampling and noise")->capture_default_str();
   app.add_flag("--resume", req.resume, "continue the run in --out from its checkpoint");
   app.add_option("--device", req.device, "cpu | cuda")->capture_default_str();
+  std::string precision;
+  app.add_option("--precision", precision, "fp32 | bf16 (conv trunks and the depth network): override rl.precision");
   app.add_flag("--quiet", req.quiet, "no learning-curve table at the end");
 
   return run_cli(app, argc, argv, [&] {
     Config config = load_config(common);
     allow_other_sections(config, "rl");
+    if (req.device != "cpu" && req.device != "cuda") throw InputError("--device " + req.device + ": expected cpu or cuda");
+    configured_precision(config, "rl.precision", precision, req.device);
     RlSettings settings = read_rl_settings(config, method);
     if (steps > 0) settings.steps = steps;
     config.check_all_keys_known();
@@ -40,7 +45,6 @@ int main(int argc, char** argv) {
       std::fputs(config.resolved_yaml().c_str(), stdout);
       return;
     }
-    if (req.device != "cpu" && req.device != "cuda") throw InputError("--device " + req.device + ": expected cpu or cuda");
     req.registry_path = common.registry_path;
     cv::setNumThreads(1);
     at::set_num_threads(thread_budget());

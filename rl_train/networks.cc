@@ -19,11 +19,12 @@ ConvTrunkImpl::ConvTrunkImpl(int in_channels, int crop) {
 
 torch::Tensor ConvTrunkImpl::forward(const torch::Tensor& obs_uint8) {
   torch::Tensor x = obs_uint8.to(torch::kFloat) / 255.0;
+  const AutocastGuard autocast(precision, x.is_cuda());
   x = torch::relu(c1(x));
   x = torch::relu(c2(x));
   x = torch::relu(c3(x));
   x = torch::relu(c4(x));
-  return x.flatten(1);
+  return x.flatten(1).to(torch::kFloat);
 }
 
 EncoderImpl::EncoderImpl(ConvTrunk shared_trunk, int feature_dim) : trunk(std::move(shared_trunk)) {

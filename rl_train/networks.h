@@ -5,6 +5,8 @@
 #pragma once
 #include <torch/torch.h>
 
+#include "depth_train/precision.h"
+
 namespace dcuprl {
 
 struct NetworkShape {
@@ -17,8 +19,11 @@ struct NetworkShape {
 
 struct ConvTrunkImpl : torch::nn::Module {
   ConvTrunkImpl(int in_channels, int crop);
-  torch::Tensor forward(const torch::Tensor& obs_uint8);  // -> [B, flat], obs / 255 inside
+  torch::Tensor forward(const torch::Tensor& obs_uint8);  // -> [B, flat] fp32, obs / 255 inside
   int64_t flat_dim = 0;
+  // bf16: the convolutions under autocast (the agent's bulk of work); the output, the heads, the losses and
+  // the optimizers stay fp32.
+  Precision precision = Precision::fp32;
   torch::nn::Conv2d c1{nullptr}, c2{nullptr}, c3{nullptr}, c4{nullptr};
 };
 TORCH_MODULE(ConvTrunk);

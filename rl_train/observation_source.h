@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "depth_train/precision.h"
+
 namespace dcuprl {
 
 class DepthModel;
@@ -16,9 +18,10 @@ enum class FrameKind { predicted_depth, groundtruth_depth, rgb };
 
 class ObservationSource {
  public:
-  // model: required for predicted_depth (its input size must be the camera's); max_batch fixes its batch.
+  // model: required for predicted_depth (its input size must be the camera's); max_batch fixes its batch;
+  // precision is the depth network's (resolved).
   ObservationSource(FrameKind kind, const std::string& depth_model_path, int size, int max_batch,
-                    const std::string& device);
+                    const std::string& device, Precision precision = Precision::fp32);
   ~ObservationSource();
 
   FrameKind kind() const { return kind_; }

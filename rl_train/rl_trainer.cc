@@ -77,6 +77,7 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   a.target_update_every = c.get_in_range<int>("rl.target_update_every", a.target_update_every, 1, 1e6);
   a.curl_update_every = c.get_in_range<int>("rl.curl_update_every", a.curl_update_every, 1, 1e6);
   a.curl = s.method.curl;
+  a.precision = parse_precision(c.get<std::string>("rl.precision", precision_name(a.precision)), c.origin_of("rl.precision") + ": rl.precision");
   s.reward_edit = profile_reward_edit(c);
   ReplayOptions& r = s.replay;
   r.capacity = c.get_in_range<int64_t>("rl.replay_capacity", r.capacity, 10, 1e9);
@@ -248,8 +249,8 @@ Trainer::Trainer(const RlSettings& s, const RlRequest& req, const std::string& c
       world_(World::load(req.world, s.reward_edit)),
       max_steps_(episode_limit(s, *world_)),
       model_path_(kind_ == FrameKind::predicted_depth ? req.depth_model : ""),
-      train_obs_(kind_, model_path_, s.agent.obs_size, 1, req.device),
-      eval_obs_(kind_, model_path_, s.agent.obs_size, s.eval_episodes, req.device),
+      train_obs_(kind_, model_path_, s.agent.obs_size, 1, req.device, s.agent.precision),
+      eval_obs_(kind_, model_path_, s.agent.obs_size, s.eval_episodes, req.device, s.agent.precision),
       env_(world_, 1, thread_budget()),
       eval_env_(world_, s.eval_episodes, thread_budget()),
       agent_(agent_options(s, req), derive_seed(req.seed, "rl.init")),

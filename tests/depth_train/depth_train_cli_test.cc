@@ -8,6 +8,8 @@
 #include <sstream>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "../cli_runner.h"
 #include "../kill_resume.h"
 #include "core/sha256.h"
@@ -175,4 +177,32 @@ TEST(DepthTrainCli, BadInputExitsTwo) {
   Registry registry(dir + "/registry.sqlite");
   ASSERT_EQ(registry.runs("depth_pretrain").size(), 1u);
   EXPECT_EQ(registry.runs("depth_pretrain")[0].status, "failed");
+}
+
+// --precision goes into the run's recorded configuration as what ran: bf16 where the CPU has it, fp32 with
+// a message where it does not (forced here by DCUPRL_FORCE_NO_BF16); another name is bad input.
+TEST(DepthTrainCli, PrecisionIsRecordedAsRunAndFallsBackWithAMessage) {
+  const std::string dir = fresh_dir("depth_train_precision");
+  const std::string reg = " --registry " + dir + "/registry.sqlite";
+  ASSERT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 12 --seed 4 --out " + dir + "/seq.h5" + reg).exit_code, 0);
+  const std::string train = "pretrain --data " + dir + "/seq.h5 --iterations 2 --batch-size 1 --set depth.calibration_frames=2" + reg;
+  CommandResult r = run_tool("depth_train", train + " --out " + dir + "/half.pt --precision half");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("depth.precision: 'half': expected fp32 or bf16"), std::string::npos) << r.output;
+  setenv("DCUPRL_FORCE_NO_BF16", "1", 1);
+  r = run_tool("depth_train", train + " --out " + dir + "/fallback.pt --precision bf16");
+  unsetenv("DCUPRL_FORCE_NO_BF16");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("precision bf16: this CPU has no native bfloat16"), std::string::npos) << r.output;
+  r = run_tool("depth_train", train + " --out " + dir + "/bf16.pt --precision bf16");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  const bool native = r.output.find("no native bfloat16") == std::string::npos;
+  Registry registry(dir + "/registry.sqlite");
+  const auto runs = registry.runs("depth_pretrain");
+  ASSERT_EQ(runs.size(), 2u);  // the bad name was refused before the run had a row
+  auto recorded = [](const RunRecord& run) {
+    return nlohmann::json::parse(run.config_json).at("depth").at("precision").get<std::string>();
+  };
+  EXPECT_EQ(recorded(runs[0]), "fp32");
+  EXPECT_EQ(recorded(runs[1]), native ? "bf16" : "fp32");
 }

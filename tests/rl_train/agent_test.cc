@@ -1,25 +1,32 @@
-// One agent update end to end on tiny tensors: finite losses, every piece run, the policy changed.
+// One agent update end to end on tiny tensors: finite losses, every piece run, the policy changed; the
+// same in bf16: deterministic per seed and close to fp32.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
 #include <cmath>
 
 #include "core/rng.h"
+#include "depth_train/precision.h"
 #include "rl_train/agent.h"
 
 using namespace dcuprl;
 
-TEST(Agent, UpdatesChangeTheNetworksAndActionsStayInRange) {
+namespace {
+
+AgentOptions tiny_options(Precision precision = Precision::fp32) {
   AgentOptions o;
   o.in_channels = 3;
   o.obs_size = 24;
   o.crop = 20;
   o.hidden = 32;
   o.actor_update_every = 1;
-  Agent agent(o, 1);
+  o.precision = precision;
+  return o;
+}
+
+ReplayBatch tiny_batch(Rng& rng) {
   ReplayBatch b;
   b.size = 4;
-  Rng rng(2);
   b.obs.resize(4 * 3 * 24 * 24);
   for (auto& v : b.obs) v = static_cast<uint8_t>(rng.uniform_int(256));
   b.next_obs = b.obs;
@@ -27,6 +34,39 @@ TEST(Agent, UpdatesChangeTheNetworksAndActionsStayInRange) {
   b.reward = {0.01f, 0.01f, -1.f, 0.01f};
   b.not_done = {1.f, 1.f, 0.f, 1.f};
   b.weight = {1.f, 0.5f, 1.f, 0.25f};
+  return b;
+}
+
+// From seed 1 on the tiny batch: the deterministic actions before any update, the critic losses of
+// three updates and the actions after them.
+struct UpdateTrace {
+  std::vector<float> actions_before, actions_after;
+  std::vector<double> critic_losses;
+  bool operator==(const UpdateTrace& o) const {
+    return actions_before == o.actions_before && actions_after == o.actions_after && critic_losses == o.critic_losses;
+  }
+};
+
+UpdateTrace three_updates(Precision precision) {
+  Agent agent(tiny_options(precision), 1);
+  Rng rng(2);
+  const ReplayBatch b = tiny_batch(rng);
+  UpdateTrace t;
+  t.actions_before.resize(8);
+  t.actions_after.resize(8);
+  agent.act(b.obs.data(), 4, true, t.actions_before.data());
+  torch::manual_seed(0);
+  for (int step = 0; step < 3; ++step) t.critic_losses.push_back(agent.update(b, step, rng).critic_loss);
+  agent.act(b.obs.data(), 4, true, t.actions_after.data());
+  return t;
+}
+
+}  // namespace
+
+TEST(Agent, UpdatesChangeTheNetworksAndActionsStayInRange) {
+  Agent agent(tiny_options(), 1);
+  Rng rng(2);
+  const ReplayBatch b = tiny_batch(rng);
   std::vector<float> before(8), after(8);
   agent.act(b.obs.data(), 4, true, before.data());
   for (float a : before) {
@@ -42,4 +82,26 @@ TEST(Agent, UpdatesChangeTheNetworksAndActionsStayInRange) {
   }
   agent.act(b.obs.data(), 4, true, after.data());
   EXPECT_NE(before, after);
+}
+
+// bf16 (the conv trunks under autocast) repeats itself bit for bit, and the same weights act and judge
+// nearly as in fp32: the actions before any update and the first update's critic loss (its targets and
+// Q values come from the untouched networks): measured 0.0023 at most and 0.08 % (2026-12-18, AMD EPYC with
+// AVX512_BF16), bounds 0.01 and 2 %. Later updates amplify the difference (Adam's normalised steps), so
+// they are compared for determinism only.
+TEST(Agent, Bf16UpdatesAreDeterministicAndNearFp32) {
+  if (!cpu_has_bf16()) GTEST_SKIP() << "this CPU has no native bf16";
+  const UpdateTrace fp32 = three_updates(Precision::fp32);
+  const UpdateTrace bf16 = three_updates(Precision::bf16);
+  EXPECT_TRUE(three_updates(Precision::bf16) == bf16) << "same seed, same bits";
+  EXPECT_NE(fp32.actions_before, bf16.actions_before) << "bf16 ran as fp32";
+  for (size_t i = 0; i < 8; ++i) EXPECT_NEAR(bf16.actions_before[i], fp32.actions_before[i], 0.01) << "action component " << i;
+  EXPECT_NEAR(bf16.critic_losses[0], fp32.critic_losses[0], 0.02 * std::abs(fp32.critic_losses[0])) << "first critic loss";
+  std::printf("bf16 vs fp32: largest action difference %.5f, first critic loss %.6f vs %.6f\n",
+              [&] {
+                double m = 0;
+                for (size_t i = 0; i < 8; ++i) m = std::max(m, std::abs(static_cast<double>(bf16.actions_before[i]) - fp32.actions_before[i]));
+                return m;
+              }(),
+              bf16.critic_losses[0], fp32.critic_losses[0]);
 }

@@ -2,7 +2,8 @@
 // PER sampling and priority updates) at batch 128, 3 x 84 x 84 from 100 x 100 stacks; the same without
 // CURL (sac_cnn_prio); the replay bookkeeping alone (sample + priorities), to show it is a small share;
 // and the acting loop's env steps/s with DepthModel inference at batch 1 (render + depth + observation +
-// actor). Threads: all cores, or DCUPRL_THREADS.
+// actor). The update also in bf16 (the conv trunks under autocast; skipped where the CPU has no native
+// bf16). Threads: all cores, or DCUPRL_THREADS.
 #include <ATen/Parallel.h>
 #include <benchmark/benchmark.h>
 
@@ -50,9 +51,15 @@ ReplayBuffer filled_replay(bool prioritized) {
 void BM_AgentUpdate(benchmark::State& state) {
   at::set_num_threads(threads());
   const bool curl = state.range(0) != 0;
+  const Precision precision = state.range(1) ? Precision::bf16 : Precision::fp32;
+  if (precision == Precision::bf16 && !cpu_has_bf16()) {
+    state.SkipWithError("this CPU has no native bf16");
+    return;
+  }
   ReplayBuffer replay = filled_replay(true);
   AgentOptions o;
   o.curl = curl;
+  o.precision = precision;
   Agent agent(o, 1);
   Rng rng(2);
   int64_t step = 0;
@@ -61,10 +68,10 @@ void BM_AgentUpdate(benchmark::State& state) {
     const UpdateStats s = agent.update(batch, step++, rng);
     replay.update_priorities(batch.slot, s.mean_abs_td);
   }
-  state.SetLabel(curl ? "depth_cuprl (CURL + PER)" : "sac_cnn_prio (PER, no CURL)");
+  state.SetLabel(std::string(curl ? "depth_cuprl (CURL + PER)" : "sac_cnn_prio (PER, no CURL)") + " " + precision_name(precision));
   state.counters["updates/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_AgentUpdate)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(10);
+BENCHMARK(BM_AgentUpdate)->ArgNames({"curl", "bf16"})->Args({1, 0})->Args({0, 0})->Args({1, 1})->Args({0, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(10);
 
 void BM_ReplayBookkeeping(benchmark::State& state) {
   ReplayBuffer replay = filled_replay(true);

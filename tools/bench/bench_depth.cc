@@ -1,5 +1,6 @@
 // Depth network throughput at 160 x 128: one SC-SfMLearner training step (batch 4 snippets: 3 DispResNet
-// passes, 4 PoseResNet passes, losses, backward, Adam) and DepthModel inference at batch 1 and 32.
+// passes, 4 PoseResNet passes, losses, backward, Adam) and DepthModel inference at batch 1 and 32, in fp32
+// and in bf16 (autocast; skipped where the CPU has no native bf16).
 // Threads: all cores, or DCUPRL_THREADS.
 #include <ATen/Parallel.h>
 #include <benchmark/benchmark.h>
@@ -25,6 +26,11 @@ void BM_TrainStep(benchmark::State& state) {
   set_threads();
   torch::manual_seed(0);
   const int64_t B = state.range(0);
+  const Precision precision = state.range(1) ? Precision::bf16 : Precision::fp32;
+  if (precision == Precision::bf16 && !cpu_has_bf16()) {
+    state.SkipWithError("this CPU has no native bf16");
+    return;
+  }
   DispResNet disp(18, 1);
   PoseResNet pose;
   std::vector<torch::Tensor> params = disp->parameters();
@@ -35,14 +41,15 @@ void BM_TrainStep(benchmark::State& state) {
                                            normalize_images(torch::rand({B, 3, 128, 160}))};
   const torch::Tensor K = torch::tensor({80.0f, 0.0f, 80.0f, 0.0f, 80.0f, 64.0f, 0.0f, 0.0f, 1.0f}).view({1, 3, 3}).repeat({B, 1, 1});
   for (auto _ : state) {
-    SnippetLoss loss = snippet_objective(disp, pose, tgt, refs, K, LossWeights());
+    SnippetLoss loss = snippet_objective(disp, pose, tgt, refs, K, LossWeights(), {}, 100.0, {}, {}, precision);
     adam.zero_grad();
     loss.total.backward();
     adam.step();
   }
+  state.SetLabel(precision_name(precision));
   state.counters["snippets/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_TrainStep)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(10);
+BENCHMARK(BM_TrainStep)->ArgNames({"batch", "bf16"})->Args({4, 0})->Args({4, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(10);
 
 void BM_Inference(benchmark::State& state) {
   set_threads();
@@ -53,13 +60,19 @@ void BM_Inference(benchmark::State& state) {
     PoseResNet pose;
     save_depth_model(path, disp, pose, DepthModelMeta());
   }
-  auto model = DepthModel::load(path, "cpu", static_cast<int>(B));
+  const Precision precision = state.range(1) ? Precision::bf16 : Precision::fp32;
+  if (precision == Precision::bf16 && !cpu_has_bf16()) {
+    state.SkipWithError("this CPU has no native bf16");
+    return;
+  }
+  auto model = DepthModel::load(path, "cpu", static_cast<int>(B), precision);
   std::vector<uint8_t> rgb(static_cast<size_t>(B) * 160 * 128 * 3, 100);
   std::vector<float> depth(static_cast<size_t>(B) * 160 * 128);
   for (auto _ : state) model->predict(rgb.data(), B, 160, 128, depth.data());
+  state.SetLabel(precision_name(precision));
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_Inference)->Arg(1)->Arg(32)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
+BENCHMARK(BM_Inference)->ArgNames({"batch", "bf16"})->Args({1, 0})->Args({32, 0})->Args({1, 1})->Args({32, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
 
 // The options DESIGN.md asks to measure side by side against the >= 100 frames/s target, on the bare
 // network at batch 32: channels-last memory format (oneDNN's preferred layout), and a lower input

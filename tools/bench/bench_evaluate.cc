@@ -2,7 +2,8 @@
 // deterministic actor, per batch size (env instances = fixed network batch), for each input: predicted
 // depth (DepthModel, untrained weights: the same cost), ground-truth depth, RGB, and the random baseline
 // (no observations, no rendering). Episodes of at most 20 steps on stage1, 4 per env instance streamed as
-// evaluate streams them. Threads: all cores, or DCUPRL_THREADS.
+// evaluate streams them; predicted depth also in bf16 (the depth network and the agent's trunk under
+// autocast; skipped where the CPU has no native bf16). Threads: all cores, or DCUPRL_THREADS.
 #include <ATen/Parallel.h>
 #include <benchmark/benchmark.h>
 
@@ -61,23 +62,28 @@ std::string make_agent(const std::string& method) {
   return dir.string();
 }
 
-// Arg 0: batch; Arg 1: 0 predicted depth, 1 ground-truth depth, 2 RGB, 3 random baseline.
+// Arg 0: batch; Arg 1: 0 predicted depth, 1 ground-truth depth, 2 RGB, 3 random baseline; Arg 2: 1 = bf16.
 void BM_EvaluationSteps(benchmark::State& state) {
   at::set_num_threads(threads());
   const int batch = static_cast<int>(state.range(0)), input = static_cast<int>(state.range(1));
+  const Precision precision = state.range(2) ? Precision::bf16 : Precision::fp32;
+  if (precision == Precision::bf16 && !cpu_has_bf16()) {
+    state.SkipWithError("this CPU has no native bf16");
+    return;
+  }
   std::unique_ptr<EvalPolicy> policy;
   std::string depth_model;
   if (input == 3) {
     policy = make_baseline_policy("random");
   } else {
     const AgentCheckpoint c = resolve_agent_checkpoint(make_agent(input == 2 ? "curl_rgb" : "depth_cuprl"), "last");
-    policy = make_agent_policy(c, input == 1 ? "groundtruth" : "model", batch, "cpu");
+    policy = make_agent_policy(c, input == 1 ? "groundtruth" : "model", batch, "cpu", precision);
     depth_model = c.depth_model;
   }
   auto world = World::load("stage1");
   VectorEnv env(world, batch, threads());
   std::unique_ptr<ObservationSource> source;
-  if (policy->observes()) source = std::make_unique<ObservationSource>(policy->frame_kind(), depth_model, 100, batch, "cpu");
+  if (policy->observes()) source = std::make_unique<ObservationSource>(policy->frame_kind(), depth_model, 100, batch, "cpu", precision);
   EpisodeRunOptions opt;
   opt.max_steps = 20;
   opt.observe = policy->observes();
@@ -96,9 +102,10 @@ void BM_EvaluationSteps(benchmark::State& state) {
   state.counters["agent_steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_EvaluationSteps)
-    ->ArgsProduct({{1, 8, 16, 32}, {0, 1, 2}})
-    ->Args({32, 3})
-    ->ArgNames({"batch", "input"})
+    ->ArgsProduct({{1, 8, 16, 32}, {0, 1, 2}, {0}})
+    ->Args({32, 0, 1})
+    ->Args({32, 3, 0})
+    ->ArgNames({"batch", "input", "bf16"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(5);
