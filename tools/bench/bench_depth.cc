@@ -5,11 +5,13 @@
 #include <ATen/Parallel.h>
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 
 #include "core/threads.h"
 #include "depth_train/depth_model.h"
+#include "depth_train/losses.h"
 #include "depth_train/snippet_objective.h"
 #include "depth_train/model_file.h"
 
@@ -50,6 +52,68 @@ void BM_TrainStep(benchmark::State& state) {
   state.counters["snippets/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_TrainStep)->ArgNames({"batch", "bf16"})->Args({4, 0})->Args({4, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(10);
+
+// Where the training step's time goes (the same step as BM_TrainStep, in fp32 or bf16): the three
+// DispResNet passes, the four PoseResNet passes, the losses (warps, SSIM, masks, smoothness), backward and
+// Adam, each as milliseconds a step. The pieces are timed one after another, so they add up to the step.
+void BM_TrainStepPhases(benchmark::State& state) {
+  set_threads();
+  torch::manual_seed(0);
+  const int64_t B = 4;
+  const Precision precision = state.range(0) ? Precision::bf16 : Precision::fp32;
+  if (precision == Precision::bf16 && !cpu_has_bf16()) {
+    state.SkipWithError("this CPU has no native bf16");
+    return;
+  }
+  DispResNet disp(18, 1);
+  PoseResNet pose;
+  std::vector<torch::Tensor> params = disp->parameters();
+  for (const auto& p : pose->parameters()) params.push_back(p);
+  torch::optim::Adam adam(params, torch::optim::AdamOptions(1e-4));
+  const torch::Tensor tgt = normalize_images(torch::rand({B, 3, 128, 160}));
+  const std::vector<torch::Tensor> refs = {normalize_images(torch::rand({B, 3, 128, 160})),
+                                           normalize_images(torch::rand({B, 3, 128, 160}))};
+  const torch::Tensor K = torch::tensor({80.0f, 0.0f, 80.0f, 0.0f, 80.0f, 64.0f, 0.0f, 0.0f, 1.0f}).view({1, 3, 3}).repeat({B, 1, 1});
+  double ms[5] = {0, 0, 0, 0, 0};
+  using clock = std::chrono::steady_clock;
+  auto lap = [](clock::time_point& t) {
+    const clock::time_point now = clock::now();
+    const double d = std::chrono::duration<double, std::milli>(now - t).count();
+    t = now;
+    return d;
+  };
+  auto depth_of = [&](const torch::Tensor& x) {
+    std::vector<torch::Tensor> out;
+    const AutocastGuard autocast(precision, false);
+    for (const auto& d : disp->forward(x)) out.push_back(1.0 / d.to(torch::kFloat));
+    return out;
+  };
+  auto pose_of = [&](const torch::Tensor& a, const torch::Tensor& b) {
+    const AutocastGuard autocast(precision, false);
+    return pose->forward(a, b).to(torch::kFloat);
+  };
+  for (auto _ : state) {
+    clock::time_point t = clock::now();
+    const std::vector<torch::Tensor> tgt_depths = depth_of(tgt);
+    const std::vector<std::vector<torch::Tensor>> ref_depths = {depth_of(refs[0]), depth_of(refs[1])};
+    ms[0] += lap(t);
+    const std::vector<torch::Tensor> poses = {pose_of(tgt, refs[0]), pose_of(tgt, refs[1])};
+    const std::vector<torch::Tensor> poses_inv = {pose_of(refs[0], tgt), pose_of(refs[1], tgt)};
+    ms[1] += lap(t);
+    const SnippetLoss loss = snippet_loss(tgt, refs, tgt_depths, ref_depths, poses, poses_inv, K, LossWeights());
+    ms[2] += lap(t);
+    adam.zero_grad();
+    loss.total.backward();
+    ms[3] += lap(t);
+    adam.step();
+    ms[4] += lap(t);
+  }
+  const double n = static_cast<double>(state.iterations());
+  const char* names[] = {"disp_3_ms", "pose_4_ms", "losses_ms", "backward_ms", "adam_ms"};
+  for (int k = 0; k < 5; ++k) state.counters[names[k]] = ms[k] / n;
+  state.SetLabel(precision_name(precision));
+}
+BENCHMARK(BM_TrainStepPhases)->ArgNames({"bf16"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(10);
 
 void BM_Inference(benchmark::State& state) {
   set_threads();
