@@ -24,29 +24,45 @@ void set_threads() {
   at::set_num_threads(env ? std::atoi(env) : thread_budget());
 }
 
+// One training step's inputs at 160 x 128 from seed 0: the two networks, Adam over both, a random
+// snippet batch and the intrinsics.
+struct TrainStepInputs {
+  explicit TrainStepInputs(int64_t B) {
+    torch::manual_seed(0);
+    disp = DispResNet(18, 1);
+    pose = PoseResNet();
+    std::vector<torch::Tensor> params = disp->parameters();
+    for (const auto& p : pose->parameters()) params.push_back(p);
+    adam = std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(1e-4));
+    tgt = normalize_images(torch::rand({B, 3, 128, 160}));
+    refs = {normalize_images(torch::rand({B, 3, 128, 160})), normalize_images(torch::rand({B, 3, 128, 160}))};
+    K = torch::tensor({80.0f, 0.0f, 80.0f, 0.0f, 80.0f, 64.0f, 0.0f, 0.0f, 1.0f}).view({1, 3, 3}).repeat({B, 1, 1});
+  }
+  DispResNet disp{nullptr};
+  PoseResNet pose{nullptr};
+  std::unique_ptr<torch::optim::Adam> adam;
+  torch::Tensor tgt, K;
+  std::vector<torch::Tensor> refs;
+};
+
+// bf16 where asked and the CPU has it; false (the benchmark skipped with a message) where it does not.
+bool precision_available(benchmark::State& state, Precision precision) {
+  if (precision == Precision::fp32 || cpu_has_bf16()) return true;
+  state.SkipWithError("this CPU has no native bf16");
+  return false;
+}
+
 void BM_TrainStep(benchmark::State& state) {
   set_threads();
-  torch::manual_seed(0);
   const int64_t B = state.range(0);
   const Precision precision = state.range(1) ? Precision::bf16 : Precision::fp32;
-  if (precision == Precision::bf16 && !cpu_has_bf16()) {
-    state.SkipWithError("this CPU has no native bf16");
-    return;
-  }
-  DispResNet disp(18, 1);
-  PoseResNet pose;
-  std::vector<torch::Tensor> params = disp->parameters();
-  for (const auto& p : pose->parameters()) params.push_back(p);
-  torch::optim::Adam adam(params, torch::optim::AdamOptions(1e-4));
-  const torch::Tensor tgt = normalize_images(torch::rand({B, 3, 128, 160}));
-  const std::vector<torch::Tensor> refs = {normalize_images(torch::rand({B, 3, 128, 160})),
-                                           normalize_images(torch::rand({B, 3, 128, 160}))};
-  const torch::Tensor K = torch::tensor({80.0f, 0.0f, 80.0f, 0.0f, 80.0f, 64.0f, 0.0f, 0.0f, 1.0f}).view({1, 3, 3}).repeat({B, 1, 1});
+  if (!precision_available(state, precision)) return;
+  TrainStepInputs in(B);
   for (auto _ : state) {
-    SnippetLoss loss = snippet_objective(disp, pose, tgt, refs, K, LossWeights(), {}, 100.0, {}, {}, precision);
-    adam.zero_grad();
+    SnippetLoss loss = snippet_objective(in.disp, in.pose, in.tgt, in.refs, in.K, LossWeights(), {}, 100.0, {}, {}, precision);
+    in.adam->zero_grad();
     loss.total.backward();
-    adam.step();
+    in.adam->step();
   }
   state.SetLabel(precision_name(precision));
   state.counters["snippets/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
@@ -58,22 +74,13 @@ BENCHMARK(BM_TrainStep)->ArgNames({"batch", "bf16"})->Args({4, 0})->Args({4, 1})
 // Adam, each as milliseconds a step. The pieces are timed one after another, so they add up to the step.
 void BM_TrainStepPhases(benchmark::State& state) {
   set_threads();
-  torch::manual_seed(0);
-  const int64_t B = 4;
   const Precision precision = state.range(0) ? Precision::bf16 : Precision::fp32;
-  if (precision == Precision::bf16 && !cpu_has_bf16()) {
-    state.SkipWithError("this CPU has no native bf16");
-    return;
-  }
-  DispResNet disp(18, 1);
-  PoseResNet pose;
-  std::vector<torch::Tensor> params = disp->parameters();
-  for (const auto& p : pose->parameters()) params.push_back(p);
-  torch::optim::Adam adam(params, torch::optim::AdamOptions(1e-4));
-  const torch::Tensor tgt = normalize_images(torch::rand({B, 3, 128, 160}));
-  const std::vector<torch::Tensor> refs = {normalize_images(torch::rand({B, 3, 128, 160})),
-                                           normalize_images(torch::rand({B, 3, 128, 160}))};
-  const torch::Tensor K = torch::tensor({80.0f, 0.0f, 80.0f, 0.0f, 80.0f, 64.0f, 0.0f, 0.0f, 1.0f}).view({1, 3, 3}).repeat({B, 1, 1});
+  if (!precision_available(state, precision)) return;
+  TrainStepInputs in(4);
+  DispResNet& disp = in.disp;
+  PoseResNet& pose = in.pose;
+  const torch::Tensor &tgt = in.tgt, &K = in.K;
+  const std::vector<torch::Tensor>& refs = in.refs;
   double ms[5] = {0, 0, 0, 0, 0};
   using clock = std::chrono::steady_clock;
   auto lap = [](clock::time_point& t) {
@@ -102,10 +109,10 @@ void BM_TrainStepPhases(benchmark::State& state) {
     ms[1] += lap(t);
     const SnippetLoss loss = snippet_loss(tgt, refs, tgt_depths, ref_depths, poses, poses_inv, K, LossWeights());
     ms[2] += lap(t);
-    adam.zero_grad();
+    in.adam->zero_grad();
     loss.total.backward();
     ms[3] += lap(t);
-    adam.step();
+    in.adam->step();
     ms[4] += lap(t);
   }
   const double n = static_cast<double>(state.iterations());
@@ -125,10 +132,7 @@ void BM_Inference(benchmark::State& state) {
     save_depth_model(path, disp, pose, DepthModelMeta());
   }
   const Precision precision = state.range(1) ? Precision::bf16 : Precision::fp32;
-  if (precision == Precision::bf16 && !cpu_has_bf16()) {
-    state.SkipWithError("this CPU has no native bf16");
-    return;
-  }
+  if (!precision_available(state, precision)) return;
   auto model = DepthModel::load(path, "cpu", static_cast<int>(B), precision);
   std::vector<uint8_t> rgb(static_cast<size_t>(B) * 160 * 128 * 3, 100);
   std::vector<float> depth(static_cast<size_t>(B) * 160 * 128);
