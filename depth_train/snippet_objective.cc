@@ -6,35 +6,60 @@ SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::T
                               const std::vector<torch::Tensor>& references, const torch::Tensor& K,
                               const LossWeights& weights, const torch::Tensor& target_gt, double far_m,
                               const torch::Tensor& ref_from_target, const torch::Tensor& target_from_ref,
-                              Precision precision) {
+                              const NetworkPasses& passes) {
   const bool cuda = target.is_cuda();
-  auto depths_of = [&](const torch::Tensor& image) {
-    std::vector<torch::Tensor> disparities;
-    {
-      const AutocastGuard autocast(precision, cuda);
-      disparities = disp->forward(image);
+  const int64_t n_images = 1 + static_cast<int64_t>(references.size());
+  // Depth at every scale of each image: [image][scale], the target first.
+  auto depths_of_images = [&](const std::vector<torch::Tensor>& images) {
+    std::vector<std::vector<torch::Tensor>> depths(images.size());
+    const AutocastGuard autocast(passes.precision, cuda);
+    auto add = [&](size_t i, const torch::Tensor& disparity) { depths[i].push_back(1.0 / disparity.to(torch::kFloat)); };
+    if (passes.joint) {
+      for (const auto& d : disp->forward(torch::cat(images))) {
+        const auto parts = d.chunk(n_images);
+        for (size_t i = 0; i < images.size(); ++i) add(i, parts[i]);
+      }
+    } else {
+      for (size_t i = 0; i < images.size(); ++i) {
+        for (const auto& d : disp->forward(images[i])) add(i, d);
+      }
     }
-    std::vector<torch::Tensor> depths;
-    for (const auto& d : disparities) depths.push_back(1.0 / d.to(torch::kFloat));
     return depths;
   };
-  auto pose_of = [&](const torch::Tensor& from, const torch::Tensor& to) {
-    const AutocastGuard autocast(precision, cuda);
-    return pose->forward(from, to).to(torch::kFloat);
+  // PoseNet both ways for every reference: {target -> reference r, reference r -> target}.
+  auto poses_both_ways = [&](std::vector<torch::Tensor>& forward, std::vector<torch::Tensor>& inverse) {
+    const AutocastGuard autocast(passes.precision, cuda);
+    if (passes.joint) {
+      std::vector<torch::Tensor> from, to;
+      for (const auto& r : references) {
+        from.insert(from.end(), {target, r});
+        to.insert(to.end(), {r, target});
+      }
+      const int64_t pairs = 2 * static_cast<int64_t>(references.size());
+      const auto parts = pose->forward(torch::cat(from), torch::cat(to)).to(torch::kFloat).chunk(pairs);
+      for (size_t r = 0; r < references.size(); ++r) {
+        forward.push_back(parts[2 * r]);
+        inverse.push_back(parts[2 * r + 1]);
+      }
+      return;
+    }
+    for (const auto& r : references) {
+      forward.push_back(pose->forward(target, r).to(torch::kFloat));
+      inverse.push_back(pose->forward(r, target).to(torch::kFloat));
+    }
   };
   // Pose warm start: the warp uses the true poses (the depth network learns from the photometric loss as
   // if PoseNet were right) while PoseNet regresses them; afterwards PoseNet's own poses drive the warp.
   const bool warm_start = weights.pose_supervision > 0 && ref_from_target.defined() && target_from_ref.defined();
   const bool run_pose = !warm_start || weights.warmup_trains_pose;
-  const std::vector<torch::Tensor> target_depths = depths_of(target);
-  std::vector<std::vector<torch::Tensor>> reference_depths;
+  std::vector<torch::Tensor> images = {target};
+  images.insert(images.end(), references.begin(), references.end());
+  std::vector<std::vector<torch::Tensor>> reference_depths = depths_of_images(images);
+  const std::vector<torch::Tensor> target_depths = reference_depths.front();
+  reference_depths.erase(reference_depths.begin());
   std::vector<torch::Tensor> poses, poses_inv, warp_poses, warp_poses_inv;
+  if (run_pose) poses_both_ways(poses, poses_inv);
   for (size_t r = 0; r < references.size(); ++r) {
-    reference_depths.push_back(depths_of(references[r]));
-    if (run_pose) {
-      poses.push_back(pose_of(target, references[r]));
-      poses_inv.push_back(pose_of(references[r], target));
-    }
     warp_poses.push_back(warm_start ? ref_from_target[static_cast<int64_t>(r)] : poses[r]);
     warp_poses_inv.push_back(warm_start ? target_from_ref[static_cast<int64_t>(r)] : poses_inv[r]);
   }

@@ -17,12 +17,24 @@ namespace dcuprl {
 // weights.pose_supervision > 0 (the pose warm start), the true poses [2,B,6] (SnippetBatch) drive the warp
 // instead of PoseNet's, and weights.pose_supervision * the mean L1 of PoseNet's outputs against them (both
 // directions of both pairs) is added, so PoseNet learns them meanwhile (unless weights.warmup_trains_pose is
-// false: then PoseNet is not run). With precision bf16 the two networks' forward passes run under autocast
-// and their outputs are cast back to fp32: the warp (pixel coordinates need fp32) and the losses are fp32.
+// false: then PoseNet is not run).
+
+// How the networks run. precision bf16: their forward passes under autocast, outputs cast back to fp32 (the
+// warp needs fp32 pixel coordinates; losses and gradients stay fp32). joint: one DispResNet pass over the
+// target and both references together and one PoseResNet pass over both directions of both pairs, instead
+// of SC-SfMLearner's three and four passes: the same convolutions at a larger batch (about 10 % of a step
+// here, README), but BatchNorm's training statistics are then those of the joint batch rather than of each
+// image set, and its running statistics take one update a step instead of three, so it is not the
+// reference's objective bit for bit (in eval mode the two agree to rounding: tested).
+struct NetworkPasses {
+  Precision precision = Precision::fp32;
+  bool joint = false;
+};
+
 SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::Tensor& target,
                               const std::vector<torch::Tensor>& references, const torch::Tensor& K,
                               const LossWeights& weights, const torch::Tensor& target_gt = {}, double far_m = 100.0,
                               const torch::Tensor& ref_from_target = {}, const torch::Tensor& target_from_ref = {},
-                              Precision precision = Precision::fp32);
+                              const NetworkPasses& passes = {});
 
 }  // namespace dcuprl

@@ -67,6 +67,7 @@ TrainSettings read_train_settings(const Config& c, const std::string& stage) {
   }
   s.precision = parse_precision(c.get<std::string>("depth.precision", precision_name(s.precision)),
                                 c.origin_of("depth.precision") + ": depth.precision");
+  s.joint_passes = c.get<bool>("depth.joint_passes", s.joint_passes);
   s.scale = c.get<std::string>("depth.scale", s.scale);
   s.fixed_scale = c.get_in_range<double>("depth.fixed_scale", s.fixed_scale, 0, 1e4, true);
   s.calibration_frames = c.get_in_range<int>("depth.calibration_frames", s.calibration_frames, 1, 1e7);
@@ -317,7 +318,7 @@ SnippetLoss train_step(const SnippetDataset& data, Networks& nets, torch::optim:
   const SnippetLoss loss = snippet_objective(nets.disp, nets.pose, tgt, ref_images, batch.K.to(device), weights,
                                              on_device(batch.target_depth), data.stores().front()->far_m(),
                                              on_device(batch.ref_from_target), on_device(batch.target_from_ref),
-                                             s.precision);
+                                             NetworkPasses{s.precision, s.joint_passes});
   if (!std::isfinite(loss.total.item<double>())) {
     throw RunError("non-finite loss at iteration " + std::to_string(it) + "; the last good checkpoint is in " + req.out +
                    ".ckpt (rerun with --resume, perhaps with a lower learning rate)");

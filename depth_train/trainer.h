@@ -46,6 +46,9 @@ struct TrainSettings {
   // depth.precision: the networks' forward passes in fp32 or bf16 (autocast; the warp, losses, gradients
   // and Adam stay fp32). Resolved against the hardware when the run starts (precision.h).
   Precision precision = Precision::fp32;
+  // depth.joint_passes: one DispResNet pass over the snippet's three images and one PoseResNet pass over
+  // its four pairs (snippet_objective.h: faster, BatchNorm statistics over the joint batch).
+  bool joint_passes = false;
 };
 
 // Keys depth.* (and depth.<stage>.* overriding them).

@@ -1,6 +1,9 @@
-// The snippet objective's warm start: the true poses drive the warp and PoseNet regresses them; without
-// PoseNet the depth network learns the same.
+// The snippet objective: the pose warm start (the true poses drive the warp and PoseNet regresses them;
+// without PoseNet the depth network learns the same) and the networks' passes, separate or joint.
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
 
 #include "camera_frames.h"
 #include "depth_train/depth_networks.h"
@@ -75,4 +78,98 @@ TEST(PoseWarmStart, WithoutPoseNetTheDepthNetworkLearnsTheSame) {
   ASSERT_EQ(g_with.size(), g_without.size());
   for (size_t i = 0; i < g_with.size(); ++i) EXPECT_TRUE(torch::equal(g_with[i], g_without[i])) << i;
   for (const auto& p : pose->parameters()) EXPECT_FALSE(p.grad().defined() && p.grad().abs().sum().item<float>() > 0);
+}
+
+namespace {
+
+// Loss and every parameter's gradient of one objective evaluation (the networks' gradients zeroed first).
+struct LossAndGradients {
+  double total = 0;
+  std::vector<torch::Tensor> gradients;
+};
+
+LossAndGradients loss_and_gradients(DispResNet& disp, PoseResNet& pose, const std::function<SnippetLoss()>& objective) {
+  disp->zero_grad();
+  pose->zero_grad();
+  const SnippetLoss loss = objective();
+  loss.total.backward();
+  LossAndGradients out;
+  out.total = loss.total.item<double>();
+  for (const auto& p : disp->parameters()) out.gradients.push_back(p.grad().clone());
+  for (const auto& p : pose->parameters()) out.gradients.push_back(p.grad().clone());
+  return out;
+}
+
+struct SnippetBatch {
+  torch::Tensor target, K;
+  std::vector<torch::Tensor> references;
+};
+
+SnippetBatch random_snippets(int64_t batch) {
+  SnippetBatch b;
+  auto image = [&] { return normalize_images(torch::randint(0, 256, {batch, 3, 64, 64}, torch::kByte)); };
+  b.target = image();
+  b.references = {image(), image()};
+  b.K = intrinsics(32, 32, 32).repeat({batch, 1, 1});
+  return b;
+}
+
+}  // namespace
+
+// The objective's separate passes are SC-SfMLearner's train step (compute_depth, compute_pose_with_inv, the
+// losses) in its order, in training mode: the same loss and gradients, bit for bit.
+TEST(SnippetPasses, SeparatePassesAreTheReferenceStepBitForBit) {
+  torch::manual_seed(6);
+  DispResNet disp(18, 1);
+  PoseResNet pose;
+  const SnippetBatch b = random_snippets(2);
+  const LossAndGradients reference = loss_and_gradients(disp, pose, [&] {
+    auto depth = [&](const torch::Tensor& x) { return std::vector<torch::Tensor>{1.0 / disp->forward(x)[0]}; };
+    const std::vector<torch::Tensor> tgt_depth = depth(b.target);
+    const std::vector<std::vector<torch::Tensor>> ref_depths = {depth(b.references[0]), depth(b.references[1])};
+    std::vector<torch::Tensor> poses, poses_inv;
+    for (const auto& r : b.references) {
+      poses.push_back(pose->forward(b.target, r));
+      poses_inv.push_back(pose->forward(r, b.target));
+    }
+    return snippet_loss(b.target, b.references, tgt_depth, ref_depths, poses, poses_inv, b.K, LossWeights{});
+  });
+  torch::manual_seed(6);  // the same networks again: BatchNorm's running statistics moved in the first pass
+  DispResNet disp2(18, 1);
+  PoseResNet pose2;
+  const LossAndGradients ours = loss_and_gradients(disp2, pose2, [&] {
+    return snippet_objective(disp2, pose2, b.target, b.references, b.K, LossWeights{});
+  });
+  EXPECT_EQ(ours.total, reference.total);
+  ASSERT_EQ(ours.gradients.size(), reference.gradients.size());
+  for (size_t i = 0; i < ours.gradients.size(); ++i) EXPECT_TRUE(torch::equal(ours.gradients[i], reference.gradients[i])) << "parameter " << i;
+}
+
+// depth.joint_passes runs the same convolutions on the joint batch. With BatchNorm on its running
+// statistics (eval mode) nothing couples the images, so loss and gradients agree with the separate passes
+// to float rounding (the batch size changes the kernels' summation order): within 1e-4 of the largest
+// gradient entry. In training mode they differ by design (the statistics of the joint batch).
+TEST(SnippetPasses, JointPassesEqualSeparatePassesUpToRoundingInEvalMode) {
+  torch::manual_seed(7);
+  DispResNet disp(18, 1);
+  PoseResNet pose;
+  disp->eval();
+  pose->eval();
+  const SnippetBatch b = random_snippets(2);
+  auto run = [&](bool joint) {
+    return loss_and_gradients(disp, pose, [&] {
+      return snippet_objective(disp, pose, b.target, b.references, b.K, LossWeights{}, {}, 100.0, {}, {},
+                               NetworkPasses{Precision::fp32, joint});
+    });
+  };
+  const LossAndGradients separate = run(false), joint = run(true);
+  EXPECT_NEAR(joint.total, separate.total, 1e-5 * std::abs(separate.total));
+  double worst = 0;
+  for (size_t i = 0; i < joint.gradients.size(); ++i) {
+    const double scale = separate.gradients[i].abs().max().item<double>() + 1e-12;
+    worst = std::max(worst, (joint.gradients[i] - separate.gradients[i]).abs().max().item<double>() / scale);
+  }
+  EXPECT_LT(worst, 1e-4) << "largest gradient difference relative to the parameter's largest gradient";
+  std::printf("joint vs separate passes (eval mode): loss %.9g vs %.9g, largest relative gradient difference %.2g\n", joint.total,
+              separate.total, worst);
 }

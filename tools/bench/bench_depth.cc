@@ -1,6 +1,7 @@
 // Depth network throughput at 160 x 128: one SC-SfMLearner training step (batch 4 snippets: 3 DispResNet
-// passes, 4 PoseResNet passes, losses, backward, Adam) and DepthModel inference at batch 1 and 32, in fp32
-// and in bf16 (autocast; skipped where the CPU has no native bf16).
+// passes, 4 PoseResNet passes, losses, backward, Adam; or one joint pass of each network,
+// depth.joint_passes), where its time goes, and DepthModel inference at batch 1 and 32; each in fp32 and in
+// bf16 (autocast; skipped where the CPU has no native bf16).
 // Threads: all cores, or DCUPRL_THREADS.
 #include <ATen/Parallel.h>
 #include <benchmark/benchmark.h>
@@ -59,15 +60,16 @@ void BM_TrainStep(benchmark::State& state) {
   if (!precision_available(state, precision)) return;
   TrainStepInputs in(B);
   for (auto _ : state) {
-    SnippetLoss loss = snippet_objective(in.disp, in.pose, in.tgt, in.refs, in.K, LossWeights(), {}, 100.0, {}, {}, precision);
+    SnippetLoss loss = snippet_objective(in.disp, in.pose, in.tgt, in.refs, in.K, LossWeights(), {}, 100.0, {}, {},
+                                         NetworkPasses{precision, state.range(2) != 0});
     in.adam->zero_grad();
     loss.total.backward();
     in.adam->step();
   }
-  state.SetLabel(precision_name(precision));
+  state.SetLabel(std::string(precision_name(precision)) + (state.range(2) ? ", joint passes" : ", separate passes"));
   state.counters["snippets/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_TrainStep)->ArgNames({"batch", "bf16"})->Args({4, 0})->Args({4, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(10);
+BENCHMARK(BM_TrainStep)->ArgNames({"batch", "bf16", "joint"})->Args({4, 0, 0})->Args({4, 1, 0})->Args({4, 0, 1})->Args({4, 1, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(10);
 
 // Where the training step's time goes (the same step as BM_TrainStep, in fp32 or bf16): the three
 // DispResNet passes, the four PoseResNet passes, the losses (warps, SSIM, masks, smoothness), backward and
