@@ -44,9 +44,18 @@ bool cpu_has_bf16() {
 Precision resolve_precision(Precision requested, const std::string& device) {
   if (requested == Precision::fp32) return requested;
   if (device == "cuda" || (device == "auto" && torch::cuda::is_available())) {
-    if (torch::cuda::is_available()) return requested;  // LibTorch checks the card's bf16 support itself
-    spdlog::warn("precision bf16: no CUDA device; running fp32");
-    return Precision::fp32;
+    if (!torch::cuda::is_available()) {
+      spdlog::warn("precision bf16: no CUDA device; running fp32");
+      return Precision::fp32;
+    }
+    try {  // cards before compute capability 8.0 have no bf16 matrix products
+      const torch::Tensor x = torch::ones({8, 8}, torch::TensorOptions().device(torch::kCUDA).dtype(torch::kBFloat16));
+      (void)x.matmul(x).sum().item<float>();
+      return requested;
+    } catch (const std::exception& e) {
+      spdlog::warn("precision bf16: this CUDA device has no bf16 matrix products ({}); running fp32", e.what());
+      return Precision::fp32;
+    }
   }
   if (cpu_has_bf16()) return requested;
   spdlog::warn("precision bf16: this CPU has no native bfloat16 (AVX512_BF16 or AMX-BF16); running fp32");

@@ -51,7 +51,7 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
     pose_warmup: 2000      # throughout: PoseNet's own poses do not hold the depth yet at this budget
 rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); reduced, same algorithm
   steps: 20000             # agent decisions (x action_repeat = 80,000 control periods; paper 100,000 periods)
-  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (README, Performance)
+  precision: bf16          # fp32 without AVX512_BF16; bf16: within the seeds' spread, 1.4x faster (README, Performance)
   action_repeat: 4         # each action held for 4 x 0.2 s (CURL's action repeat; paper 1): a crash is 4 x fewer
                            # decisions from the turn that avoids it (README, rl_train: 0/10 -> 7/10 in 5,000)
   replay_capacity: 20000   # paper: 35,000 (all of this run's decisions)
@@ -73,7 +73,7 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); reduced, s
                            # it flies 98 % of stage1's episodes on ground truth, 94 % on predicted depth (README)
 evaluate:                  # evaluate run: 200 episodes per agent and baseline (paper: 1000)
   episodes: 200
-  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (README, Performance)
+  precision: bf16          # fp32 without AVX512_BF16; bf16: within the seeds' spread, 1.4x faster (README, Performance)
   max_episode_steps: 500   # as in training (paper: 1000)
   batch: 10                # env instances = fixed network batch (an instance whose episode ends starts the next)
   block_episodes: 50

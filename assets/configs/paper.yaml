@@ -43,7 +43,7 @@ depth:
     pose_warmup: 0
 rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); env 1 of the paper
   steps: 100000            # env 1: 100,000 steps (env 2: ~300,000 with replay 140,000)
-  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (README, Performance)
+  precision: bf16          # fp32 without AVX512_BF16; bf16: within the seeds' spread, 1.4x faster (README, Performance)
   replay_capacity: 35000
   batch_size: 128          # CURL's code (the paper's table lists 512)
   init_random_steps: 1000
@@ -68,7 +68,7 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); env 1 of t
   per: {alpha: 0.6, beta_start: 0.4, beta_end: 1.0, beta_samplings: 100000, epsilon: 1.0e-5}
 evaluate:                  # evaluate run (DESIGN.md, evaluation)
   episodes: 1000           # the paper's tables
-  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (README, Performance)
+  precision: bf16          # fp32 without AVX512_BF16; bf16: within the seeds' spread, 1.4x faster (README, Performance)
   max_episode_steps: 0     # 0: the world's limit (1000 steps)
   batch: 32                # env instances = fixed network batch
   block_episodes: 50       # resumable block files
