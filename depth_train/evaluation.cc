@@ -114,8 +114,8 @@ EvalSummary measure_depth(const DepthModel& model, const FrameStore& store, cons
 
 // What the registry row records as the run's configuration: the flags it ran with.
 std::string eval_config_json(const EvalRequest& req) {
-  nlohmann::json run = {{"model", req.model}, {"data", req.data}, {"every", req.every}, {"device", req.device}, {"precision", precision_name(req.precision)},
-                        {"samples", req.samples_png}};
+  nlohmann::json run = {{"model", req.model},   {"data", req.data},       {"every", req.every},
+                        {"device", req.device}, {"samples", req.samples_png}, {"precision", precision_name(req.precision)}};
   return nlohmann::json{{"run", run}}.dump();
 }
 

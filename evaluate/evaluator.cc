@@ -59,9 +59,9 @@ std::string evaluation_precision(const EpisodesHeader& h) {
 }
 
 bool same_evaluation(const EpisodesHeader& a, const EpisodesHeader& b) {
-  return evaluation_precision(a) == evaluation_precision(b) && a.world == b.world && a.world_sha256 == b.world_sha256 && a.policy == b.policy && a.agent == b.agent &&
-         a.checkpoint == b.checkpoint && a.seed == b.seed && a.max_steps == b.max_steps && a.input == b.input &&
-         a.action_repeat == b.action_repeat;
+  return evaluation_precision(a) == evaluation_precision(b) && a.world == b.world && a.world_sha256 == b.world_sha256 &&
+         a.policy == b.policy && a.agent == b.agent && a.checkpoint == b.checkpoint && a.seed == b.seed &&
+         a.max_steps == b.max_steps && a.input == b.input && a.action_repeat == b.action_repeat;
 }
 
 // The stored outcomes of a complete file holding exactly episodes [begin, end) of this evaluation, or

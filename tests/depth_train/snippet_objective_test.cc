@@ -142,7 +142,9 @@ TEST(SnippetPasses, SeparatePassesAreTheReferenceStepBitForBit) {
   });
   EXPECT_EQ(ours.total, reference.total);
   ASSERT_EQ(ours.gradients.size(), reference.gradients.size());
-  for (size_t i = 0; i < ours.gradients.size(); ++i) EXPECT_TRUE(torch::equal(ours.gradients[i], reference.gradients[i])) << "parameter " << i;
+  for (size_t i = 0; i < ours.gradients.size(); ++i) {
+    EXPECT_TRUE(torch::equal(ours.gradients[i], reference.gradients[i])) << "parameter " << i;
+  }
 }
 
 // depth.joint_passes runs the same convolutions on the joint batch. With BatchNorm on its running

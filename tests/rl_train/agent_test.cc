@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/rng.h"
@@ -97,11 +98,10 @@ TEST(Agent, Bf16UpdatesAreDeterministicAndNearFp32) {
   EXPECT_NE(fp32.actions_before, bf16.actions_before) << "bf16 ran as fp32";
   for (size_t i = 0; i < 8; ++i) EXPECT_NEAR(bf16.actions_before[i], fp32.actions_before[i], 0.01) << "action component " << i;
   EXPECT_NEAR(bf16.critic_losses[0], fp32.critic_losses[0], 0.02 * std::abs(fp32.critic_losses[0])) << "first critic loss";
-  std::printf("bf16 vs fp32: largest action difference %.5f, first critic loss %.6f vs %.6f\n",
-              [&] {
-                double m = 0;
-                for (size_t i = 0; i < 8; ++i) m = std::max(m, std::abs(static_cast<double>(bf16.actions_before[i]) - fp32.actions_before[i]));
-                return m;
-              }(),
-              bf16.critic_losses[0], fp32.critic_losses[0]);
+  double largest = 0;
+  for (size_t i = 0; i < 8; ++i) {
+    largest = std::max(largest, std::abs(static_cast<double>(bf16.actions_before[i]) - fp32.actions_before[i]));
+  }
+  std::printf("bf16 vs fp32: largest action difference %.5f, first critic loss %.6f vs %.6f\n", largest, bf16.critic_losses[0],
+              fp32.critic_losses[0]);
 }
