@@ -14,7 +14,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
-usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit "${1:-0}"; }
+usage() {  # the header above: to stdout for --help, to stderr after a bad argument
+  local fd=1; [ "${1:-0}" -eq 0 ] || fd=2
+  sed -n '2,13p' "$0" | sed 's/^# \{0,1\}//' >&"$fd"
+  exit "${1:-0}"
+}
 CURL="" SCSFM="" THREADS=2 ROUNDS=2 OUT=""
 while [ $# -gt 0 ]; do
   case "$1" in
