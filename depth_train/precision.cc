@@ -19,6 +19,10 @@ Precision parse_precision(const std::string& name, const std::string& where) {
   throw InputError(where + ": '" + name + "': expected fp32 or bf16");
 }
 
+Precision read_precision(const Config& config, const std::string& key) {
+  return parse_precision(config.get<std::string>(key, "fp32"), config.origin_of(key) + ": " + key);
+}
+
 const char* precision_name(Precision p) { return p == Precision::bf16 ? "bf16" : "fp32"; }
 
 bool cpu_has_bf16() {
@@ -64,7 +68,7 @@ Precision resolve_precision(Precision requested, const std::string& device) {
 
 Precision configured_precision(Config& config, const std::string& key, const std::string& flag, const std::string& device) {
   if (!flag.empty()) config.set_override(key + "=" + flag);
-  const Precision requested = parse_precision(config.get<std::string>(key, "fp32"), config.origin_of(key) + ": " + key);
+  const Precision requested = read_precision(config, key);
   const Precision resolved = resolve_precision(requested, device);
   if (resolved != requested) config.set_override(key + "=" + precision_name(resolved));
   return resolved;

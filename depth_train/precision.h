@@ -15,6 +15,9 @@ enum class Precision { fp32, bf16 };
 Precision parse_precision(const std::string& name, const std::string& where);
 const char* precision_name(Precision p);
 
+// The config key's value (default fp32); InputError naming the key and its origin otherwise.
+Precision read_precision(const Config& config, const std::string& key);
+
 // The CPU's native bf16 support (CPUID: AVX512_BF16 or AMX-BF16). DCUPRL_FORCE_NO_BF16=1 in the
 // environment makes it false, so the fallback can be tested on any machine.
 bool cpu_has_bf16();

@@ -65,8 +65,7 @@ TrainSettings read_train_settings(const Config& c, const std::string& stage) {
                      "pose_warmup >= " + p + "iterations (" + std::to_string(s.iterations) +
                      "): after the warm start PoseNet drives the warp, and it would be untrained");
   }
-  s.precision = parse_precision(c.get<std::string>("depth.precision", precision_name(s.precision)),
-                                c.origin_of("depth.precision") + ": depth.precision");
+  s.precision = read_precision(c, "depth.precision");
   s.joint_passes = c.get<bool>("depth.joint_passes", s.joint_passes);
   s.scale = c.get<std::string>("depth.scale", s.scale);
   s.fixed_scale = c.get_in_range<double>("depth.fixed_scale", s.fixed_scale, 0, 1e4, true);

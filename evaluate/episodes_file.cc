@@ -35,6 +35,7 @@ void write_header(hid_t root, const EpisodesHeader& h) {
   h5::write_attr(root, "episodes_total", h.episodes_total);
   h5::write_attr(root, "dt", h.dt_s);
   h5::write_attr(root, "action_repeat", h.action_repeat);
+  h5::write_attr(root, "precision", h.precision);
   h5::write_attr(root, "image_width", static_cast<int64_t>(h.image_width));
   h5::write_attr(root, "image_height", static_cast<int64_t>(h.image_height));
   h5::write_attr(root, "obs_channels", static_cast<int64_t>(h.obs_channels));
@@ -56,6 +57,7 @@ EpisodesHeader read_header(hid_t root, const std::string& path) {
   h.episodes_total = h5::read_attr_int(root, "episodes_total", path);
   h.dt_s = h5::read_attr_double(root, "dt", path);
   h.action_repeat = h5::has_attr(root, "action_repeat") ? h5::read_attr_int(root, "action_repeat", path) : 1;
+  h.precision = h5::has_attr(root, "precision") ? h5::read_attr_string(root, "precision", path) : "fp32";
   h.image_width = static_cast<int>(h5::read_attr_int(root, "image_width", path));
   h.image_height = static_cast<int>(h5::read_attr_int(root, "image_height", path));
   h.obs_channels = static_cast<int>(h5::read_attr_int(root, "obs_channels", path));
@@ -64,6 +66,12 @@ EpisodesHeader read_header(hid_t root, const std::string& path) {
 }
 
 }  // namespace
+
+bool same_evaluation(const EpisodesHeader& a, const EpisodesHeader& b) {
+  return a.precision == b.precision && a.world == b.world && a.world_sha256 == b.world_sha256 &&
+         a.policy == b.policy && a.agent == b.agent && a.checkpoint == b.checkpoint && a.seed == b.seed &&
+         a.max_steps == b.max_steps && a.input == b.input && a.action_repeat == b.action_repeat;
+}
 
 void write_episodes(const std::string& path, const EpisodesHeader& header, const std::vector<EpisodeRecord>& episodes) {
   make_parent_dirs(path);
@@ -179,10 +187,9 @@ void join_episodes(const std::vector<std::string>& parts, const std::string& out
   for (const std::string& p : parts) {
     readers.push_back(std::make_unique<EpisodesReader>(p));
     const EpisodesHeader &a = readers.front()->header(), &b = readers.back()->header();
-    if (a.world != b.world || a.policy != b.policy || a.seed != b.seed || a.max_steps != b.max_steps ||
-        a.agent != b.agent || a.checkpoint != b.checkpoint) {
+    if (!same_evaluation(a, b)) {
       throw InputError(p + ": not of the same evaluation as " + parts.front() + " (world, policy, agent, checkpoint, "
-                       "seed or step limit differ)");
+                       "seed, step limit, input, action repeat or precision differ)");
     }
     for (int64_t k : readers.back()->episode_indices()) {
       if (!seen.insert(k).second) throw InputError(p + ": episode " + std::to_string(k) + " is also in another part");

@@ -34,6 +34,7 @@ struct EpisodesHeader {
   int64_t episodes_total = 0;  // of the whole evaluation (all shards)
   double dt_s = 0;           // seconds between recorded steps: the control period x action_repeat
   int64_t action_repeat = 1;  // control periods per recorded step (the policy's decision); steps count decisions
+  std::string precision = "fp32";  // evaluate.precision the networks ran in (files before it: fp32)
   int image_width = 0, image_height = 0, obs_channels = 0, obs_size = 0;
 };
 
@@ -45,6 +46,10 @@ struct EpisodeRecord {
 };
 
 // Written as <path>.partial and renamed.
+// Both headers describe the same evaluation (world and its hash, policy, agent, checkpoint, seed, step
+// limit, input, action repeat, precision): its blocks, shards and replays may be joined.
+bool same_evaluation(const EpisodesHeader& a, const EpisodesHeader& b);
+
 void write_episodes(const std::string& path, const EpisodesHeader& header, const std::vector<EpisodeRecord>& episodes);
 
 class EpisodesReader {

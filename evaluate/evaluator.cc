@@ -41,8 +41,7 @@ EvaluationSettings read_evaluation_settings(const Config& c) {
   s.frames_episodes = c.get_in_range<int>("evaluate.frames_episodes", s.frames_episodes, 0, 1e6);
   s.episodes = c.get_in_range<int64_t>("evaluate.episodes", s.episodes, 1, 1e8);
   s.reward_edit = profile_reward_edit(c);
-  s.precision = parse_precision(c.get<std::string>("evaluate.precision", precision_name(s.precision)),
-                                c.origin_of("evaluate.precision") + ": evaluate.precision");
+  s.precision = read_precision(c, "evaluate.precision");
   return s;
 }
 
@@ -51,18 +50,6 @@ uint64_t evaluation_episode_seed(uint64_t eval_seed, int64_t episode) {
 }
 
 namespace {
-
-// The precision an evaluation ran in (its registry config's run object; files before it: fp32).
-std::string evaluation_precision(const EpisodesHeader& h) {
-  const json config = json::parse(h.config_json.empty() ? "{}" : h.config_json, nullptr, false);
-  return config.is_object() ? config.value("run", json::object()).value("precision", "fp32") : "fp32";
-}
-
-bool same_evaluation(const EpisodesHeader& a, const EpisodesHeader& b) {
-  return evaluation_precision(a) == evaluation_precision(b) && a.world == b.world && a.world_sha256 == b.world_sha256 &&
-         a.policy == b.policy && a.agent == b.agent && a.checkpoint == b.checkpoint && a.seed == b.seed &&
-         a.max_steps == b.max_steps && a.input == b.input && a.action_repeat == b.action_repeat;
-}
 
 // The stored outcomes of a complete file holding exactly episodes [begin, end) of this evaluation, or
 // false. A file of another evaluation is an error: mixing them would corrupt the result.
@@ -203,6 +190,7 @@ ResolvedEvaluation resolve_evaluation(const EvaluationSettings& s, const Evaluat
   h.seed = req.seed;
   h.episodes_total = req.episodes;
   h.action_repeat = policy->action_repeat();
+  h.precision = precision_name(s.precision);
   h.dt_s = world->spec().vehicle.dt_s * static_cast<double>(h.action_repeat);
   h.image_width = world->camera().width;
   h.image_height = world->camera().height;

@@ -77,8 +77,7 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   a.target_update_every = c.get_in_range<int>("rl.target_update_every", a.target_update_every, 1, 1e6);
   a.curl_update_every = c.get_in_range<int>("rl.curl_update_every", a.curl_update_every, 1, 1e6);
   a.curl = s.method.curl;
-  a.precision =
-      parse_precision(c.get<std::string>("rl.precision", precision_name(a.precision)), c.origin_of("rl.precision") + ": rl.precision");
+  a.precision = read_precision(c, "rl.precision");
   s.reward_edit = profile_reward_edit(c);
   ReplayOptions& r = s.replay;
   r.capacity = c.get_in_range<int64_t>("rl.replay_capacity", r.capacity, 10, 1e9);

@@ -67,6 +67,23 @@ TEST(EpisodesFile, RoundTrip) {
   EXPECT_EQ(r.trace.clearance, want.trace.clearance);
 }
 
+// The precision the networks ran in is stored; a file without it (before bf16 existed) reads as fp32.
+TEST(EpisodesFile, ThePrecisionIsStoredAndOlderFilesReadAsFp32) {
+  const std::string dir = dcuprl::testing::fresh_dir("episodes_precision");
+  EpisodesHeader h = make_header();
+  h.precision = "bf16";
+  write_episodes(dir + "/bf16.h5", h, {make_record(0, 2, false)});
+  EXPECT_EQ(EpisodesReader(dir + "/bf16.h5").header().precision, "bf16");
+  write_episodes(dir + "/old.h5", make_header(), {make_record(0, 2, false)});
+  {
+    hid_t f = H5Fopen((dir + "/old.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    ASSERT_GE(H5Adelete(f, "precision"), 0);
+    H5Fclose(f);
+  }
+  EXPECT_EQ(EpisodesReader(dir + "/old.h5").header().precision, "fp32");
+}
+
 TEST(EpisodesFile, AnotherVersionIsNamed) {
   const std::string dir = dcuprl::testing::fresh_dir("episodes_version");
   const std::string path = dir + "/e.h5";
@@ -99,4 +116,9 @@ TEST(EpisodesFile, JoinRefusesOverlapsAndOtherEvaluations) {
   write_episodes(dir + "/c.h5", other, {make_record(3, 2, false)});
   EXPECT_THROW(join_episodes({dir + "/a.h5", dir + "/c.h5"}, dir + "/y.h5"), InputError);
   EXPECT_FALSE(std::filesystem::exists(dir + "/y.h5"));
+  EpisodesHeader bf16 = make_header();  // the same evaluation's episodes, but the networks ran in bf16
+  bf16.precision = "bf16";
+  write_episodes(dir + "/d.h5", bf16, {make_record(3, 2, false)});
+  EXPECT_THROW(join_episodes({dir + "/a.h5", dir + "/d.h5"}, dir + "/z.h5"), InputError);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/z.h5"));
 }
