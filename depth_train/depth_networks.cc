@@ -43,8 +43,8 @@ DispResNetImpl::DispResNetImpl(int layers, int scales_) : scales(scales_) {
   for (int s = 0; s < scales; ++s) decoder->push_back(Conv3x3(kDecoderChannels[static_cast<size_t>(s)], 1, false));
 }
 
-std::vector<torch::Tensor> DispResNetImpl::forward(const torch::Tensor& normalized_rgb) {
-  const std::vector<torch::Tensor> features = encoder->forward(normalized_rgb);
+std::vector<torch::Tensor> DispResNetImpl::forward(const torch::Tensor& normalized_rgb, int64_t image_sets) {
+  const std::vector<torch::Tensor> features = encoder->forward(normalized_rgb, image_sets);
   std::vector<torch::Tensor> disparities(static_cast<size_t>(scales));
   torch::Tensor x = features[4];
   size_t k = 0;
@@ -72,8 +72,8 @@ PoseResNetImpl::PoseResNetImpl() {
   decoder->push_back(nn::Conv2d(nn::Conv2dOptions(256, 6, 1)));                   // pose_2
 }
 
-torch::Tensor PoseResNetImpl::forward(const torch::Tensor& target, const torch::Tensor& reference) {
-  torch::Tensor x = encoder->forward(torch::cat({target, reference}, 1))[4];
+torch::Tensor PoseResNetImpl::forward(const torch::Tensor& target, const torch::Tensor& reference, int64_t image_sets) {
+  torch::Tensor x = encoder->forward(torch::cat({target, reference}, 1), image_sets)[4];
   x = torch::relu(decoder[0]->as<nn::Conv2d>()->forward(x));
   x = torch::relu(decoder[1]->as<nn::Conv2d>()->forward(x));
   x = torch::relu(decoder[2]->as<nn::Conv2d>()->forward(x));

@@ -18,7 +18,7 @@ torch::Tensor normalize_images(const torch::Tensor& uint8_or_unit_images);
 
 struct EncoderWrapperImpl : torch::nn::Module {  // gives the reference's "encoder.encoder." prefix
   EncoderWrapperImpl(int layers, int input_images) { encoder = register_module("encoder", ResNetEncoder(layers, input_images)); }
-  std::vector<torch::Tensor> forward(const torch::Tensor& x) { return encoder->forward(x); }
+  std::vector<torch::Tensor> forward(const torch::Tensor& x, int64_t image_sets = 1) { return encoder->forward(x, image_sets); }
   ResNetEncoder encoder{nullptr};
 };
 TORCH_MODULE(EncoderWrapper);
@@ -27,7 +27,7 @@ struct DispResNetImpl : torch::nn::Module {
   explicit DispResNetImpl(int layers = 18, int scales = 4);
   // Disparities at `scales` resolutions, full resolution first; in training mode all of them, in eval
   // mode only the first.
-  std::vector<torch::Tensor> forward(const torch::Tensor& normalized_rgb);
+  std::vector<torch::Tensor> forward(const torch::Tensor& normalized_rgb, int64_t image_sets = 1);  // resnet.h
 
   EncoderWrapper encoder{nullptr};
   torch::nn::ModuleList decoder{nullptr};  // upconv (4,0) (4,1) ... (0,0) (0,1), then dispconv 0..3
@@ -38,7 +38,8 @@ TORCH_MODULE(DispResNet);
 struct PoseResNetImpl : torch::nn::Module {
   PoseResNetImpl();
   // [B,6] (tx, ty, tz, rx, ry, rz): the pose of the target camera in the reference camera's frame.
-  torch::Tensor forward(const torch::Tensor& normalized_target, const torch::Tensor& normalized_reference);
+  torch::Tensor forward(const torch::Tensor& normalized_target, const torch::Tensor& normalized_reference,
+                        int64_t image_sets = 1);  // resnet.h
 
   EncoderWrapper encoder{nullptr};
   torch::nn::ModuleList decoder{nullptr};  // squeeze, pose_0, pose_1, pose_2 (registered as decoder.net.N)

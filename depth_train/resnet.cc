@@ -12,6 +12,23 @@ nn::Conv2d conv(int64_t in, int64_t out, int64_t k, int64_t stride, int64_t pad)
   return nn::Conv2d(nn::Conv2dOptions(in, out, k).stride(stride).padding(pad).bias(false));
 }
 
+// BatchNorm over `image_sets` equal parts of the batch, each with its own training statistics (resnet.h).
+torch::Tensor batch_norm(nn::BatchNorm2dImpl& bn, const torch::Tensor& x, int64_t image_sets) {
+  if (image_sets <= 1 || !bn.is_training()) return bn.forward(x);
+  if (x.size(0) % image_sets != 0) {
+    throw std::invalid_argument("ResNet encoder: a batch of " + std::to_string(x.size(0)) + " is not " +
+                                std::to_string(image_sets) + " equal image sets");
+  }
+  std::vector<torch::Tensor> parts;
+  for (const torch::Tensor& part : x.chunk(image_sets)) parts.push_back(bn.forward(part));
+  return torch::cat(parts);
+}
+
+// The downsample branch (conv, BatchNorm) as a Sequential keeps torchvision's names downsample.0 / .1.
+torch::Tensor downsample_forward(nn::Sequential& downsample, const torch::Tensor& x, int64_t image_sets) {
+  return batch_norm(*downsample[1]->as<nn::BatchNorm2d>(), downsample[0]->as<nn::Conv2d>()->forward(x), image_sets);
+}
+
 struct BasicBlockImpl : nn::Module {
   static constexpr int64_t kExpansion = 1;
   BasicBlockImpl(int64_t in, int64_t planes, int64_t stride) {
@@ -23,10 +40,10 @@ struct BasicBlockImpl : nn::Module {
       downsample = register_module("downsample", nn::Sequential(conv(in, planes, 1, stride, 0), nn::BatchNorm2d(planes)));
     }
   }
-  torch::Tensor forward(torch::Tensor x) {
-    torch::Tensor out = torch::relu(bn1(conv1(x)));
-    out = bn2(conv2(out));
-    return torch::relu(out + (downsample ? downsample->forward(x) : x));
+  torch::Tensor forward(torch::Tensor x, int64_t sets) {
+    torch::Tensor out = torch::relu(batch_norm(*bn1, conv1(x), sets));
+    out = batch_norm(*bn2, conv2(out), sets);
+    return torch::relu(out + (downsample ? downsample_forward(downsample, x, sets) : x));
   }
   nn::Conv2d conv1{nullptr}, conv2{nullptr};
   nn::BatchNorm2d bn1{nullptr}, bn2{nullptr};
@@ -48,11 +65,11 @@ struct BottleneckImpl : nn::Module {
           "downsample", nn::Sequential(conv(in, planes * kExpansion, 1, stride, 0), nn::BatchNorm2d(planes * kExpansion)));
     }
   }
-  torch::Tensor forward(torch::Tensor x) {
-    torch::Tensor out = torch::relu(bn1(conv1(x)));
-    out = torch::relu(bn2(conv2(out)));
-    out = bn3(conv3(out));
-    return torch::relu(out + (downsample ? downsample->forward(x) : x));
+  torch::Tensor forward(torch::Tensor x, int64_t sets) {
+    torch::Tensor out = torch::relu(batch_norm(*bn1, conv1(x), sets));
+    out = torch::relu(batch_norm(*bn2, conv2(out), sets));
+    out = batch_norm(*bn3, conv3(out), sets);
+    return torch::relu(out + (downsample ? downsample_forward(downsample, x, sets) : x));
   }
   nn::Conv2d conv1{nullptr}, conv2{nullptr}, conv3{nullptr};
   nn::BatchNorm2d bn1{nullptr}, bn2{nullptr}, bn3{nullptr};
@@ -67,6 +84,12 @@ nn::Sequential make_layer(int64_t& in, int64_t planes, int blocks, int64_t strid
   in = planes * Block::Impl::kExpansion;
   for (int i = 1; i < blocks; ++i) layer->push_back(Block(in, planes, 1));
   return layer;
+}
+
+template <class BlockImpl>
+torch::Tensor layer_forward(nn::Sequential& layer, torch::Tensor x, int64_t image_sets) {
+  for (size_t i = 0; i < layer->size(); ++i) x = layer[i]->as<BlockImpl>()->forward(x, image_sets);
+  return x;
 }
 
 }  // namespace
@@ -88,6 +111,7 @@ ResNetEncoderImpl::ResNetEncoderImpl(int layers, int input_images) {
     layer3 = register_module("layer3", make_layer<Bottleneck>(in, 256, 6, 2));
     layer4 = register_module("layer4", make_layer<Bottleneck>(in, 512, 3, 2));
     channels_ = {64, 256, 512, 1024, 2048};
+    bottleneck_ = true;
   }
   // torchvision's initialisation: Kaiming normal (fan_out) for convolutions, BatchNorm weight 1, bias 0.
   for (auto& m : modules(false)) {
@@ -100,13 +124,16 @@ ResNetEncoderImpl::ResNetEncoderImpl(int layers, int input_images) {
   }
 }
 
-std::vector<torch::Tensor> ResNetEncoderImpl::forward(torch::Tensor x) {
+std::vector<torch::Tensor> ResNetEncoderImpl::forward(torch::Tensor x, int64_t image_sets) {
+  auto layer = [&](nn::Sequential& l, const torch::Tensor& in) {
+    return bottleneck_ ? layer_forward<BottleneckImpl>(l, in, image_sets) : layer_forward<BasicBlockImpl>(l, in, image_sets);
+  };
   std::vector<torch::Tensor> features;
-  features.push_back(torch::relu(bn1(conv1(x))));
-  features.push_back(layer1->forward(torch::max_pool2d(features.back(), 3, 2, 1)));
-  features.push_back(layer2->forward(features.back()));
-  features.push_back(layer3->forward(features.back()));
-  features.push_back(layer4->forward(features.back()));
+  features.push_back(torch::relu(batch_norm(*bn1, conv1(x), image_sets)));
+  features.push_back(layer(layer1, torch::max_pool2d(features.back(), 3, 2, 1)));
+  features.push_back(layer(layer2, features.back()));
+  features.push_back(layer(layer3, features.back()));
+  features.push_back(layer(layer4, features.back()));
   return features;
 }
 

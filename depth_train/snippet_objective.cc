@@ -15,7 +15,7 @@ SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::T
     const AutocastGuard autocast(passes.precision, cuda);
     auto add = [&](size_t i, const torch::Tensor& disparity) { depths[i].push_back(1.0 / disparity.to(torch::kFloat)); };
     if (passes.joint) {
-      for (const auto& d : disp->forward(torch::cat(images))) {
+      for (const auto& d : disp->forward(torch::cat(images), n_images)) {
         const auto parts = d.chunk(n_images);
         for (size_t i = 0; i < images.size(); ++i) add(i, parts[i]);
       }
@@ -36,7 +36,7 @@ SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::T
         to.insert(to.end(), {r, target});
       }
       const int64_t pairs = 2 * static_cast<int64_t>(references.size());
-      const auto parts = pose->forward(torch::cat(from), torch::cat(to)).to(torch::kFloat).chunk(pairs);
+      const auto parts = pose->forward(torch::cat(from), torch::cat(to), pairs).to(torch::kFloat).chunk(pairs);
       for (size_t r = 0; r < references.size(); ++r) {
         forward.push_back(parts[2 * r]);
         inverse.push_back(parts[2 * r + 1]);

@@ -22,10 +22,10 @@ namespace dcuprl {
 // How the networks run. precision bf16: their forward passes under autocast, outputs cast back to fp32 (the
 // warp needs fp32 pixel coordinates; losses and gradients stay fp32). joint: one DispResNet pass over the
 // target and both references together and one PoseResNet pass over both directions of both pairs, instead
-// of SC-SfMLearner's three and four passes: the same convolutions at a larger batch (about 10 % of a step
-// here, README), but BatchNorm's training statistics are then those of the joint batch rather than of each
-// image set, and its running statistics take one update a step instead of three, so it is not the
-// reference's objective bit for bit (in eval mode the two agree to rounding: tested).
+// of SC-SfMLearner's three and four passes: the same convolutions at a larger batch, with every BatchNorm
+// normalising each image set (target, each reference; each pair's direction) by its own statistics and
+// updating its running statistics once per set, in the separate passes' order (resnet.h). So it is the
+// reference's objective, loss, gradients and running statistics, to float rounding (tested).
 struct NetworkPasses {
   Precision precision = Precision::fp32;
   bool joint = false;

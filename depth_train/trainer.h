@@ -47,7 +47,7 @@ struct TrainSettings {
   // and Adam stay fp32). Resolved against the hardware when the run starts (precision.h).
   Precision precision = Precision::fp32;
   // depth.joint_passes: one DispResNet pass over the snippet's three images and one PoseResNet pass over
-  // its four pairs (snippet_objective.h: faster, BatchNorm statistics over the joint batch).
+  // its four pairs, BatchNorm per image set (snippet_objective.h: the same objective, faster).
   bool joint_passes = false;
 };
 

@@ -147,31 +147,47 @@ TEST(SnippetPasses, SeparatePassesAreTheReferenceStepBitForBit) {
   }
 }
 
-// depth.joint_passes runs the same convolutions on the joint batch. With BatchNorm on its running
-// statistics (eval mode) nothing couples the images, so loss and gradients agree with the separate passes
-// to float rounding (the batch size changes the kernels' summation order): within 1e-4 of the largest
-// gradient entry. In training mode they differ by design (the statistics of the joint batch).
-TEST(SnippetPasses, JointPassesEqualSeparatePassesUpToRoundingInEvalMode) {
-  torch::manual_seed(7);
-  DispResNet disp(18, 1);
-  PoseResNet pose;
-  disp->eval();
-  pose->eval();
+// depth.joint_passes runs the same convolutions on the joint batch, and BatchNorm normalises each image set
+// with its own statistics (resnet.h). In training mode, on fresh networks of the same seed, loss and
+// gradients then agree with the separate passes to float rounding (the batch size changes the kernels'
+// summation order): within 1e-4 of the largest gradient entry; and so do BatchNorm's running statistics
+// after the step (one update per image set). BatchNorm over the joint batch (the first joint_passes) fails
+// both bounds: largest relative gradient difference 1.7, running statistics 0.75 (checked by hand).
+TEST(SnippetPasses, JointPassesEqualSeparatePassesUpToRoundingInTrainingMode) {
   const SnippetBatch b = random_snippets(2);
+  struct Run {
+    LossAndGradients result;
+    std::vector<torch::Tensor> buffers;  // running means and variances, batch counts
+  };
   auto run = [&](bool joint) {
-    return loss_and_gradients(disp, pose, [&] {
+    torch::manual_seed(7);
+    DispResNet disp(18, 1);
+    PoseResNet pose;
+    Run r;
+    r.result = loss_and_gradients(disp, pose, [&] {
       return snippet_objective(disp, pose, b.target, b.references, b.K, LossWeights{}, {}, 100.0, {}, {},
                                NetworkPasses{Precision::fp32, joint});
     });
+    for (const auto& buffer : disp->buffers()) r.buffers.push_back(buffer.clone());
+    for (const auto& buffer : pose->buffers()) r.buffers.push_back(buffer.clone());
+    return r;
   };
-  const LossAndGradients separate = run(false), joint = run(true);
-  EXPECT_NEAR(joint.total, separate.total, 1e-5 * std::abs(separate.total));
-  double worst = 0;
-  for (size_t i = 0; i < joint.gradients.size(); ++i) {
-    const double scale = separate.gradients[i].abs().max().item<double>() + 1e-12;
-    worst = std::max(worst, (joint.gradients[i] - separate.gradients[i]).abs().max().item<double>() / scale);
-  }
-  EXPECT_LT(worst, 1e-4) << "largest gradient difference relative to the parameter's largest gradient";
-  std::printf("joint vs separate passes (eval mode): loss %.9g vs %.9g, largest relative gradient difference %.2g\n", joint.total,
-              separate.total, worst);
+  const Run separate = run(false), joint = run(true);
+  EXPECT_NEAR(joint.result.total, separate.result.total, 1e-5 * std::abs(separate.result.total));
+  auto worst_relative = [](const std::vector<torch::Tensor>& a, const std::vector<torch::Tensor>& b) {
+    double worst = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+      const double scale = b[i].abs().max().item<double>() + 1e-12;
+      worst = std::max(worst, (a[i].to(torch::kDouble) - b[i].to(torch::kDouble)).abs().max().item<double>() / scale);
+    }
+    return worst;
+  };
+  ASSERT_EQ(joint.result.gradients.size(), separate.result.gradients.size());
+  ASSERT_EQ(joint.buffers.size(), separate.buffers.size());
+  const double gradients = worst_relative(joint.result.gradients, separate.result.gradients);
+  const double statistics = worst_relative(joint.buffers, separate.buffers);
+  EXPECT_LT(gradients, 1e-4) << "largest gradient difference relative to the parameter's largest gradient";
+  EXPECT_LT(statistics, 1e-5) << "largest running-statistics difference relative to the buffer's largest entry";
+  std::printf("joint vs separate passes (training mode): loss %.9g vs %.9g, largest relative gradient difference %.2g, "
+              "running statistics %.2g\n", joint.result.total, separate.result.total, gradients, statistics);
 }
