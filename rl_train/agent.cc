@@ -160,10 +160,24 @@ void Agent::update_curl(const torch::Tensor& anchor_features, const torch::Tenso
   stats.curl_updated = true;
 }
 
+// The linear decay of AgentOptions, a function of the update's index alone (a resumed run goes on exactly).
+void Agent::set_learning_rates(int64_t step) {
+  Impl& m = *impl_;
+  const double progress = std::min(1.0, static_cast<double>(step) / static_cast<double>(std::max<int64_t>(1, opt_.lr_decay_updates)));
+  const double factor = 1.0 - (1.0 - opt_.lr_final_fraction) * progress;
+  const std::pair<torch::optim::Adam*, double> optimizers[] = {
+      {m.actor_opt.get(), opt_.actor_lr}, {m.critic_opt.get(), opt_.critic_lr},
+      {m.alpha_opt.get(), opt_.alpha_lr}, {m.curl_opt.get(), opt_.encoder_lr}};
+  for (const auto& [optimizer, lr] : optimizers) {
+    for (auto& group : optimizer->param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr * factor);
+  }
+}
+
 // The update in curl_sac.py's order: critic, actor and temperature (every actor_update_every), Polyak
 // targets (every target_update_every), CURL (every curl_update_every); each piece writes its part of the stats.
 UpdateStats Agent::update(const ReplayBatch& batch, int64_t step, Rng& rng) {
   Impl& m = *impl_;
+  if (opt_.lr_final_fraction != 1.0) set_learning_rates(step);
   const int64_t B = batch.size;
   const int C = opt_.in_channels, S = opt_.obs_size, c = opt_.crop;
   random_crop(batch.obs.data(), B, C, S, c, rng, m.crop_obs);        // anchor = the critic's crop

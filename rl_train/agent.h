@@ -27,6 +27,10 @@ struct AgentOptions {
   double discount = 0.99, init_temperature = 0.1;
   double actor_lr = 1e-3, critic_lr = 1e-3, encoder_lr = 1e-3, alpha_lr = 1e-4;
   double actor_beta1 = 0.9, critic_beta1 = 0.9, alpha_beta1 = 0.5;
+  // Every learning rate times 1 - (1 - lr_final_fraction) * min(1, update / lr_decay_updates): 1 keeps them
+  // constant (CURL's, the paper's); below 1 they fall linearly to that fraction at update lr_decay_updates.
+  double lr_final_fraction = 1.0;
+  int64_t lr_decay_updates = 1;
   double critic_tau = 0.01, encoder_tau = 0.05;
   double target_entropy = -2.0;  // -|A| (SAC's heuristic, CURL's): the temperature's target
   int actor_update_every = 2, target_update_every = 2, curl_update_every = 1;
@@ -61,6 +65,7 @@ class Agent {
   void update_critic(const UpdateBatch& batch, UpdateStats& stats);
   void update_actor_and_alpha(const at::Tensor& anchor_features, UpdateStats& stats);
   void soft_update_targets();
+  void set_learning_rates(int64_t update);
   void update_curl(const at::Tensor& anchor_features, const at::Tensor& positive, UpdateStats& stats);
 
   AgentOptions opt_;

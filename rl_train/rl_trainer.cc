@@ -71,6 +71,8 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   a.critic_lr = c.get_in_range<double>("rl.critic_lr", a.critic_lr, 0, 1e30, true);
   a.encoder_lr = c.get_in_range<double>("rl.encoder_lr", a.encoder_lr, 0, 1e30, true);
   a.alpha_lr = c.get_in_range<double>("rl.alpha_lr", a.alpha_lr, 0, 1e30, true);
+  a.lr_final_fraction = c.get_in_range<double>("rl.lr_final_fraction", a.lr_final_fraction, 0, 1);
+  s.lr_decay_updates = c.get_in_range<int64_t>("rl.lr_decay_updates", 0, 0, 1e12);  // 0: the run's updates (agent_options)
   a.critic_tau = c.get_in_range<double>("rl.critic_tau", a.critic_tau, 0, 1, true);
   a.encoder_tau = c.get_in_range<double>("rl.encoder_tau", a.encoder_tau, 0, 1, true);
   a.actor_update_every = c.get_in_range<int>("rl.actor_update_every", a.actor_update_every, 1, 1e6);
@@ -103,10 +105,12 @@ ReplayOptions replay_options_for_run(const RlSettings& s) {
   if (r.beta_samplings < 0) throw InputError("rl.per.beta_samplings must be >= 0 (0: the run's updates)");
   // PER's beta reaches beta_end at the run's last update, whatever the run's length (Schaul et al. anneal
   // over the whole training), unless the config fixes the count.
-  if (r.beta_samplings == 0) {
-    r.beta_samplings = std::max<int64_t>(1, (s.steps - s.init_random_steps) * std::max(1, s.updates_per_step));
-  }
+  if (r.beta_samplings == 0) r.beta_samplings = run_updates(s);
   return r;
+}
+
+int64_t run_updates(const RlSettings& s) {
+  return std::max<int64_t>(1, (s.steps - s.init_random_steps) * std::max(1, s.updates_per_step));
 }
 
 namespace {
@@ -232,6 +236,8 @@ class Trainer {
 AgentOptions agent_options(const RlSettings& s, const RlRequest& req) {
   AgentOptions o = s.agent;
   o.device = req.device;
+  // Like PER's beta, a decay reaches its end at the run's last update unless the config fixes the count.
+  o.lr_decay_updates = s.lr_decay_updates > 0 ? s.lr_decay_updates : run_updates(s);
   return o;
 }
 

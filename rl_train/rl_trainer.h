@@ -37,6 +37,7 @@ struct RlSettings {
   int action_repeat = 1;          // control periods an action is held (steps, eval_every: decisions)
   int64_t checkpoint_every = 5000;
   int stack = 3;
+  int64_t lr_decay_updates = 0;  // rl.lr_decay_updates; 0: the run's updates (AgentOptions::lr_final_fraction)
   AgentOptions agent;
   ReplayOptions replay;
   RewardEdit reward_edit;  // the profile's rl.reward over the world's reward (none: the world's)
@@ -48,6 +49,7 @@ RlSettings read_rl_settings(const Config& config, const std::string& method);
 // The replay options a run uses: rl.per.beta_samplings 0 (the default) becomes the run's number of updates,
 // (steps - init_random_steps) x updates_per_step, so that beta reaches beta_end at the end of any run.
 ReplayOptions replay_options_for_run(const RlSettings& settings);
+int64_t run_updates(const RlSettings& settings);  // (steps - init_random_steps) x updates_per_step, at least 1
 
 struct RlRequest {
   std::string world = "stage1", out, depth_model, depth_source = "model";  // model | groundtruth

@@ -48,8 +48,8 @@ struct UpdateTrace {
   }
 };
 
-UpdateTrace three_updates(Precision precision) {
-  Agent agent(tiny_options(precision), 1);
+UpdateTrace three_updates(const AgentOptions& options, int first_step = 0) {
+  Agent agent(options, 1);
   Rng rng(2);
   const ReplayBatch b = tiny_batch(rng);
   UpdateTrace t;
@@ -57,7 +57,7 @@ UpdateTrace three_updates(Precision precision) {
   t.actions_after.resize(8);
   agent.act(b.obs.data(), 4, true, t.actions_before.data());
   torch::manual_seed(0);
-  for (int step = 0; step < 3; ++step) t.critic_losses.push_back(agent.update(b, step, rng).critic_loss);
+  for (int step = first_step; step < first_step + 3; ++step) t.critic_losses.push_back(agent.update(b, step, rng).critic_loss);
   agent.act(b.obs.data(), 4, true, t.actions_after.data());
   return t;
 }
@@ -85,6 +85,23 @@ TEST(Agent, UpdatesChangeTheNetworksAndActionsStayInRange) {
   EXPECT_NE(before, after);
 }
 
+// rl.lr_final_fraction: past lr_decay_updates every rate is the fraction of its base, so the updates are
+// bit for bit those of an agent configured with the scaled rates (halving a double is exact); at fraction 0
+// nothing learns any more.
+TEST(Agent, DecayedLearningRatesEndAtTheirFraction) {
+  AgentOptions decayed = tiny_options(), halved = tiny_options(), frozen = tiny_options();
+  decayed.lr_final_fraction = 0.5;
+  decayed.lr_decay_updates = 1;  // updates 1, 2, 3 are past it
+  for (double* lr : {&halved.actor_lr, &halved.critic_lr, &halved.encoder_lr, &halved.alpha_lr}) *lr *= 0.5;
+  frozen.lr_final_fraction = 0;
+  frozen.lr_decay_updates = 1;
+  const UpdateTrace with_decay = three_updates(decayed, 1);
+  EXPECT_TRUE(with_decay == three_updates(halved, 1)) << "the decayed rates are not the halved ones";
+  EXPECT_NE(with_decay.actions_after, three_updates(tiny_options(), 1).actions_after) << "the decay changed nothing";
+  const UpdateTrace without_learning = three_updates(frozen, 1);
+  EXPECT_EQ(without_learning.actions_after, without_learning.actions_before) << "rates of 0 still moved the policy";
+}
+
 // bf16 (the conv trunks under autocast) repeats itself bit for bit, and the same weights act and judge
 // nearly as in fp32: the actions before any update and the first update's critic loss (its targets and
 // Q values come from the untouched networks): measured 0.0023 at most and 0.08 % (2026-12-18, AMD EPYC with
@@ -92,9 +109,9 @@ TEST(Agent, UpdatesChangeTheNetworksAndActionsStayInRange) {
 // they are compared for determinism only.
 TEST(Agent, Bf16UpdatesAreDeterministicAndNearFp32) {
   if (!cpu_has_bf16()) GTEST_SKIP() << "this CPU has no native bf16";
-  const UpdateTrace fp32 = three_updates(Precision::fp32);
-  const UpdateTrace bf16 = three_updates(Precision::bf16);
-  EXPECT_TRUE(three_updates(Precision::bf16) == bf16) << "same seed, same bits";
+  const UpdateTrace fp32 = three_updates(tiny_options(Precision::fp32));
+  const UpdateTrace bf16 = three_updates(tiny_options(Precision::bf16));
+  EXPECT_TRUE(three_updates(tiny_options(Precision::bf16)) == bf16) << "same seed, same bits";
   EXPECT_NE(fp32.actions_before, bf16.actions_before) << "bf16 ran as fp32";
   for (size_t i = 0; i < 8; ++i) EXPECT_NEAR(bf16.actions_before[i], fp32.actions_before[i], 0.01) << "action component " << i;
   EXPECT_NEAR(bf16.critic_losses[0], fp32.critic_losses[0], 0.02 * std::abs(fp32.critic_losses[0])) << "first critic loss";
