@@ -34,7 +34,9 @@ struct TrainSettings {
   int64_t pose_warmup = 0;
   // depth.pose_warmup_translation_scale: the warm start's translations in units of 1/scale metres, so the
   // depth it implies stays near the network's initial scale (disparity ~5: about 0.2; the scene is metres
-  // away) and PoseNet's x 0.01 outputs can reach them. The metric scale is calibrated afterwards anyway.
+  // away) and PoseNet's x 0.01 outputs can reach them. The metric scale is calibrated afterwards anyway,
+  // but the unit bounds the nearest depth the network can give: 1 / 10.01 units (SC-SfMLearner's largest
+  // disparity), about 1 m at 0.1 (0.91 m after the calibration measured in quick: README, rl_train).
   double pose_warmup_translation_scale = 0.1;
   // depth.warmup_trains_pose_net: false skips PoseNet during the warm start; only for a warm start that
   // covers every iteration (the stage would hand the warp to an untrained PoseNet otherwise).
