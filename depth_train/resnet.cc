@@ -86,9 +86,14 @@ nn::Sequential make_layer(int64_t& in, int64_t planes, int blocks, int64_t strid
   return layer;
 }
 
-template <class BlockImpl>
 torch::Tensor layer_forward(nn::Sequential& layer, torch::Tensor x, int64_t image_sets) {
-  for (size_t i = 0; i < layer->size(); ++i) x = layer[i]->as<BlockImpl>()->forward(x, image_sets);
+  for (size_t i = 0; i < layer->size(); ++i) {
+    if (auto* basic = layer[i]->as<BasicBlockImpl>()) {
+      x = basic->forward(x, image_sets);
+    } else {
+      x = layer[i]->as<BottleneckImpl>()->forward(x, image_sets);
+    }
+  }
   return x;
 }
 
@@ -111,7 +116,6 @@ ResNetEncoderImpl::ResNetEncoderImpl(int layers, int input_images) {
     layer3 = register_module("layer3", make_layer<Bottleneck>(in, 256, 6, 2));
     layer4 = register_module("layer4", make_layer<Bottleneck>(in, 512, 3, 2));
     channels_ = {64, 256, 512, 1024, 2048};
-    bottleneck_ = true;
   }
   // torchvision's initialisation: Kaiming normal (fan_out) for convolutions, BatchNorm weight 1, bias 0.
   for (auto& m : modules(false)) {
@@ -125,15 +129,12 @@ ResNetEncoderImpl::ResNetEncoderImpl(int layers, int input_images) {
 }
 
 std::vector<torch::Tensor> ResNetEncoderImpl::forward(torch::Tensor x, int64_t image_sets) {
-  auto layer = [&](nn::Sequential& l, const torch::Tensor& in) {
-    return bottleneck_ ? layer_forward<BottleneckImpl>(l, in, image_sets) : layer_forward<BasicBlockImpl>(l, in, image_sets);
-  };
   std::vector<torch::Tensor> features;
   features.push_back(torch::relu(batch_norm(*bn1, conv1(x), image_sets)));
-  features.push_back(layer(layer1, torch::max_pool2d(features.back(), 3, 2, 1)));
-  features.push_back(layer(layer2, features.back()));
-  features.push_back(layer(layer3, features.back()));
-  features.push_back(layer(layer4, features.back()));
+  features.push_back(layer_forward(layer1, torch::max_pool2d(features.back(), 3, 2, 1), image_sets));
+  features.push_back(layer_forward(layer2, features.back(), image_sets));
+  features.push_back(layer_forward(layer3, features.back(), image_sets));
+  features.push_back(layer_forward(layer4, features.back(), image_sets));
   return features;
 }
 

@@ -25,7 +25,6 @@ struct ResNetEncoderImpl : torch::nn::Module {
 
  private:
   std::vector<int64_t> channels_;
-  bool bottleneck_ = false;  // ResNet50's blocks (else ResNet18's)
 };
 TORCH_MODULE(ResNetEncoder);
 

@@ -30,7 +30,7 @@ struct AgentOptions {
   // Every learning rate times 1 - (1 - lr_final_fraction) * min(1, update / lr_decay_updates): 1 keeps them
   // constant (CURL's, the paper's); below 1 they fall linearly to that fraction at update lr_decay_updates.
   double lr_final_fraction = 1.0;
-  int64_t lr_decay_updates = 1;
+  int64_t lr_decay_updates = 0;  // rl.lr_decay_updates; 0: the run's updates (the trainer sets them)
   double critic_tau = 0.01, encoder_tau = 0.05;
   double target_entropy = -2.0;  // -|A| (SAC's heuristic, CURL's): the temperature's target
   int actor_update_every = 2, target_update_every = 2, curl_update_every = 1;

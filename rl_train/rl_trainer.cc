@@ -72,7 +72,7 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   a.encoder_lr = c.get_in_range<double>("rl.encoder_lr", a.encoder_lr, 0, 1e30, true);
   a.alpha_lr = c.get_in_range<double>("rl.alpha_lr", a.alpha_lr, 0, 1e30, true);
   a.lr_final_fraction = c.get_in_range<double>("rl.lr_final_fraction", a.lr_final_fraction, 0, 1);
-  s.lr_decay_updates = c.get_in_range<int64_t>("rl.lr_decay_updates", 0, 0, 1e12);  // 0: the run's updates (agent_options)
+  a.lr_decay_updates = c.get_in_range<int64_t>("rl.lr_decay_updates", a.lr_decay_updates, 0, 1e12);
   a.critic_tau = c.get_in_range<double>("rl.critic_tau", a.critic_tau, 0, 1, true);
   a.encoder_tau = c.get_in_range<double>("rl.encoder_tau", a.encoder_tau, 0, 1, true);
   a.actor_update_every = c.get_in_range<int>("rl.actor_update_every", a.actor_update_every, 1, 1e6);
@@ -237,7 +237,7 @@ AgentOptions agent_options(const RlSettings& s, const RlRequest& req) {
   AgentOptions o = s.agent;
   o.device = req.device;
   // Like PER's beta, a decay reaches its end at the run's last update unless the config fixes the count.
-  o.lr_decay_updates = s.lr_decay_updates > 0 ? s.lr_decay_updates : run_updates(s);
+  if (o.lr_decay_updates == 0) o.lr_decay_updates = run_updates(s);
   return o;
 }
 

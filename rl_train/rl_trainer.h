@@ -37,7 +37,6 @@ struct RlSettings {
   int action_repeat = 1;          // control periods an action is held (steps, eval_every: decisions)
   int64_t checkpoint_every = 5000;
   int stack = 3;
-  int64_t lr_decay_updates = 0;  // rl.lr_decay_updates; 0: the run's updates (AgentOptions::lr_final_fraction)
   AgentOptions agent;
   ReplayOptions replay;
   RewardEdit reward_edit;  // the profile's rl.reward over the world's reward (none: the world's)
