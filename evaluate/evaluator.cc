@@ -36,6 +36,7 @@ namespace dcuprl {
 EvaluationSettings read_evaluation_settings(const Config& c) {
   EvaluationSettings s;
   s.batch = c.get_in_range<int>("evaluate.batch", s.batch, 1, 4096);
+  s.overlap = c.get<bool>("evaluate.overlap", s.overlap);
   s.block_episodes = c.get_in_range<int>("evaluate.block_episodes", s.block_episodes, 1, 1e6);
   s.max_episode_steps = c.get_in_range<int64_t>("evaluate.max_episode_steps", s.max_episode_steps, 0, 1e7);  // 0: the world's
   s.frames_episodes = c.get_in_range<int>("evaluate.frames_episodes", s.frames_episodes, 0, 1e6);
@@ -215,7 +216,8 @@ ResolvedEvaluation resolve_evaluation(const EvaluationSettings& s, const Evaluat
 // reference to the resolved evaluation, which must outlive it.
 class EpisodeFlight {
  public:
-  EpisodeFlight(const ResolvedEvaluation& ev, const EvaluationSettings& s) : ev_(ev), env_(ev.world, s.batch, thread_budget()) {
+  EpisodeFlight(const ResolvedEvaluation& ev, const EvaluationSettings& s)
+      : ev_(ev), waves_(s.overlap ? 2 : 1), env_(ev.world, waves_ * s.batch, thread_budget()) {
     env_.set_action_repeat(ev.policy->action_repeat());
   }
 
@@ -226,6 +228,7 @@ class EpisodeFlight {
     options.stack = ev_.policy->stack();
     options.observe = ev_.policy->observes();
     options.record_traces = true;
+    options.waves = waves_;
     return options;
   }
 
@@ -246,6 +249,7 @@ class EpisodeFlight {
 
  private:
   const ResolvedEvaluation& ev_;
+  const int waves_;
   VectorEnv env_;
 };
 

@@ -17,6 +17,7 @@ class Config;
 
 struct EvaluationSettings {
   int batch = 16;                 // env instances = network batch (fixed, padded)
+  bool overlap = false;           // two waves of `batch` instances: one renders while the other's networks run
   int block_episodes = 50;        // episodes per resumable block file
   int64_t max_episode_steps = 0;  // 0: the world's limit (the paper: 1000)
   int frames_episodes = 0;        // store RGB and observation frames of the first K episodes

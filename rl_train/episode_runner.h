@@ -48,6 +48,12 @@ struct EpisodeRunOptions {
   // Called as each episode ends (i: its index in seeds), in the order they end.
   std::function<void(size_t i, const EpisodeOutcome& outcome, EpisodeTrace& trace)> on_done;
   std::function<bool()> stop;  // polled every step: true returns early, unfinished episodes left out
+  // 2: the instances run as two waves (the first and the second half), one wave's env step (physics and
+  // rendering, on the env's workers) beside the other's observation and policy (on the calling thread), so
+  // the policy and the observation source see at most half the instances at a time. on_done still runs on
+  // the calling thread. Episodes are those of 1 wherever a network's result for a row does not depend on
+  // the rows beside it.
+  int waves = 1;
 };
 
 // Any number of seeds over env.size() instances: an instance whose episode ends starts the next seed, so

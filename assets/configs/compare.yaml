@@ -76,6 +76,7 @@ evaluate:                  # evaluate run: 200 episodes per agent and baseline (
   precision: bf16          # fp32 without AVX512_BF16; bf16: within the seeds' spread, 1.4x faster (README, Performance)
   max_episode_steps: 500   # as in training (paper: 1000)
   batch: 10                # env instances = fixed network batch (an instance whose episode ends starts the next)
+  overlap: false           # true: 2 x batch instances in two waves, one rendering while the other's networks run (README)
   block_episodes: 50
   frames_episodes: 2
 pipeline:                  # what workflow/Snakefile runs of this profile (no stage reads or records it)

@@ -72,6 +72,7 @@ evaluate:                  # evaluate run (DESIGN.md, evaluation)
   precision: bf16          # fp32 without AVX512_BF16; bf16: within the seeds' spread, 1.4x faster (README, Performance)
   max_episode_steps: 0     # 0: the world's limit (1000 steps)
   batch: 32                # env instances = fixed network batch
+  overlap: false           # true: 2 x batch instances in two waves, one rendering while the other's networks run (README)
   block_episodes: 50       # resumable block files
   frames_episodes: 3       # RGB + observation frames stored for the first 3 episodes
 pipeline:                  # what workflow/Snakefile runs of this profile (no stage reads or records it)

@@ -73,6 +73,7 @@ evaluate:                  # evaluate run; quick: 50 episodes per agent and base
   precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (README, Performance)
   max_episode_steps: 500   # as in training (paper: 1000)
   batch: 10                # env instances = fixed network batch (an instance whose episode ends starts the next)
+  overlap: false           # true: 2 x batch instances in two waves, one rendering while the other's networks run (README)
   block_episodes: 25
   frames_episodes: 2
 pipeline:                  # what workflow/Snakefile runs of this profile (no stage reads or records it)

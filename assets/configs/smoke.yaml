@@ -27,6 +27,7 @@ evaluate:
   precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (README, Performance)
   max_episode_steps: 20
   batch: 2
+  overlap: false
   block_episodes: 2
   frames_episodes: 1
 pipeline:                  # what workflow/Snakefile runs of this profile (no stage reads or records it)

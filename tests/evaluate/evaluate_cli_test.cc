@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -110,6 +111,37 @@ TEST_F(Pipeline, EpisodeAloneEqualsEpisodeInABatch) {
     if (name == "depth_cuprl") {
       EXPECT_EQ(alone.trace.rgb.size(), static_cast<size_t>(alone.outcome.steps) * 160 * 128 * 3) << "--episode stores the frames";
       EXPECT_EQ(alone.trace.observation.size(), static_cast<size_t>(alone.outcome.steps) * 100 * 100);  // one depth frame each
+    }
+  }
+}
+
+// evaluate.overlap (two waves of `batch` instances, one rendering while the other's networks run) flies the
+// same episodes as the sequential evaluation, bit for bit, frames included: 7 episodes over 2 x 2
+// instances, so instances start new episodes in both waves and the last wave runs alone.
+TEST_F(Pipeline, OverlappedEvaluationEqualsSequential) {
+  const std::string dir = fresh_dir("eval_overlap");
+  for (const std::string& who : {"--agent " + out() + "/rl/stage1/depth_cuprl", std::string("--policy random")}) {
+    const std::string name = who.find("random") != std::string::npos ? "random" : "depth_cuprl";
+    std::map<std::string, std::string> episodes;
+    for (const std::string overlap : {"false", "true"}) {
+      const std::string at = dir + "/" + name + "_" + overlap;
+      const CommandResult r = run_tool("evaluate", "run " + who + " --config " + std::string(DCUPRL_SOURCE_DIR) +
+                                                       "/assets/configs/smoke.yaml --set evaluate.overlap=" + overlap +
+                                                       " --world stage1 --seed 7 --episodes 7 --out " + at +
+                                                       " --registry " + dir + "/registry.sqlite");
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+      episodes[overlap] = at + "/episodes.h5";
+    }
+    const EpisodesReader sequential(episodes["false"]), overlapped(episodes["true"]);
+    ASSERT_EQ(sequential.episode_indices(), overlapped.episode_indices());
+    ASSERT_EQ(sequential.episode_indices().size(), 7u);
+    for (int64_t k : sequential.episode_indices()) {
+      SCOPED_TRACE(name + " episode " + std::to_string(k));
+      const EpisodeRecord a = sequential.read(k, true, true), b = overlapped.read(k, true, true);
+      expect_same_trajectory(a, b);
+      EXPECT_EQ(a.trace.observation, b.trace.observation);
+      EXPECT_EQ(a.trace.rgb, b.trace.rgb);
+      EXPECT_EQ(a.trace.clearance, b.trace.clearance);
     }
   }
 }

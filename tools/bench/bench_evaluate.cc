@@ -62,11 +62,13 @@ std::string make_agent(const std::string& method) {
   return dir.string();
 }
 
-// Arg 0: batch; Arg 1: 0 predicted depth, 1 ground-truth depth, 2 RGB, 3 random baseline; Arg 2: 1 = bf16.
+// Arg 0: batch; Arg 1: 0 predicted depth, 1 ground-truth depth, 2 RGB, 3 random baseline; Arg 2: 1 = bf16;
+// Arg 3: waves (2 = evaluate.overlap).
 void BM_EvaluationSteps(benchmark::State& state) {
   at::set_num_threads(threads());
   const int batch = static_cast<int>(state.range(0)), input = static_cast<int>(state.range(1));
   const Precision precision = state.range(2) ? Precision::bf16 : Precision::fp32;
+  const int waves = static_cast<int>(state.range(3));  // 2: evaluate.overlap (2 x batch instances)
   if (precision == Precision::bf16 && !cpu_has_bf16()) {
     state.SkipWithError("this CPU has no native bf16");
     return;
@@ -81,17 +83,19 @@ void BM_EvaluationSteps(benchmark::State& state) {
     depth_model = c.depth_model;
   }
   auto world = World::load("stage1");
-  VectorEnv env(world, batch, threads());
+  VectorEnv env(world, waves * batch, threads());
   std::unique_ptr<ObservationSource> source;
   if (policy->observes()) source = std::make_unique<ObservationSource>(policy->frame_kind(), depth_model, 100, batch, "cpu", precision);
   EpisodeRunOptions opt;
   opt.max_steps = 20;
   opt.observe = policy->observes();
+  opt.waves = waves;
   int64_t steps = 0, round = 0;
   for (auto _ : state) {
     std::vector<uint64_t> seeds;
     // 4 episodes per instance: as in evaluate, a finished instance starts the next one.
-    for (int i = 0; i < 4 * batch; ++i) seeds.push_back(derive_seed(9, "bench", static_cast<uint64_t>(round * 4 * batch + i)));
+    const int episodes = 4 * waves * batch;
+    for (int i = 0; i < episodes; ++i) seeds.push_back(derive_seed(9, "bench", static_cast<uint64_t>(round * episodes + i)));
     ++round;
     for (const auto& o : run_episodes(env, source.get(), seeds, opt, [&](const uint8_t* obs, const std::vector<int>& envs, float* a) {
            policy->act(env, obs, envs, a);
@@ -102,10 +106,11 @@ void BM_EvaluationSteps(benchmark::State& state) {
   state.counters["agent_steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_EvaluationSteps)
-    ->ArgsProduct({{1, 8, 16, 32}, {0, 1, 2}, {0}})
-    ->Args({32, 0, 1})
-    ->Args({32, 3, 0})
-    ->ArgNames({"batch", "input", "bf16"})
+    ->ArgsProduct({{1, 8, 16, 32}, {0, 1, 2}, {0}, {1}})
+    ->Args({32, 0, 1, 1})
+    ->Args({32, 3, 0, 1})
+    ->ArgsProduct({{16, 32}, {0}, {0, 1}, {2}})
+    ->ArgNames({"batch", "input", "bf16", "waves"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->MinTime(5);
