@@ -219,6 +219,7 @@ class EpisodeFlight {
   EpisodeFlight(const ResolvedEvaluation& ev, const EvaluationSettings& s)
       : ev_(ev), waves_(s.overlap ? 2 : 1), env_(ev.world, waves_ * s.batch, thread_budget()) {
     env_.set_action_repeat(ev.policy->action_repeat());
+    if (waves_ > 1) spdlog::info("evaluate.overlap: {} env instances in 2 waves of {}", env_.size(), s.batch);
   }
 
   // What every run starts from: the step limit, the policy's frame stack, traces recorded.

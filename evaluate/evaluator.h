@@ -16,7 +16,7 @@ namespace dcuprl {
 class Config;
 
 struct EvaluationSettings {
-  int batch = 16;                 // env instances = network batch (fixed, padded)
+  int batch = 16;                 // network batch (fixed, padded) = env instances, 2 x with overlap
   bool overlap = false;           // two waves of `batch` instances: one renders while the other's networks run
   int block_episodes = 50;        // episodes per resumable block file
   int64_t max_episode_steps = 0;  // 0: the world's limit (the paper: 1000)

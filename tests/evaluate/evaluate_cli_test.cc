@@ -130,6 +130,8 @@ TEST_F(Pipeline, OverlappedEvaluationEqualsSequential) {
                                                        " --world stage1 --seed 7 --episodes 7 --out " + at +
                                                        " --registry " + dir + "/registry.sqlite");
       ASSERT_EQ(r.exit_code, 0) << r.output;
+      // The switch reached the run (else the comparison below would be of two sequential runs).
+      EXPECT_EQ(r.output.find("4 env instances in 2 waves of 2") != std::string::npos, overlap == "true") << r.output;
       episodes[overlap] = at + "/episodes.h5";
     }
     const EpisodesReader sequential(episodes["false"]), overlapped(episodes["true"]);
