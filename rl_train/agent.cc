@@ -21,9 +21,10 @@ struct Agent::Impl {
   torch::Device device{torch::kCPU};
   Critic critic{nullptr}, critic_target{nullptr};
   Actor actor{nullptr};
+  Actor actor_average{nullptr};  // AgentOptions::policy_average_tau > 0 only
   torch::Tensor log_alpha, curl_W;
   std::unique_ptr<torch::optim::Adam> actor_opt, critic_opt, alpha_opt, curl_opt;
-  std::vector<torch::Tensor> q_params, q_target_params, enc_params, enc_target_params;
+  std::vector<torch::Tensor> q_params, q_target_params, enc_params, enc_target_params, actor_params, average_params;
   std::vector<uint8_t> crop_obs, crop_next, crop_pos, crop_act;
 
   torch::Tensor bytes(const std::vector<uint8_t>& v, int64_t n, int c, int side) const {
@@ -82,6 +83,20 @@ Agent::Agent(const AgentOptions& o, uint64_t seed) : opt_(o), impl_(std::make_un
   m.q_target_params = cat_params(params_of(*m.critic_target->q1), params_of(*m.critic_target->q2));
   m.enc_params = m.critic->encoder->parameters();
   m.enc_target_params = m.critic_target->encoder->parameters();
+  if (o.policy_average_tau > 0) {
+    // Its layers' default initialisation would draw from torch's generator: restored, so that a run with the
+    // average trains bit for bit as one without.
+    at::Generator generator = at::globalContext().defaultGenerator(torch::kCPU);
+    const at::Tensor generator_state = generator.get_state();
+    ConvTrunk average_trunk(o.in_channels, o.crop);  // its own copy: the average follows the trunk's updates too
+    average_trunk->precision = o.precision;
+    m.actor_average = Actor(average_trunk, shape);
+    generator.set_state(generator_state);
+    copy_parameters(*m.actor, *m.actor_average);
+    m.actor_average->to(m.device);
+    m.actor_params = m.actor->parameters();
+    m.average_params = m.actor_average->parameters();
+  }
 }
 
 Agent::~Agent() = default;
@@ -90,7 +105,8 @@ void Agent::act(const uint8_t* obs, int64_t n, bool deterministic, float* action
   Impl& m = *impl_;
   torch::NoGradGuard no_grad;
   center_crop(obs, n, opt_.in_channels, opt_.obs_size, opt_.crop, m.crop_act);
-  const ActorOutput out = m.actor->forward(m.bytes(m.crop_act, n, opt_.in_channels, opt_.crop), !deterministic);
+  Actor& actor = deterministic && m.actor_average ? m.actor_average : m.actor;
+  const ActorOutput out = actor->forward(m.bytes(m.crop_act, n, opt_.in_channels, opt_.crop), !deterministic);
   const torch::Tensor a = (deterministic ? out.mu : out.pi).to(torch::kCPU).contiguous();
   std::copy(a.data_ptr<float>(), a.data_ptr<float>() + 2 * n, actions);
 }
@@ -160,6 +176,11 @@ void Agent::update_curl(const torch::Tensor& anchor_features, const torch::Tenso
   stats.curl_updated = true;
 }
 
+void Agent::update_policy_average() {
+  Impl& m = *impl_;
+  polyak_update(m.actor_params, m.average_params, opt_.policy_average_tau);
+}
+
 // The linear decay of AgentOptions, a function of the update's index alone (a resumed run goes on exactly).
 void Agent::set_learning_rates(int64_t step) {
   Impl& m = *impl_;
@@ -208,6 +229,7 @@ UpdateStats Agent::update(const ReplayBatch& batch, int64_t step, Rng& rng) {
   if (do_actor) update_actor_and_alpha(anchor_features, stats);
   if (step % opt_.target_update_every == 0) soft_update_targets();
   if (do_curl) update_curl(anchor_features, b.positive, stats);
+  if (m.actor_average) update_policy_average();
   stats.alpha = m.log_alpha.exp().item<double>();
   return stats;
 }
@@ -219,6 +241,7 @@ void Agent::save(const std::string& dir) const {
   save_torch_file(m.actor, (d / "actor.pt").string());
   save_torch_file(m.critic, (d / "critic.pt").string());
   save_torch_file(m.critic_target, (d / "critic_target.pt").string());
+  if (m.actor_average) save_torch_file(m.actor_average, (d / "actor_average.pt").string());
   save_torch_file(std::vector<torch::Tensor>{m.log_alpha, m.curl_W}, (d / "scalars.pt").string());
   save_torch_file(*m.actor_opt, (d / "actor_opt.pt").string());
   save_torch_file(*m.critic_opt, (d / "critic_opt.pt").string());
@@ -237,6 +260,7 @@ void Agent::load(const std::string& dir) {
     torch::load(m.critic, path("critic.pt"), m.device);
     torch::load(m.actor, path("actor.pt"), m.device);  // its trunk is the critic's: same values
     torch::load(m.critic_target, path("critic_target.pt"), m.device);
+    if (m.actor_average) torch::load(m.actor_average, path("actor_average.pt"), m.device);
     std::vector<torch::Tensor> scalars;
     torch::load(scalars, path("scalars.pt"), m.device);
     torch::NoGradGuard no_grad;

@@ -34,6 +34,10 @@ struct AgentOptions {
   double critic_tau = 0.01, encoder_tau = 0.05;
   double target_entropy = -2.0;  // -|A| (SAC's heuristic, CURL's): the temperature's target
   int actor_update_every = 2, target_update_every = 2, curl_update_every = 1;
+  // > 0: a Polyak average of the actor (with its copy of the shared trunk), moved towards the live one by
+  // this fraction after every update, acts whenever act() is deterministic (evaluations); sampling for
+  // training stays the live actor's. 0 (CURL's, the paper's): the live actor acts everywhere.
+  double policy_average_tau = 0;
   std::string device = "cpu";
   Precision precision = Precision::fp32;  // of the conv trunks (rl.precision; evaluate.precision in evaluations)
 };
@@ -67,6 +71,7 @@ class Agent {
   void soft_update_targets();
   void set_learning_rates(int64_t update);
   void update_curl(const at::Tensor& anchor_features, const at::Tensor& positive, UpdateStats& stats);
+  void update_policy_average();
 
   AgentOptions opt_;
   std::unique_ptr<Impl> impl_;

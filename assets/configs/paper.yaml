@@ -61,6 +61,7 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); env 1 of t
   encoder_lr: 1.0e-3
   alpha_lr: 1.0e-4
   lr_final_fraction: 1.0   # constant learning rates (CURL's); below 1: a linear decay to that fraction
+  policy_average_tau: 0    # the live actor acts in evaluations (CURL's); > 0: a Polyak average of it does (README)
   critic_tau: 0.01
   encoder_tau: 0.05
   actor_update_every: 2

@@ -122,3 +122,39 @@ TEST(Agent, Bf16UpdatesAreDeterministicAndNearFp32) {
   std::printf("bf16 vs fp32: largest action difference %.5f, first critic loss %.6f vs %.6f\n", largest, bf16.critic_losses[0],
               fp32.critic_losses[0]);
 }
+
+// rl.policy_average_tau: the average starts as the live actor and takes that fraction of the way to it
+// after every update; it acts only when acting is deterministic, and it does not change the training.
+// At 1 it is the live actor after each update (x * 0 + y * 1 is y), so those runs are the plain ones bit for
+// bit; at 0.5 the evaluations' actions move less far than the live actor's; it survives save and load.
+TEST(Agent, ThePolicyAverageActsDeterministicallyAndFollowsTheLiveActor) {
+  const UpdateTrace plain = three_updates(tiny_options());
+  AgentOptions full = tiny_options(), half = tiny_options();
+  full.policy_average_tau = 1;
+  half.policy_average_tau = 0.5;
+  EXPECT_TRUE(three_updates(full) == plain) << "an average at tau 1 is not the live actor";
+  const UpdateTrace averaged = three_updates(half);
+  EXPECT_EQ(averaged.actions_before, plain.actions_before) << "the average does not start as the live actor";
+  EXPECT_EQ(averaged.critic_losses, plain.critic_losses) << "the average changed the training";
+  EXPECT_NE(averaged.actions_after, plain.actions_after) << "the live actor acted, not the average";
+  double moved_plain = 0, moved_average = 0;
+  for (size_t i = 0; i < 8; ++i) {
+    moved_plain += std::abs(plain.actions_after[i] - plain.actions_before[i]);
+    moved_average += std::abs(averaged.actions_after[i] - averaged.actions_before[i]);
+  }
+  EXPECT_GT(moved_average, 0) << "the average did not move";
+  EXPECT_LT(moved_average, moved_plain) << "the average moved as far as the live actor";
+
+  Agent trained(half, 1), loaded(half, 9);
+  Rng rng(2);
+  const ReplayBatch b = tiny_batch(rng);
+  torch::manual_seed(0);
+  for (int step = 0; step < 3; ++step) trained.update(b, step, rng);
+  const std::string dir = std::string(DCUPRL_TEST_TMP) + "/agent_policy_average";
+  trained.save(dir);
+  loaded.load(dir);
+  std::vector<float> a_trained(8), a_loaded(8);
+  trained.act(b.obs.data(), 4, true, a_trained.data());
+  loaded.act(b.obs.data(), 4, true, a_loaded.data());
+  EXPECT_EQ(a_loaded, a_trained) << "the loaded average acts differently";
+}
