@@ -32,7 +32,9 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
   select:                  # snippet selection by the stored poses (0: off)
     min_translation_m: 0.05  # both pairs translate at least this (a static-frame filter)
     max_rotation_rad: 0.1    # and rotate at most this
-  pose_warmup_translation_scale: 0.1  # the warm start's translations in 10 m units (the network's initial scale)
+  pose_warmup_translation_scale: 0.2  # the warm start's translations in 5 m units: the network's unit, whose
+                           # 0.1 (its largest disparity) is the nearest depth it can say: 0.45 m (0.91 m at 10 m
+                           # units, where a crash is at 0.62 m; README, rl_train "nothing nearer than 0.91 m")
   warmup_trains_pose_net: false  # the warm start runs throughout: PoseNet's poses are never used, so it is not
                            # run (1.7 x faster iterations, the same depth network bit for bit; README, depth_train)
   pretrain:
@@ -82,4 +84,6 @@ pipeline:                  # what workflow/Snakefile runs of this profile (no st
   seeds: [1]               # training seeds (DCUPRL_SEEDS replaces them); the first also seeds the data
   pretrain: {worlds: "procedural:100:16", sequences: 32, length: 100}  # depth pretraining on procedural worlds
   heldout: {sequences: 8, length: 100}  # a held-out stage1 set for the depth metrics
+  stage1_set: [collect.avoid_clearance_m=0.75]  # the finetune data's reflex at 0.75 m, so that it comes nearer
+                           # than 1.0 m to the obstacles (the pretraining and held-out sets keep 1.0; README)
   resources: small         # each job's memory and time limits (workflow/Snakefile RESOURCES)
