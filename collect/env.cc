@@ -98,6 +98,10 @@ StepResult step_env_velocity(const World& world, EnvState& state, const BodyVelo
     const bool new_cell =
         state.visited_cells.insert(coverage_cell(state.vehicle.x, state.vehicle.y, spec.reward.coverage_cell_m)).second;
     if (spec.reward.kind == "coverage" && new_cell) result.reward += spec.reward.coverage_reward;
+    const RewardSpec& r = spec.reward;
+    if (r.near_clearance_m > 0 && state.clearance_m < r.near_clearance_m) {
+      result.reward -= r.near_penalty * (r.near_clearance_m - state.clearance_m) / (r.near_clearance_m - r.crash_clearance_m);
+    }
     if (state.step >= (state.max_steps > 0 ? state.max_steps : spec.max_steps)) {
       state.time_limit = true;
       result.time_limit = true;

@@ -3,6 +3,7 @@
 //
 // Reward and termination are the paper's: +step_reward while the clearance stays >= crash_clearance_m,
 // crash_reward and the end of the episode when it drops below at any sub-step of the control period.
+// The world's reward block may scale the alive reward by speed or add coverage (kinds) and a near penalty.
 // Episodes are cut at max_steps (a time limit, not a terminal state).
 #pragma once
 #include <cstdint>

@@ -33,6 +33,12 @@ void read_reward_spec(const Config& c, const std::string& section, RewardSpec& r
   r.coverage_reward = c.get_in_range<double>(p + "coverage_per_cell", r.coverage_reward, -1e3, 1e3);
   r.coverage_cell_m = c.get_in_range<double>(p + "coverage_cell_m", r.coverage_cell_m, 0, 1e3, true);
   r.speed_target_m_s = c.get_in_range<double>(p + "speed_target_m_s", r.speed_target_m_s, 0, 1e3);
+  r.near_clearance_m = c.get_in_range<double>(p + "near_clearance_m", r.near_clearance_m, 0, 100);
+  r.near_penalty = c.get_in_range<double>(p + "near_penalty", r.near_penalty, 0, 1e3);
+  if (r.near_clearance_m > 0 && r.near_clearance_m <= r.crash_clearance_m) {
+    throw InputError(c.origin_of(p + "near_clearance_m") + ": " + p + "near_clearance_m: must be 0 (off) or above " + p +
+                     "crash_clearance_m (" + std::to_string(r.crash_clearance_m) + "), found " + std::to_string(r.near_clearance_m));
+  }
 }
 
 void check_crash_clearance_encloses_airframe(const WorldSpec& spec, const std::string& where) {

@@ -54,6 +54,11 @@ struct RewardSpec {
   double coverage_cell_m = 0.5;
   // kind speed: the pace at which the full alive reward is paid; no more above it (0: the vehicle's maximum).
   double speed_target_m_s = 0.0;
+  // Any kind: a period ending nearer than near_clearance_m to an obstacle costs near_penalty times how far
+  // into that band it is (0 at near_clearance_m, the whole of it at crash_clearance_m): a warning before the
+  // crash. 0: off (the paper's).
+  double near_clearance_m = 0.0;
+  double near_penalty = 0.0;
 };
 
 struct RenderSpec {

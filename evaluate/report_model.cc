@@ -89,6 +89,10 @@ std::string training_task(const json& config) {
                                              (crash == -1.0 ? ")" : "; paper -1)")
                                        : "the world's reward block (the shipped worlds': the paper's, +0.01 a step "
                                          "alive, -1 on a crash)";
+  const double near = reward.value("near_clearance_m", 0.0), near_penalty = reward.value("near_penalty", 0.0);
+  if (near > 0 && near_penalty > 0) {
+    t += ", minus up to " + g(near_penalty) + " a period nearer than " + g(near) + " m to an obstacle (not the paper's)";
+  }
   t += ", action repeat " + std::to_string(rl.value("action_repeat", 1)) + " (paper 1), observations " +
        std::to_string(rl.value("obs_size", 100)) + " px cropped to " + std::to_string(rl.value("crop", 84)) +
        " (paper 100 / 84), batch " + std::to_string(rl.value("batch_size", 128)) + " (paper code 128), hidden " +

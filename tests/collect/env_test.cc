@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "collect/vector_env.h"
+#include "collect/world_spec.h"
+#include "core/config.h"
 #include "core/error.h"
 #include "test_world.h"
 
@@ -132,6 +134,37 @@ TEST(Episode, SpeedRewardStopsGrowingAtTheTargetPace) {
   EXPECT_DOUBLE_EQ(step_env(*world, s, 0, 0).reward, 0.01);        // half speed = the target: the full reward
   EXPECT_NEAR(step_env(*world, s, -0.5, 0).reward, 0.005, 1e-12);  // a quarter of the maximum, half the target
   EXPECT_DOUBLE_EQ(step_env(*world, s, -1, 0).reward, 0.0);        // hovering earns nothing
+}
+
+// reward.near_clearance_m / near_penalty: hovering 0.9 m from a wall (a band from 1.0 m down to the crash
+// clearance 0.62 m) costs 0.05 x 0.1 / 0.38 of the alive reward; 0.044 m nearer (a full-speed period,
+// 0.22 m/s x 0.2 s) costs 0.05 x 0.144 / 0.38; at 1.2 m nothing. Clearances are of float meshes: 1e-6.
+TEST(Episode, NearPenaltyGrowsLinearlyFromTheBandToTheCrashClearance) {
+  WorldSpec spec = default_spec("open");
+  spec.spawn.position = {0, 0, 2};
+  spec.spawn.min_clearance_m = 0.5;
+  spec.spawn.position_noise_m = 0;
+  spec.spawn.yaw_noise_rad = 0;
+  spec.vehicle.actuation_noise = 0;
+  spec.reward.near_clearance_m = 1.0;
+  spec.reward.near_penalty = 0.05;
+  auto near_wall = world_of({wall_at(0.9f)}, spec);
+  EnvState s;
+  reset_env(*near_wall, s, 3);
+  EXPECT_NEAR(step_env(*near_wall, s, -1, 0).reward, 0.01 - 0.05 * 0.1 / 0.38, 1e-6);   // hovering at 0.9 m
+  EXPECT_NEAR(step_env(*near_wall, s, 1, 0).reward, 0.01 - 0.05 * 0.144 / 0.38, 1e-6);  // then 0.856 m
+  auto far_wall = world_of({wall_at(1.2f)}, spec);
+  reset_env(*far_wall, s, 3);
+  EXPECT_DOUBLE_EQ(step_env(*far_wall, s, -1, 0).reward, 0.01);
+  // A band inside the crash clearance is refused, naming the key.
+  const Config bad = Config::from_text("reward:\n  near_clearance_m: 0.5\n", "w.yaml");
+  RewardSpec r;
+  try {
+    read_reward_spec(bad, "reward", r);
+    FAIL() << "near_clearance_m inside the crash clearance accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("reward.near_clearance_m"), std::string::npos) << e.what();
+  }
 }
 
 TEST(VectorEnv, ActionRepeatHoldsTheActionAndSumsTheRewards) {
