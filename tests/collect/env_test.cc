@@ -137,8 +137,8 @@ TEST(Episode, SpeedRewardStopsGrowingAtTheTargetPace) {
 }
 
 // reward.near_clearance_m / near_penalty: hovering 0.9 m from a wall (a band from 1.0 m down to the crash
-// clearance 0.62 m) costs 0.05 x 0.1 / 0.38 of the alive reward; 0.044 m nearer (a full-speed period,
-// 0.22 m/s x 0.2 s) costs 0.05 x 0.144 / 0.38; at 1.2 m nothing. Clearances are of float meshes: 1e-6.
+// clearance 0.62 m) takes 0.05 x 0.1 / 0.38 off the alive reward 0.01; 0.044 m nearer (a full-speed period,
+// 0.22 m/s x 0.2 s) 0.05 x 0.144 / 0.38; at 1.2 m nothing. Clearances are of float meshes: 1e-6.
 TEST(Episode, NearPenaltyGrowsLinearlyFromTheBandToTheCrashClearance) {
   WorldSpec spec = default_spec("open");
   spec.spawn.position = {0, 0, 2};
