@@ -69,7 +69,8 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: one
     kind: speed            # the alive reward x forward speed / maximum: hovering earns nothing (paper: kind
                            # paper, which stationary wins by hovering; README, rl_train)
     crash: -3              # paper -1: at -1 the agent trades safety for speed and its last policy crashes; at -3
-                           # it flies 98 % of stage1's episodes on ground truth, 94 % on predicted depth (README)
+                           # it flew 98 % of stage1's episodes on ground truth, 94 % on predicted depth with the
+                           # 10 m-unit depth model, before the near penalty (README)
     near_clearance_m: 1.0  # paper: none. Each period ending nearer than 1 m costs up to 0.05 (all of it at the crash
     near_penalty: 0.05     # clearance): on predicted depth the agents crashed by side-swiping cylinders (README, rl_train)
 evaluate:                  # evaluate run; quick: 50 episodes per agent and baseline (paper: 1000)
