@@ -1,6 +1,7 @@
 # compare: the paper's comparison at a reduced but learning scale: the four methods and Depth-CUPRL on
 # ground-truth depth (the upper bound) x stage1, stage2 x three seeds (tools/pipeline.sh compare). The data,
-# depth network and agent sizes are quick's; the agents train longer and are evaluated on more episodes.
+# depth network, agent sizes and task are quick's; the agents train longer (batch 64, bf16) and are evaluated
+# on more episodes.
 # Hours on a 2-core machine (README, Profiles). Counts and sizes are reduced from the paper's, and the
 # report's header says which.
 profile: compare
@@ -35,7 +36,7 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
   select:                  # snippet selection by the stored poses (0: off)
     min_translation_m: 0.05  # both pairs translate at least this (a static-frame filter)
     max_rotation_rad: 0.1    # and rotate at most this
-  pose_warmup_translation_scale: 0.1  # the warm start's translations in 10 m units (the network's initial scale)
+  pose_warmup_translation_scale: 0.2  # as quick: 5 m units, so that the network can say depths down to 0.45 m
   warmup_trains_pose_net: false  # the warm start runs throughout: PoseNet's poses are never used, so it is not
                            # run (1.7 x faster iterations, the same depth network bit for bit; README, depth_train)
   pretrain:
@@ -69,8 +70,9 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); reduced, s
   reward:                  # the task, over the world's reward block (rl_train and evaluate)
     kind: speed            # the alive reward x forward speed / maximum: hovering earns nothing (paper: kind
                            # paper, which stationary wins by hovering; README, rl_train)
-    crash: -3              # paper -1: at -1 the agent trades safety for speed and its last policy crashes; at -3
-                           # it flies 98 % of stage1's episodes on ground truth, 94 % on predicted depth (README)
+    crash: -3              # paper -1: at -1 the agent trades safety for speed and its last policy crashes (README)
+    near_clearance_m: 1.0  # paper: none. As quick: each period ending nearer than 1 m costs up to 0.05 (README,
+    near_penalty: 0.05     # rl_train "A near penalty")
 evaluate:                  # evaluate run: 200 episodes per agent and baseline (paper: 1000)
   episodes: 200
   precision: bf16          # fp32 without AVX512_BF16; bf16: within the seeds' spread, 1.4x faster (README, Performance)
@@ -86,4 +88,5 @@ pipeline:                  # what workflow/Snakefile runs of this profile (no st
   seeds: [1, 2, 3]         # training seeds (DCUPRL_SEEDS replaces them); the first also seeds the data
   pretrain: {worlds: "procedural:100:16", sequences: 32, length: 100}  # depth pretraining on procedural worlds
   heldout: {sequences: 8, length: 100}  # a held-out stage1 set for the depth metrics
+  stage1_set: [collect.avoid_clearance_m=0.75]  # as quick: the finetune data comes nearer than 1.0 m (README)
   resources: small         # each job's memory and time limits (workflow/Snakefile RESOURCES)
