@@ -4,6 +4,7 @@
 
 #include <hdf5.h>
 
+#include "core/build_info.h"
 #include "core/error.h"
 #include "core/signals.h"
 #include "core/threads.h"
@@ -17,6 +18,8 @@ void add_common_options(CLI::App& app, CommonOptions& options, bool with_config)
       ->capture_default_str();
   app.add_flag("--print-config", options.print_config, "print the resolved configuration and exit");
   app.add_option("--set", options.overrides, "override a config key, e.g. --set collect.length=200");
+  // What the outputs record as created_by and the registry as git_rev: the workflow asks it of the binary.
+  app.set_version_flag("--version", git_revision(), "print the git revision this executable was built from and exit");
 }
 
 void allow_other_sections(Config& config, const std::string& own_section) {
@@ -47,6 +50,8 @@ int run_cli(CLI::App& app, int argc, char** argv, const std::function<void()>& b
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);

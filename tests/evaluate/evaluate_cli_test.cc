@@ -19,6 +19,7 @@
 
 #include "../cli_runner.h"
 #include "../kill_resume.h"
+#include "core/build_info.h"
 #include "core/sha256.h"
 #include "core/h5.h"
 #include "core/registry.h"
@@ -95,6 +96,20 @@ TEST_F(Pipeline, ReportHasEveryRowAndImageAndParses) {
   EXPECT_GE(refs, 16 + 2 + 1);  // maps, curves, depth samples
   EXPECT_TRUE(fs::exists(out() + "/timings.csv"));
   EXPECT_EQ(html.find("class=\"problem\""), std::string::npos) << "a clean pipeline reported a problem";
+}
+
+// Every stage's row and the workflow's own record the revision the executables print with --version (the
+// workflow asks collect for it), which is the one they were built from.
+TEST_F(Pipeline, EveryRunRecordsTheExecutablesRevision) {
+  for (const char* program : {"collect", "depth_train", "rl_train", "evaluate"}) {
+    const CommandResult version = run_tool(program, "--version");
+    EXPECT_EQ(version.exit_code, 0) << program << ": " << version.output;
+    EXPECT_EQ(version.output, git_revision() + "\n") << program;
+  }
+  Registry reg(registry());
+  const std::vector<RunRecord> runs = reg.runs();
+  ASSERT_FALSE(reg.runs("pipeline").empty());
+  for (const RunRecord& run : runs) EXPECT_EQ(run.git_rev, git_revision()) << run.stage << " " << run.name;
 }
 
 TEST_F(Pipeline, EpisodeAloneEqualsEpisodeInABatch) {
