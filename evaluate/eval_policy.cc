@@ -1,5 +1,7 @@
 #include "evaluate/eval_policy.h"
 
+#include <cmath>
+
 #include "collect/vector_env.h"
 #include "core/config.h"
 #include "core/error.h"
@@ -45,8 +47,8 @@ class RandomPolicy : public EvalPolicy {
 class AgentPolicy : public EvalPolicy {
  public:
   AgentPolicy(const AgentCheckpoint& c, const std::string& depth_source, int batch, const std::string& device,
-              Precision precision)
-      : batch_(batch) {
+              Precision precision, bool sampled_actions)
+      : batch_(batch), sampled_(sampled_actions) {
     RlSettings s = read_rl_settings(Config::from_text(c.config_json, c.agent_dir + "/checkpoint/state.json"), c.method);
     method_ = s.method;
     kind_ = agent_frame_kind(s.method, depth_source);
@@ -62,10 +64,37 @@ class AgentPolicy : public EvalPolicy {
     obs_bytes_ = static_cast<size_t>(opt.in_channels) * static_cast<size_t>(opt.obs_size) * static_cast<size_t>(opt.obs_size);
     padded_.assign(static_cast<size_t>(batch_) * obs_bytes_, 0);
     padded_actions_.resize(static_cast<size_t>(batch_) * 2);
+    padded_log_std_.resize(static_cast<size_t>(batch_) * 2);
     obs_size_ = opt.obs_size;
   }
   std::string name() const override { return method_.name; }
-  std::string input() const override {
+  std::string input() const override { return frames_input() + (sampled_ ? kSampledActionsSuffix : ""); }
+  bool observes() const override { return true; }
+  FrameKind frame_kind() const override { return kind_; }
+  int obs_size() const override { return obs_size_; }
+  int stack() const override { return stack_; }
+  int action_repeat() const override { return action_repeat_; }
+  void act(const VectorEnv& env, const uint8_t* obs, const std::vector<int>& envs, float* actions) override {
+    if (static_cast<int>(envs.size()) > batch_) throw std::logic_error("AgentPolicy: more envs than the batch");
+    std::copy(obs, obs + envs.size() * obs_bytes_, padded_.begin());
+    std::fill(padded_.begin() + static_cast<std::ptrdiff_t>(envs.size() * obs_bytes_), padded_.end(), 0);
+    if (!sampled_) {
+      agent_->act(padded_.data(), batch_, true, padded_actions_.data());
+      std::copy(padded_actions_.begin(), padded_actions_.begin() + static_cast<std::ptrdiff_t>(2 * envs.size()), actions);
+      return;
+    }
+    agent_->act_gaussian(padded_.data(), batch_, padded_actions_.data(), padded_log_std_.data());
+    for (size_t k = 0; k < envs.size(); ++k) {
+      const EnvState& st = env.state(envs[k]);
+      Rng rng(derive_seed(st.episode_seed, "evaluate.action_noise", static_cast<uint64_t>(st.step)));
+      for (size_t j = 2 * k; j < 2 * k + 2; ++j) {
+        actions[j] = std::tanh(padded_actions_[j] + static_cast<float>(rng.normal()) * std::exp(padded_log_std_[j]));
+      }
+    }
+  }
+
+ private:
+  std::string frames_input() const {
     switch (kind_) {
       case FrameKind::predicted_depth: return "predicted depth";
       case FrameKind::groundtruth_depth: return kGroundTruthDepthInput;
@@ -73,27 +102,15 @@ class AgentPolicy : public EvalPolicy {
     }
     return "?";
   }
-  bool observes() const override { return true; }
-  FrameKind frame_kind() const override { return kind_; }
-  int obs_size() const override { return obs_size_; }
-  int stack() const override { return stack_; }
-  int action_repeat() const override { return action_repeat_; }
-  void act(const VectorEnv&, const uint8_t* obs, const std::vector<int>& envs, float* actions) override {
-    if (static_cast<int>(envs.size()) > batch_) throw std::logic_error("AgentPolicy: more envs than the batch");
-    std::copy(obs, obs + envs.size() * obs_bytes_, padded_.begin());
-    std::fill(padded_.begin() + static_cast<std::ptrdiff_t>(envs.size() * obs_bytes_), padded_.end(), 0);
-    agent_->act(padded_.data(), batch_, true, padded_actions_.data());
-    std::copy(padded_actions_.begin(), padded_actions_.begin() + static_cast<std::ptrdiff_t>(2 * envs.size()), actions);
-  }
 
- private:
   int batch_, stack_ = 3, obs_size_ = 0, action_repeat_ = 1;
+  bool sampled_ = false;
   MethodSpec method_;
   FrameKind kind_ = FrameKind::predicted_depth;
   std::unique_ptr<Agent> agent_;
   size_t obs_bytes_ = 0;
   std::vector<uint8_t> padded_;
-  std::vector<float> padded_actions_;
+  std::vector<float> padded_actions_, padded_log_std_;  // with sampled_: the Gaussian's mean and log_std
 };
 
 }  // namespace
@@ -106,8 +123,8 @@ std::unique_ptr<EvalPolicy> make_baseline_policy(const std::string& name) {
 }
 
 std::unique_ptr<EvalPolicy> make_agent_policy(const AgentCheckpoint& c, const std::string& depth_source, int batch,
-                                              const std::string& device, Precision precision) {
-  return std::make_unique<AgentPolicy>(c, depth_source, batch, device, precision);
+                                              const std::string& device, Precision precision, bool sampled_actions) {
+  return std::make_unique<AgentPolicy>(c, depth_source, batch, device, precision, sampled_actions);
 }
 
 }  // namespace dcuprl

@@ -33,8 +33,13 @@ class EvalPolicy {
 // random | circle | stationary; InputError otherwise.
 std::unique_ptr<EvalPolicy> make_baseline_policy(const std::string& name);
 // The agent's deterministic (mean) action, always run at batch `batch` (padded) so that an episode's
-// actions do not depend on how many others run beside it.
+// actions do not depend on how many others run beside it. With sampled_actions, the action the agent
+// trained with instead: tanh of a draw from its actor's Gaussian, the noise from (episode seed, step), so
+// that episodes stay reproducible and independent of the batch; its input() says "..., sampled actions".
 std::unique_ptr<EvalPolicy> make_agent_policy(const AgentCheckpoint& checkpoint, const std::string& depth_source,
-                                              int batch, const std::string& device, Precision precision);
+                                              int batch, const std::string& device, Precision precision,
+                                              bool sampled_actions = false);
+
+inline constexpr char kSampledActionsSuffix[] = ", sampled actions";
 
 }  // namespace dcuprl

@@ -43,6 +43,11 @@ EvaluationSettings read_evaluation_settings(const Config& c) {
   s.episodes = c.get_in_range<int64_t>("evaluate.episodes", s.episodes, 1, 1e8);
   s.reward_edit = profile_reward_edit(c);
   s.precision = read_precision(c, "evaluate.precision");
+  const std::string actions = c.get<std::string>("evaluate.actions", "mean");
+  if (actions != "mean" && actions != "sampled") {
+    throw InputError(c.origin_of("evaluate.actions") + ": evaluate.actions: expected mean or sampled, found " + actions);
+  }
+  s.sampled_actions = actions == "sampled";
   return s;
 }
 
@@ -168,11 +173,12 @@ ResolvedEvaluation resolve_evaluation(const EvaluationSettings& s, const Evaluat
     ckpt = resolve_agent_checkpoint(req.agent, req.checkpoint);
     // The source is checked (model | groundtruth) where the agent's frames are chosen.
     policy = make_agent_policy(ckpt, req.depth_source.empty() ? ckpt.depth_source : req.depth_source, s.batch, req.device,
-                               s.precision);
+                               s.precision, s.sampled_actions);
     depth_model = agent_depth_model(ckpt, policy->frame_kind());
     h.agent = req.agent;
     h.checkpoint = ckpt.label;
   } else {
+    if (s.sampled_actions) throw InputError("evaluate.actions: sampled is for agents (--agent); --policy " + req.policy + " has no Gaussian");
     policy = make_baseline_policy(req.policy);
   }
   const int64_t world_max = world->spec().max_steps;

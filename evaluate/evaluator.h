@@ -24,6 +24,7 @@ struct EvaluationSettings {
   int64_t episodes = 1000;        // default of --episodes
   RewardEdit reward_edit;         // the profile's rl.reward over the world's (the agents' training task)
   Precision precision = Precision::fp32;  // evaluate.precision: the depth network's and the agent's trunk (resolved)
+  bool sampled_actions = false;   // evaluate.actions: mean (the paper's evaluation) | sampled (as in training)
 };
 EvaluationSettings read_evaluation_settings(const Config& config);  // keys evaluate.*
 

@@ -43,6 +43,9 @@ int main(int argc, char** argv) {
   run->add_option("--device", req.device, "cpu | cuda")->capture_default_str();
   std::string precision;
   run->add_option("--precision", precision, "fp32 | bf16 (depth network and agent trunk): override evaluate.precision");
+  std::string actions;
+  run->add_option("--actions", actions, "mean (the paper's evaluation) | sampled (the agent's training actions, noise "
+                  "from the episode's seed): override evaluate.actions");
 
   std::vector<std::string> shards;
   std::string merge_out;
@@ -74,6 +77,7 @@ int main(int argc, char** argv) {
     Config config = load_config(common);
     allow_other_sections(config, "evaluate");
     if (*run) configured_precision(config, "evaluate.precision", precision, req.device);
+    if (!actions.empty()) config.set_override("evaluate.actions=" + actions);
     const EvaluationSettings settings = read_evaluation_settings(config);
     config.check_all_keys_known();
     if (common.print_config) {

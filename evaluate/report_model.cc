@@ -152,7 +152,7 @@ ReportEvaluation gather_evaluation(const Registry& registry, const Run& run, int
   e.policy = run.field("policy");
   e.world = run.field("world");
   e.input = run.field("input");
-  e.label = agent_label(e.policy, e.input == kGroundTruthDepthInput);
+  e.label = agent_label(e.policy, e.input.rfind(kGroundTruthDepthInput, 0) == 0);  // also ", sampled actions"
   const std::string id = std::to_string(run.rec.id);
   const std::vector<EpisodeRow> rows = registry.episodes(run.rec.id);
   if (e.episodes_path.empty() || !fs::exists(e.episodes_path)) {

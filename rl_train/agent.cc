@@ -111,6 +111,17 @@ void Agent::act(const uint8_t* obs, int64_t n, bool deterministic, float* action
   std::copy(a.data_ptr<float>(), a.data_ptr<float>() + 2 * n, actions);
 }
 
+void Agent::act_gaussian(const uint8_t* obs, int64_t n, float* mean, float* log_std) {
+  Impl& m = *impl_;
+  torch::NoGradGuard no_grad;
+  center_crop(obs, n, opt_.in_channels, opt_.obs_size, opt_.crop, m.crop_act);
+  const ActorOutput out = m.actor->forward(m.bytes(m.crop_act, n, opt_.in_channels, opt_.crop), false);
+  const torch::Tensor mu = out.mean.to(torch::kCPU).to(torch::kFloat).contiguous();
+  const torch::Tensor ls = out.log_std.to(torch::kCPU).to(torch::kFloat).contiguous();
+  std::copy(mu.data_ptr<float>(), mu.data_ptr<float>() + 2 * n, mean);
+  std::copy(ls.data_ptr<float>(), ls.data_ptr<float>() + 2 * n, log_std);
+}
+
 // A replay batch on the device: the crops and the transition's tensors the update's pieces take.
 struct Agent::UpdateBatch {
   torch::Tensor obs, next_obs, positive, action, reward, not_done, weight;  // crops: anchor, next, CURL positive

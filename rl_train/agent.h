@@ -57,6 +57,9 @@ class Agent {
 
   // obs [n, C, obs_size, obs_size] uint8 (centre-cropped inside) -> actions [n, 2] in [-1, 1].
   void act(const uint8_t* obs, int64_t n, bool deterministic, float* actions);
+  // The live actor's Gaussian before the tanh, what act(..., false) samples from: mean and log_std [n, 2]
+  // each, so that a caller can draw the noise from its own generator (evaluate's sampled actions).
+  void act_gaussian(const uint8_t* obs, int64_t n, float* mean, float* log_std);
   // One update: crops from rng, sampling noise from torch's generator (seed it per step for resumability).
   UpdateStats update(const ReplayBatch& batch, int64_t step, Rng& rng);
 

@@ -58,6 +58,7 @@ ActorOutput ActorImpl::from_features(const torch::Tensor& conv_features, bool sa
     out.pi = torch::tanh(pi);
     out.log_pi = squash_log_prob(gaussian_log_prob(noise, out.log_std), out.pi);
   }
+  out.mean = chunks[0];
   out.mu = torch::tanh(chunks[0]);
   return out;
 }

@@ -40,6 +40,7 @@ TORCH_MODULE(Encoder);
 
 struct ActorOutput {
   torch::Tensor mu, pi, log_pi, log_std;  // mu and pi tanh-squashed
+  torch::Tensor mean;                      // the Gaussian's mean before the tanh (mu = tanh(mean))
 };
 
 struct ActorImpl : torch::nn::Module {

@@ -130,6 +130,35 @@ TEST_F(Pipeline, EpisodeAloneEqualsEpisodeInABatch) {
   }
 }
 
+// --actions sampled flies the actions the agent trained with (tanh of a draw from its Gaussian), the noise
+// from (episode seed, step): the same episode alone and in a batch, other actions than the mean's, and a
+// row of its own ("..., sampled actions"); a baseline has no Gaussian to sample.
+TEST_F(Pipeline, SampledActionsAreReproducibleAndNotTheMean) {
+  const std::string dir = fresh_dir("eval_sampled");
+  const std::string common = " --actions sampled --config " + std::string(DCUPRL_SOURCE_DIR) +
+                             "/assets/configs/smoke.yaml --world stage1 --seed 7 --registry " + dir + "/registry.sqlite";
+  const std::string agent = "run --agent " + out() + "/rl/stage1/depth_cuprl";
+  CommandResult r = run_tool("evaluate", agent + common + " --episodes 4 --out " + dir + "/batch");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("depth_cuprl (predicted depth, sampled actions)"), std::string::npos) << r.output;
+  r = run_tool("evaluate", agent + common + " --episode 3 --out " + dir + "/alone");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const EpisodeRecord alone = EpisodesReader(dir + "/alone/episode_3.h5").read(3, true, true);
+  const EpisodeRecord batch = EpisodesReader(dir + "/batch/episodes.h5").read(3, true);
+  expect_same_trajectory(alone, batch);
+  const EpisodeRecord mean = EpisodesReader(out() + "/eval/stage1/depth_cuprl/episodes.h5").read(3, true);
+  ASSERT_FALSE(batch.trace.action.empty());
+  EXPECT_NE(batch.trace.action[0], mean.trace.action[0]) << "the first action is a draw, not the mean";
+  EXPECT_EQ(batch.trace.pose[0], mean.trace.pose[0]) << "the same start";
+  r = run_tool("evaluate", "run --policy random" + common + " --episodes 2 --out " + dir + "/random");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("evaluate.actions: sampled is for agents"), std::string::npos) << r.output;
+  r = run_tool("evaluate", agent + " --set evaluate.actions=mode" + common.substr(std::string(" --actions sampled").size()) +
+                               " --episodes 2 --out " + dir + "/bad");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("evaluate.actions: expected mean or sampled, found mode"), std::string::npos) << r.output;
+}
+
 // evaluate.overlap (two waves of `batch` instances, one rendering while the other's networks run) flies the
 // same episodes as the sequential evaluation, bit for bit, frames included: 7 episodes over 2 x 2
 // instances, so instances start new episodes in both waves and the last wave runs alone.
