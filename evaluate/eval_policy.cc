@@ -14,6 +14,8 @@ namespace dcuprl {
 
 namespace {
 
+constexpr char kSampledActionsSuffix[] = ", sampled actions";
+
 class ConstantPolicy : public EvalPolicy {
  public:
   ConstantPolicy(std::string name, float a0, float a1) : name_(std::move(name)), a0_(a0), a1_(a1) {}

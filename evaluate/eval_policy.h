@@ -40,6 +40,4 @@ std::unique_ptr<EvalPolicy> make_agent_policy(const AgentCheckpoint& checkpoint,
                                               int batch, const std::string& device, Precision precision,
                                               bool sampled_actions = false);
 
-inline constexpr char kSampledActionsSuffix[] = ", sampled actions";
-
 }  // namespace dcuprl

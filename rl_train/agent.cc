@@ -30,6 +30,11 @@ struct Agent::Impl {
   torch::Tensor bytes(const std::vector<uint8_t>& v, int64_t n, int c, int side) const {
     return torch::from_blob(const_cast<uint8_t*>(v.data()), {n, c, side, side}, torch::kByte).to(device);
   }
+  // The acting crop of obs through `actor`, sampling or not: what act and act_gaussian share.
+  ActorOutput act_on(Actor& actor_to_run, const AgentOptions& opt, const uint8_t* obs, int64_t n, bool sample) {
+    center_crop(obs, n, opt.in_channels, opt.obs_size, opt.crop, crop_act);
+    return actor_to_run->forward(bytes(crop_act, n, opt.in_channels, opt.crop), sample);
+  }
   torch::Tensor floats(const std::vector<float>& v, int64_t n, int64_t k) const {
     return torch::from_blob(const_cast<float*>(v.data()), {n, k}, torch::kFloat).to(device);
   }
@@ -104,9 +109,8 @@ Agent::~Agent() = default;
 void Agent::act(const uint8_t* obs, int64_t n, bool deterministic, float* actions) {
   Impl& m = *impl_;
   torch::NoGradGuard no_grad;
-  center_crop(obs, n, opt_.in_channels, opt_.obs_size, opt_.crop, m.crop_act);
   Actor& actor = deterministic && m.actor_average ? m.actor_average : m.actor;
-  const ActorOutput out = actor->forward(m.bytes(m.crop_act, n, opt_.in_channels, opt_.crop), !deterministic);
+  const ActorOutput out = m.act_on(actor, opt_, obs, n, !deterministic);
   const torch::Tensor a = (deterministic ? out.mu : out.pi).to(torch::kCPU).contiguous();
   std::copy(a.data_ptr<float>(), a.data_ptr<float>() + 2 * n, actions);
 }
@@ -114,10 +118,8 @@ void Agent::act(const uint8_t* obs, int64_t n, bool deterministic, float* action
 void Agent::act_gaussian(const uint8_t* obs, int64_t n, float* mean, float* log_std) {
   Impl& m = *impl_;
   torch::NoGradGuard no_grad;
-  center_crop(obs, n, opt_.in_channels, opt_.obs_size, opt_.crop, m.crop_act);
-  const ActorOutput out = m.actor->forward(m.bytes(m.crop_act, n, opt_.in_channels, opt_.crop), false);
-  const torch::Tensor mu = out.mean.to(torch::kCPU).to(torch::kFloat).contiguous();
-  const torch::Tensor ls = out.log_std.to(torch::kCPU).to(torch::kFloat).contiguous();
+  const ActorOutput out = m.act_on(m.actor, opt_, obs, n, false);
+  const torch::Tensor mu = out.mean.to(torch::kCPU).contiguous(), ls = out.log_std.to(torch::kCPU).contiguous();
   std::copy(mu.data_ptr<float>(), mu.data_ptr<float>() + 2 * n, mean);
   std::copy(ls.data_ptr<float>(), ls.data_ptr<float>() + 2 * n, log_std);
 }
