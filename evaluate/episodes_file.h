@@ -20,11 +20,14 @@ constexpr int64_t kEpisodesVersion = 1;
 
 // EpisodesHeader::input of an agent that flew the simulator's depth (the upper bound).
 inline constexpr char kGroundTruthDepthInput[] = "ground-truth depth";
+// Between the frames an agent flew and those it trained on, where they differ ("ground-truth depth, trained on
+// predicted depth": the same policy with perfect depth, what its depth network costs it).
+inline constexpr char kTrainedOnInfix[] = ", trained on ";
 
 struct EpisodesHeader {
   std::string world, world_sha256;
   std::string policy;       // method name (depth_cuprl, ...) or baseline (random, circle, stationary)
-  std::string input;        // predicted depth | kGroundTruthDepthInput | RGB | none
+  std::string input;        // predicted depth | kGroundTruthDepthInput | RGB | none [kTrainedOnInfix ...]
   std::string agent;        // agent folder ("" for baselines)
   std::string checkpoint;   // last | best | STEP, with the step it resolved to
   std::string config_json;  // evaluation settings and the agent's configuration

@@ -54,6 +54,7 @@ class AgentPolicy : public EvalPolicy {
     RlSettings s = read_rl_settings(Config::from_text(c.config_json, c.agent_dir + "/checkpoint/state.json"), c.method);
     method_ = s.method;
     kind_ = agent_frame_kind(s.method, depth_source);
+    trained_kind_ = agent_frame_kind(s.method, c.depth_source);
     AgentOptions opt = s.agent;
     opt.obs_size = c.obs_size;
     opt.crop = c.crop;
@@ -70,7 +71,10 @@ class AgentPolicy : public EvalPolicy {
     obs_size_ = opt.obs_size;
   }
   std::string name() const override { return method_.name; }
-  std::string input() const override { return frames_input() + (sampled_ ? kSampledActionsSuffix : ""); }
+  std::string input() const override {
+    const std::string trained = trained_kind_ == kind_ ? "" : kTrainedOnInfix + frames_input(trained_kind_);
+    return frames_input(kind_) + trained + (sampled_ ? kSampledActionsSuffix : "");
+  }
   bool observes() const override { return true; }
   FrameKind frame_kind() const override { return kind_; }
   int obs_size() const override { return obs_size_; }
@@ -96,8 +100,8 @@ class AgentPolicy : public EvalPolicy {
   }
 
  private:
-  std::string frames_input() const {
-    switch (kind_) {
+  static std::string frames_input(FrameKind kind) {
+    switch (kind) {
       case FrameKind::predicted_depth: return "predicted depth";
       case FrameKind::groundtruth_depth: return kGroundTruthDepthInput;
       case FrameKind::rgb: return "RGB";
@@ -108,7 +112,7 @@ class AgentPolicy : public EvalPolicy {
   int batch_, stack_ = 3, obs_size_ = 0, action_repeat_ = 1;
   bool sampled_ = false;
   MethodSpec method_;
-  FrameKind kind_ = FrameKind::predicted_depth;
+  FrameKind kind_ = FrameKind::predicted_depth, trained_kind_ = FrameKind::predicted_depth;  // flown, trained on
   std::unique_ptr<Agent> agent_;
   size_t obs_bytes_ = 0;
   std::vector<uint8_t> padded_;

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <set>
+#include <string>
 
 #include "collect/world.h"
 #include "core/atomic_file.h"
@@ -49,7 +51,8 @@ class FileWriter {
 };
 
 // Obstacles at flight altitude, a sample of trajectories, every crash point; and the crashes as CSV.
-void write_map(ReportEvaluation& e, const std::vector<std::array<double, 4>>& walls, int map_episodes, FileWriter& files) {
+void write_map(ReportEvaluation& e, const std::string& stem, const std::vector<std::array<double, 4>>& walls, int map_episodes,
+               FileWriter& files) {
   const size_t drawn = static_cast<size_t>(map_episodes);
   MapFigure fig;
   fig.title = e.label + " on " + e.world + ": " + std::to_string(std::min(e.records.size(), drawn)) + " of " +
@@ -74,7 +77,7 @@ void write_map(ReportEvaluation& e, const std::vector<std::array<double, 4>>& wa
                    format_number("%.4f", y) + "," + std::to_string(r.outcome.steps) + "," + r.crash_obstacle + "\n";
     }
   }
-  const std::string base = "map_" + safe_name(e.world) + "_" + safe_name(e.label);
+  const std::string base = "map_" + stem;
   e.map_svg = base + ".svg";
   e.map_crashes_csv = base + "_crashes.csv";
   files.text(e.map_svg, map_svg(fig));
@@ -82,10 +85,10 @@ void write_map(ReportEvaluation& e, const std::vector<std::array<double, 4>>& wa
 }
 
 // The first success and the first crash (the map alone where no frames were kept).
-void write_videos(ReportEvaluation& e, std::vector<std::string>& problems, FileWriter& files) {
+void write_videos(ReportEvaluation& e, const std::string& stem, std::vector<std::string>& problems, FileWriter& files) {
   EpisodeRenderRequest r;
   r.episodes = e.episodes_path;
-  const std::string folder = "videos/" + safe_name(e.world) + "_" + safe_name(e.label);
+  const std::string folder = "videos/" + stem;
   r.out_dir = (files.out() / folder).string();
   try {
     for (RenderedEpisode v : render_episodes(r)) {
@@ -135,19 +138,33 @@ void write_curves(WorldCurves& c, FileWriter& files) {
 
 }  // namespace
 
+std::vector<std::string> evaluation_file_stems(const std::vector<ReportEvaluation>& evaluations) {
+  std::vector<std::string> stems;
+  std::set<std::string> taken;
+  for (const ReportEvaluation& e : evaluations) {
+    std::string stem = safe_name(e.world) + "_" + safe_name(e.label);
+    if (!taken.insert(stem).second) stem += "_run" + std::to_string(e.run_id), taken.insert(stem);
+    stems.push_back(stem);
+  }
+  return stems;
+}
+
 std::vector<std::string> write_report_figures(ReportModel& model, const ReportRequest& req) {
   FileWriter files(req.out);
   std::map<std::string, std::shared_ptr<const World>> worlds;
   std::map<std::string, std::vector<std::array<double, 4>>> outlines;
-  for (ReportEvaluation& e : model.evaluations) {
+  const std::vector<std::string> stems = evaluation_file_stems(model.evaluations);
+  for (size_t i = 0; i < model.evaluations.size(); ++i) {
+    ReportEvaluation& e = model.evaluations[i];
     if (e.records.empty()) continue;
     auto& w = worlds[e.world];
     auto& walls = outlines[e.world];
     if (!w) w = World::load(e.world), walls = obstacle_outline(*w, w->spec().vehicle.altitude_m);
-    write_map(e, walls, req.map_episodes, files);
+    write_map(e, stems[i], walls, req.map_episodes, files);
   }
-  for (ReportEvaluation& e : model.evaluations) {
-    if (req.videos && !e.records.empty()) write_videos(e, model.problems, files);
+  for (size_t i = 0; i < model.evaluations.size(); ++i) {
+    ReportEvaluation& e = model.evaluations[i];
+    if (req.videos && !e.records.empty()) write_videos(e, stems[i], model.problems, files);
   }
   for (WorldCurves& c : model.curves) write_curves(c, files);
   for (const DepthSamples& s : model.depth_samples) files.copy(s.source, s.name);

@@ -17,4 +17,8 @@ namespace dcuprl {
 
 std::vector<std::string> write_report_figures(ReportModel& model, const ReportRequest& request);
 
+// Each evaluation's file stem, "<world>_<label>", unique within the report: a label already taken (the
+// seeds of one method, two evaluations of one agent) gets "_run<registry id>".
+std::vector<std::string> evaluation_file_stems(const std::vector<ReportEvaluation>& evaluations);
+
 }  // namespace dcuprl

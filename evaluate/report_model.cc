@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <map>
@@ -152,7 +153,6 @@ ReportEvaluation gather_evaluation(const Registry& registry, const Run& run, int
   e.policy = run.field("policy");
   e.world = run.field("world");
   e.input = run.field("input");
-  e.label = agent_label(e.policy, e.input.rfind(kGroundTruthDepthInput, 0) == 0);  // also ", sampled actions"
   const std::string id = std::to_string(run.rec.id);
   const std::vector<EpisodeRow> rows = registry.episodes(run.rec.id);
   if (e.episodes_path.empty() || !fs::exists(e.episodes_path)) {
@@ -174,6 +174,7 @@ ReportEvaluation gather_evaluation(const Registry& registry, const Run& run, int
     }
     if (e.policy.empty()) e.policy = e.header.policy, e.world = e.header.world, e.input = e.header.input;
   }
+  e.label = evaluation_label(e.policy, e.input);
   std::vector<EpisodeOutcome> outcomes;
   for (const auto& r : e.records) outcomes.push_back(r.outcome);
   e.stats = summarize(outcomes, e.header.dt_s > 0 ? e.header.dt_s : 0.2);
@@ -350,6 +351,14 @@ void gather_runs_section(const std::vector<Run>& runs, ReportModel& model) {
 
 std::string agent_label(const std::string& method, bool groundtruth) {
   return groundtruth ? method + "_groundtruth" : method;
+}
+
+std::string evaluation_label(const std::string& policy, const std::string& input) {
+  auto starts_with_groundtruth = [&](size_t at) { return input.compare(at, std::strlen(kGroundTruthDepthInput), kGroundTruthDepthInput) == 0; };
+  const size_t trained = input.find(kTrainedOnInfix);
+  if (trained == std::string::npos) return agent_label(policy, starts_with_groundtruth(0));  // also ", sampled actions"
+  return agent_label(policy, starts_with_groundtruth(trained + std::strlen(kTrainedOnInfix))) +
+         (starts_with_groundtruth(0) ? "_on_groundtruth" : "_on_predicted");
 }
 
 std::string format_number(const char* format, double value) {

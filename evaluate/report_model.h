@@ -31,7 +31,7 @@ struct ReportTable {
 struct ReportEvaluation {
   int64_t run_id = 0;
   std::string episodes_path, policy, input, world;
-  std::string label;  // the policy, marked where it flew ground-truth depth (agent_label)
+  std::string label;  // the policy, marked where it trained on ground-truth depth or flew other frames (evaluation_label)
   EpisodesHeader header;
   // Every episode; the trajectory only for the first map_episodes and for every crash (its last pose).
   std::vector<EpisodeRecord> records;
@@ -93,6 +93,10 @@ ReportModel gather_report(const Registry& registry, const ReportRequest& request
 // A method's name, marked where it flew ground-truth depth (the upper bound beside the same method on the
 // network's depth): what tells the two apart in curves, maps and their file names.
 std::string agent_label(const std::string& method, bool groundtruth);
+// An evaluation's label from its policy and input: agent_label of what the agent trained on, and where it
+// flew other frames, "_on_groundtruth" or "_on_predicted" (depth_cuprl_on_groundtruth: trained on the
+// network's depth, flown on the simulator's).
+std::string evaluation_label(const std::string& policy, const std::string& input);
 
 // printf of one number ("%.3f", ...), the report's only number formatting.
 std::string format_number(const char* format, double value);

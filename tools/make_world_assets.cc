@@ -102,11 +102,13 @@ std::vector<Placed> write_common(const fs::path& folder) {
   write_texture(textures / "floor_tiles.png", TexturePattern::tiles, 11, {0.62f, 0.58f, 0.52f}, {0.30f, 0.26f, 0.22f}, 4);
   write_texture(textures / "wall_bricks.png", TexturePattern::bricks, 12, {0.70f, 0.36f, 0.26f}, {0.45f, 0.20f, 0.14f}, 4);
   write_texture(textures / "wall_plaster.png", TexturePattern::blotches, 13, {0.80f, 0.78f, 0.66f}, {0.45f, 0.50f, 0.42f}, 4);
-  write_texture(textures / "cylinder_marble.png", TexturePattern::noise, 14, {0.85f, 0.85f, 0.90f}, {0.20f, 0.25f, 0.40f}, 4);
+  // Blotches, not fine noise: the renderer's mip-maps average fine noise to a flat blue at flight distances,
+  // where self-supervised depth then has nothing to match (cylinders 1.4 x too far; README, rl_train).
+  write_texture(textures / "cylinder_blotches.png", TexturePattern::blotches, 14, {0.85f, 0.85f, 0.90f}, {0.20f, 0.25f, 0.40f}, 4);
   write_mesh(meshes, "floor.obj", make_plane(0, 0, 12, 12, 0, true, kTile), "floor_tiles.png");
   // Walls: centre planes at +-5 m, 0.2 m thick (inner faces at +-4.9 m), long enough to close the corners.
   write_mesh(meshes, "wall.obj", make_box({0, 0, kHeight / 2}, {0.2f, 10.2f, kHeight}, 0, kTile), "wall_bricks.png");
-  write_mesh(meshes, "cylinder_r0.6.obj", make_cylinder({0, 0}, 0.6f, 0, kHeight, 128, kTile / 2), "cylinder_marble.png");
+  write_mesh(meshes, "cylinder_r0.6.obj", make_cylinder({0, 0}, 0.6f, 0, kHeight, 128, kTile / 2), "cylinder_blotches.png");
   return {
       {"floor", "floor.obj", "", false, 0, 0, 0},
       {"wall_east", "wall.obj", "", true, 5, 0, 0},
@@ -136,7 +138,7 @@ void make_stage2(const fs::path& folder) {
   write_mesh(meshes, "hexagon_r0.6.obj", make_prism(regular_polygon({0, 0}, 0.6f, 6, 0), 0, kHeight, kTile / 2), "hex_planks.png");
   write_mesh(meshes, "buttress_0.6x0.8.obj", make_box({-0.3f, 0, kHeight / 2}, {0.6f, 0.8f, kHeight}, 0, kTile / 2), "box_checker.png");
   write_mesh(meshes, "wedge.obj", make_prism({{0, -0.6f}, {0, 0.6f}, {-0.7f, 0}}, 0, kHeight, kTile / 2), "wedge_tiles.png");
-  write_mesh(meshes, "pillar_r0.5.obj", make_cylinder({0, 0}, 0.5f, 0, kHeight, 96, kTile / 2), "cylinder_marble.png");
+  write_mesh(meshes, "pillar_r0.5.obj", make_cylinder({0, 0}, 0.5f, 0, kHeight, 96, kTile / 2), "cylinder_blotches.png");
   write_mesh(meshes, "corner_block_0.9.obj", make_box({-0.45f, -0.45f, kHeight / 2}, {0.9f, 0.9f, kHeight}, 0, kTile / 2), "corner_noise.png");
   write_mesh(meshes, "corner_triangle_1.0.obj", make_prism({{0, 0}, {-1.0f, 0}, {0, -1.0f}}, 0, kHeight, kTile / 2), "wedge_tiles.png");
   const std::vector<Placed> extra = {

@@ -44,8 +44,8 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
     pose_warmup: 300       # throughout: the true poses drive the warp (README, depth_train; handed to PoseNet
                            # after 150, the depth fell back to the constant's level)
   finetune:
-    iterations: 2000       # on stage1, what the agent flies: held-out AbsRel 0.159 after 2000, 0.104 after 4000, whose
-                           # agents were no better (README, rl_train "A much better depth map")
+    iterations: 2000       # on stage1, what the agent flies: held-out AbsRel 0.136 (textured cylinders since 2026-12-22;
+                           # before, 0.159 after 2000 and 0.104 after 4000, whose agents were no better: README, rl_train)
     learning_rate: 3.0e-4
     supervision: 0
     pose_warmup: 2000      # throughout: PoseNet's own poses do not hold the depth yet at this budget

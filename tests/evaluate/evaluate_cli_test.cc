@@ -68,22 +68,26 @@ TEST_F(Pipeline, ReportHasEveryRowAndImageAndParses) {
   const CommandResult parse = run_command("xmllint --noout " + report + "/index.html " + report + "/*.svg");
   EXPECT_EQ(parse.exit_code, 0) << parse.output;
   // Every evaluation in the registry is a row of its world's table and has a map of its own: 4 methods,
-  // Depth-CUPRL on ground-truth depth and 3 baselines on 2 worlds.
+  // Depth-CUPRL on ground-truth depth, the 3 agents of the network's depth flown on the simulator's, and 3
+  // baselines on 2 worlds.
   Registry reg(registry());
   int evaluations = 0;
+  const std::string on_groundtruth = "_on_groundtruth";
   for (const RunRecord& r : reg.runs("evaluate")) {
     ++evaluations;
     const std::string world = fs::path(r.name).parent_path().filename().string(), agent = fs::path(r.name).filename().string();
     const bool groundtruth = agent == "depth_cuprl_groundtruth";
-    const std::string policy = groundtruth ? "depth_cuprl" : agent;
+    const bool flown_on_groundtruth = agent.size() > on_groundtruth.size() &&
+                                      agent.compare(agent.size() - on_groundtruth.size(), on_groundtruth.size(), on_groundtruth) == 0;
+    const std::string policy = groundtruth ? "depth_cuprl" : flown_on_groundtruth ? agent.substr(0, agent.size() - on_groundtruth.size()) : agent;
+    const std::string input = groundtruth ? "ground-truth depth |" : flown_on_groundtruth ? "ground-truth depth, trained on predicted depth |" : "";
     const size_t table = md.find("## Results on " + world);
     ASSERT_NE(table, std::string::npos) << world;
-    EXPECT_NE(md.find("| " + policy + " | " + (groundtruth ? "ground-truth depth" : ""), table), std::string::npos)
-        << agent << " on " << world;
+    EXPECT_NE(md.find("| " + policy + " | " + input, table), std::string::npos) << agent << " on " << world;
     EXPECT_NE(html.find("<td>" + policy + "</td>"), std::string::npos) << policy;
     EXPECT_TRUE(fs::exists(report + "/map_" + world + "_" + agent + ".svg")) << agent << " on " << world;
   }
-  EXPECT_EQ(evaluations, 16);
+  EXPECT_EQ(evaluations, 22);
   EXPECT_NE(md.find("Profile: smoke"), std::string::npos);
   EXPECT_NE(md.find("## Depth quality"), std::string::npos);
   EXPECT_NE(md.find("constant"), std::string::npos);  // the depth table's baseline rows
@@ -93,7 +97,7 @@ TEST_F(Pipeline, ReportHasEveryRowAndImageAndParses) {
   for (auto it = std::sregex_iterator(html.begin(), html.end(), ref); it != std::sregex_iterator(); ++it, ++refs) {
     EXPECT_TRUE(fs::exists(report + "/" + (*it)[2].str())) << (*it)[2].str();
   }
-  EXPECT_GE(refs, 16 + 2 + 1);  // maps, curves, depth samples
+  EXPECT_GE(refs, 22 + 2 + 1);  // maps, curves, depth samples
   EXPECT_TRUE(fs::exists(out() + "/timings.csv"));
   EXPECT_EQ(html.find("class=\"problem\""), std::string::npos) << "a clean pipeline reported a problem";
 }
@@ -234,7 +238,8 @@ TEST_F(Pipeline, ReportLinksAVideoPerEvaluation) {
 
 // An evaluation keeps the frames of its first crash beside those of its first evaluate.frames_episodes, and
 // of no other episode, whatever the batch or the shards: 8 episodes of 40 steps of the smoke agent in one
-// block, where episode 0 succeeds and 1, 2, 3 and 5 crash. The crash's video then shows the camera.
+// block, where episode 0 succeeds and 1, 2 and 5 crash (3 as well before the cylinders' texture of
+// 2026-12-22). The crash's video then shows the camera.
 TEST_F(Pipeline, TheFirstCrashKeepsItsFrames) {
   const std::string dir = fresh_dir("eval_first_crash");
   const std::string common = "run --agent " + out() + "/rl/stage1/depth_cuprl --config " + std::string(DCUPRL_SOURCE_DIR) +
@@ -258,7 +263,7 @@ TEST_F(Pipeline, TheFirstCrashKeepsItsFrames) {
       }
       if (r.outcome.crashed) crashed.push_back(k);
     }
-    EXPECT_EQ(crashed, (std::vector<int64_t>{1, 2, 3, 5})) << which;
+    EXPECT_EQ(crashed, (std::vector<int64_t>{1, 2, 5})) << which;
     EXPECT_EQ(with_frames, (std::vector<int64_t>{0, 1})) << which << ": episode 0 (frames_episodes) and the first crash";
   }
   const CommandResult video = run_tool("evaluate", "render " + dir + "/all");

@@ -172,3 +172,13 @@ TEST(ReportModel, CurvesDepthAndRunsComeFromTheRegistry) {
   EXPECT_NE(m.scale.find("Training steps per agent: 40 decisions"), std::string::npos) << m.scale;
   EXPECT_NE(m.scale.find("evaluation episodes per method and world: 2 "), std::string::npos) << m.scale;
 }
+
+TEST(ReportModel, EvaluationLabelsSayWhatTheAgentTrainedOnAndWhatItFlew) {
+  EXPECT_EQ(evaluation_label("depth_cuprl", "predicted depth"), "depth_cuprl");
+  EXPECT_EQ(evaluation_label("depth_cuprl", "ground-truth depth"), "depth_cuprl_groundtruth");
+  EXPECT_EQ(evaluation_label("depth_cuprl", "ground-truth depth, sampled actions"), "depth_cuprl_groundtruth");
+  EXPECT_EQ(evaluation_label("depth_cuprl", "ground-truth depth, trained on predicted depth"), "depth_cuprl_on_groundtruth");
+  EXPECT_EQ(evaluation_label("curl_depth", "predicted depth, trained on ground-truth depth, sampled actions"),
+            "curl_depth_groundtruth_on_predicted");
+  EXPECT_EQ(evaluation_label("random", "none"), "random");
+}

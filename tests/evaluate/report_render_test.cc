@@ -1,9 +1,10 @@
 // The report's renderers on a model made by hand: every section in Markdown, HTML escaped and captions
-// taking their numbers from the model, an empty model, CSV quoting.
+// taking their numbers from the model, an empty model, CSV quoting, the figures' file names.
 #include <gtest/gtest.h>
 
 #include <string>
 
+#include "evaluate/report_figures.h"
 #include "evaluate/report_model.h"
 #include "evaluate/report_render.h"
 #include "evaluate/statistics.h"
@@ -92,4 +93,14 @@ TEST(ReportRender, AnEmptyModelSaysWhatIsMissing) {
 
 TEST(ReportRender, CsvQuotesEveryCell) {
   EXPECT_EQ(table_csv({{"a", "b"}, {{"1", "x, y"}, {"2", ""}}}), "\"a\",\"b\"\n\"1\",\"x, y\"\n\"2\",\"\"\n");
+}
+
+TEST(ReportRender, EveryEvaluationGetsFilesOfItsOwn) {
+  // Two seeds of one method (one label), the same agent on ground truth, and another world.
+  std::vector<ReportEvaluation> evals(4);
+  evals[0].world = evals[1].world = evals[2].world = "stage1", evals[3].world = "stage2";
+  evals[0].label = evals[1].label = evals[3].label = "depth_cuprl", evals[2].label = "depth_cuprl_on_groundtruth";
+  for (size_t i = 0; i < evals.size(); ++i) evals[i].run_id = static_cast<int64_t>(10 + i);
+  EXPECT_EQ(evaluation_file_stems(evals), (std::vector<std::string>{"stage1_depth_cuprl", "stage1_depth_cuprl_run11",
+                                                                     "stage1_depth_cuprl_on_groundtruth", "stage2_depth_cuprl"}));
 }

@@ -63,7 +63,7 @@ expect_same_outputs() {  # expect_same_outputs OUT_A OUT_B WHAT
   diff "$scratch/a.txt" "$scratch/b.txt" > "$scratch/diff.txt" || fail "$3: outputs differ:"$'\n'"$(head -n 20 "$scratch/diff.txt")"
 }
 
-expect_complete() {  # expect_complete OUT LOG: every stage ran, the report lists the 16 evaluations
+expect_complete() {  # expect_complete OUT LOG: every stage ran, the report lists the 22 evaluations
   local out=$1 log=$2
   for f in sequences.h5 pretrain_sequences.h5 heldout_sequences.h5 sequences_inspect.txt depth/pretrain.pt \
            depth/finetune.pt depth/eval.txt report/index.html report/summary.md timings.csv; do
@@ -73,8 +73,8 @@ expect_complete() {  # expect_complete OUT LOG: every stage ran, the report list
   agents=$(find "$out/rl" -maxdepth 2 -name '*.txt' | wc -l)
   evaluations=$(find "$out/eval" -mindepth 3 -maxdepth 3 -name summary.json | wc -l)
   [ "$agents" -eq 10 ] || fail "$out: $agents agents trained, expected 10 (5 on each world)"
-  [ "$evaluations" -eq 16 ] || fail "$out: $evaluations evaluations, expected 16"
-  expect_in "$out/logs/report.log" "(16 evaluations," "the report"  # shards merged count once
+  [ "$evaluations" -eq 22 ] || fail "$out: $evaluations evaluations, expected 22 (8 agent, 3 baseline on each world)"
+  expect_in "$out/logs/report.log" "(22 evaluations," "the report"  # shards merged count once
   expect_in "$log" "pipeline (smoke) produced" "the pipeline's last words"
 }
 
@@ -158,7 +158,7 @@ case "$case_name" in
       # Every job but the local rule `all` went through sbatch and finished there.
       submitted=$(grep -oE 'submitted with SLURM jobid [0-9]+' "$scratch/slurm.log" | awk '{print $NF}' | sort -u)
       jobs=$(echo "$submitted" | grep -c . || true)
-      [ "$jobs" -eq 34 ] || fail "$jobs jobs submitted to Slurm, expected 34 (every job but the local rule all)"
+      [ "$jobs" -eq 40 ] || fail "$jobs jobs submitted to Slurm, expected 40 (every job but the local rule all)"
       for id in $submitted; do
         state=$(sacct -X -n -P -j "$id" --format=State | head -n 1)
         [ "$state" = COMPLETED ] || fail "Slurm job $id is '$state' in sacct, not COMPLETED"
