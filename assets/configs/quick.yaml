@@ -44,11 +44,11 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
     pose_warmup: 300       # throughout: the true poses drive the warp (README, depth_train; handed to PoseNet
                            # after 150, the depth fell back to the constant's level)
   finetune:
-    iterations: 2000       # on stage1, what the agent flies: held-out AbsRel 0.136 (textured cylinders since 2026-12-22;
-                           # before, 0.159 after 2000 and 0.104 after 4000, whose agents were no better: README, rl_train)
+    iterations: 4000       # on stage1, what the agent flies: held-out AbsRel 0.103, cylinders 0.236 (0.136 and 0.355 after
+                           # 2000); five agents 61 % moving success on average against 48 % (README, "The quick pipeline")
     learning_rate: 3.0e-4
     supervision: 0
-    pose_warmup: 2000      # throughout: PoseNet's own poses do not hold the depth yet at this budget
+    pose_warmup: 4000      # throughout: PoseNet's own poses do not hold the depth yet at this budget
 rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: one agent, reduced, same algorithm
   steps: 12000             # agent decisions (x action_repeat = 48,000 control periods; paper 100,000 periods)
   precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (README, Performance)
