@@ -43,22 +43,30 @@ torch::Tensor log_depth_l1(const torch::Tensor& depth, const torch::Tensor& gt, 
   return ((depth.log() - safe_gt.log()).abs() * m).sum() / m.sum().clamp_min(1.0);
 }
 
-PairLoss pairwise_loss(const torch::Tensor& tgt_image, const torch::Tensor& ref_image, const torch::Tensor& tgt_depth,
+PairMaps pairwise_maps(const torch::Tensor& tgt_image, const torch::Tensor& ref_image, const torch::Tensor& tgt_depth,
                        const torch::Tensor& ref_depth, const torch::Tensor& pose, const torch::Tensor& K,
                        const LossWeights& w) {
   const WarpResult warp = inverse_warp(ref_image, tgt_depth, ref_depth, pose, K);
-  torch::Tensor diff_image = (tgt_image - warp.warped).abs().clamp(0, 1);
+  const torch::Tensor l1 = (tgt_image - warp.warped).abs().clamp(0, 1);
+  const torch::Tensor colour = l1.mean(1, true);
   const torch::Tensor diff_depth =
       ((warp.computed_depth - warp.projected_depth).abs() / (warp.computed_depth + warp.projected_depth)).clamp(0, 1);
   torch::Tensor valid = warp.valid;
   if (w.auto_mask) {
     // Keep pixels that warping explains better than standing still (static scenes, no motion).
-    const torch::Tensor better = diff_image.mean(1, true) < (tgt_image - ref_image).abs().mean(1, true);
+    const torch::Tensor better = colour < (tgt_image - ref_image).abs().mean(1, true);
     valid = better.to(valid.scalar_type()) * valid;
   }
-  if (w.ssim) diff_image = 0.15 * diff_image + 0.85 * ssim_loss_map(tgt_image, warp.warped);
+  torch::Tensor diff_image = w.ssim ? 0.15 * l1 + 0.85 * ssim_loss_map(tgt_image, warp.warped) : l1;
   if (w.self_discovered_mask) diff_image = diff_image * (1 - diff_depth);
-  return {mean_on_mask(diff_image, valid, w.min_mask_fraction), mean_on_mask(diff_depth, valid, w.min_mask_fraction)};
+  return {diff_image, colour, diff_depth, valid};
+}
+
+PairLoss pairwise_loss(const torch::Tensor& tgt_image, const torch::Tensor& ref_image, const torch::Tensor& tgt_depth,
+                       const torch::Tensor& ref_depth, const torch::Tensor& pose, const torch::Tensor& K,
+                       const LossWeights& w) {
+  const PairMaps m = pairwise_maps(tgt_image, ref_image, tgt_depth, ref_depth, pose, K, w);
+  return {mean_on_mask(m.photometric, m.valid, w.min_mask_fraction), mean_on_mask(m.geometry, m.valid, w.min_mask_fraction)};
 }
 
 SnippetLoss snippet_loss(const torch::Tensor& tgt_image, const std::vector<torch::Tensor>& ref_images,
@@ -81,11 +89,27 @@ SnippetLoss snippet_loss(const torch::Tensor& tgt_image, const std::vector<torch
       K_s = K.clone();
       K_s.slice(1, 0, 2).mul_(scale);  // fx, cx, fy, cy rows scale with the image (centres at +0.5 stay consistent)
     }
+    std::vector<PairMaps> directions;
     for (size_t r = 0; r < refs.size(); ++r) {
-      const PairLoss fwd = pairwise_loss(tgt, refs[r], tgt_depths[s], ref_depths[r][s], poses[r], K_s, w);
-      const PairLoss bwd = pairwise_loss(refs[r], tgt, ref_depths[r][s], tgt_depths[s], poses_inv[r], K_s, w);
-      photometric = photometric + fwd.photometric + bwd.photometric;
-      geometry = geometry + fwd.geometry + bwd.geometry;
+      directions.push_back(pairwise_maps(tgt, refs[r], tgt_depths[s], ref_depths[r][s], poses[r], K_s, w));
+      directions.push_back(pairwise_maps(refs[r], tgt, ref_depths[r][s], tgt_depths[s], poses_inv[r], K_s, w));
+    }
+    if (w.best_reference) {
+      auto stacked = [&](torch::Tensor PairMaps::*field) {
+        std::vector<torch::Tensor> maps;
+        for (const PairMaps& d : directions) maps.push_back((d.*field).size(1) == 1 ? d.*field : (d.*field).mean(1, true));
+        return torch::cat(maps, 1);
+      };
+      const torch::Tensor best = stacked(&PairMaps::colour).argmin(1, true);
+      const torch::Tensor valid = stacked(&PairMaps::valid).gather(1, best);
+      const double directions_count = static_cast<double>(directions.size());
+      photometric = photometric + directions_count * mean_on_mask(stacked(&PairMaps::photometric).gather(1, best), valid, w.min_mask_fraction);
+      geometry = geometry + directions_count * mean_on_mask(stacked(&PairMaps::geometry).gather(1, best), valid, w.min_mask_fraction);
+    } else {
+      for (const PairMaps& d : directions) {
+        photometric = photometric + mean_on_mask(d.photometric, d.valid, w.min_mask_fraction);
+        geometry = geometry + mean_on_mask(d.geometry, d.valid, w.min_mask_fraction);
+      }
     }
   }
   // As SC-SfMLearner's compute_smooth_loss: the target and every reference, at full resolution.

@@ -12,6 +12,11 @@ namespace dcuprl {
 struct LossWeights {
   double photometric = 1.0, smoothness = 0.1, geometry = 0.5;
   bool auto_mask = true, ssim = true, self_discovered_mask = true;
+  // SC-Depth's later release (sc_depth_pl, its "min optimize", on by default there): each pixel's photometric
+  // and geometry errors come from the one of the 2 x references warps whose colour difference is smallest, so
+  // a pixel hidden in one frame (behind an obstacle's edge) is matched in another. false: SC-SfMLearner-
+  // Release's mean over every pair and direction, the paper's.
+  bool best_reference = false;
   // The reference's masked mean returns 0 when the mask holds <= 10,000 values (of 832 x 256 x 3 x 4);
   // we keep its intent with a fraction of the values, so small test images are not silently zeroed.
   double min_mask_fraction = 0.001;
@@ -39,6 +44,14 @@ torch::Tensor log_depth_l1(const torch::Tensor& depth, const torch::Tensor& gt, 
 struct PairLoss {
   torch::Tensor photometric, geometry;
 };
+// One direction's per-pixel maps: photometric error per channel [B,C,H,W] (masks applied), and [B,1,H,W] the
+// colour difference (the best_reference choice), geometry inconsistency, where the pixel counts.
+struct PairMaps {
+  torch::Tensor photometric, colour, geometry, valid;
+};
+PairMaps pairwise_maps(const torch::Tensor& tgt_image, const torch::Tensor& ref_image, const torch::Tensor& tgt_depth,
+                       const torch::Tensor& ref_depth, const torch::Tensor& pose, const torch::Tensor& K,
+                       const LossWeights& weights);
 // One direction of one pair: tgt warped from ref with tgt_depth and pose T_ref<-tgt.
 PairLoss pairwise_loss(const torch::Tensor& tgt_image, const torch::Tensor& ref_image, const torch::Tensor& tgt_depth,
                        const torch::Tensor& ref_depth, const torch::Tensor& pose, const torch::Tensor& K,
@@ -49,7 +62,8 @@ struct SnippetLoss {
 };
 // A snippet (target, references): depths per scale (full resolution first), poses T_ref<-tgt and their
 // inverses T_tgt<-ref from PoseNet, K at full resolution. Both directions of every pair, every scale
-// (images and K are resized to each depth's scale).
+// (images and K are resized to each depth's scale); with best_reference, each scale's per-pixel best of
+// them, counted once per direction so that the weights keep their balance.
 SnippetLoss snippet_loss(const torch::Tensor& tgt_image, const std::vector<torch::Tensor>& ref_images,
                          const std::vector<torch::Tensor>& tgt_depths,
                          const std::vector<std::vector<torch::Tensor>>& ref_depths,

@@ -55,6 +55,7 @@ TrainSettings read_train_settings(const Config& c, const std::string& stage) {
   s.photometric_weight = c.get_in_range<double>("depth.photometric_weight", s.photometric_weight, 0, 1e3);
   s.smoothness_weight = c.get_in_range<double>("depth.smoothness_weight", s.smoothness_weight, 0, 1e3);
   s.geometry_weight = c.get_in_range<double>("depth.geometry_weight", s.geometry_weight, 0, 1e3);
+  s.best_reference = c.get<bool>("depth.best_reference", s.best_reference);
   s.supervision_weight = c.get_in_range<double>(p + "supervision", s.supervision_weight, 0, 1e3);
   s.pose_warmup = c.get_in_range<int64_t>(p + "pose_warmup", s.pose_warmup, 0, 1e9);  // iterations; 0 = off
   s.pose_warmup_translation_scale =
@@ -238,6 +239,7 @@ LossWeights loss_weights(const TrainSettings& s) {
   w.photometric = s.photometric_weight;
   w.smoothness = s.smoothness_weight;
   w.geometry = s.geometry_weight;
+  w.best_reference = s.best_reference;
   w.supervision = s.supervision_weight;
   w.warmup_trains_pose = s.warmup_trains_pose_net;
   if (w.supervision > 0) spdlog::info("ground-truth depth supervision, weight {} (not in the paper's objective)", w.supervision);

@@ -28,6 +28,7 @@ struct TrainSettings {
   int64_t log_every = 10;
   bool augment = true;
   double photometric_weight = 1.0, smoothness_weight = 0.1, geometry_weight = 0.5;
+  bool best_reference = false;  // depth.best_reference: LossWeights::best_reference (SC-Depth's per-pixel choice)
   double supervision_weight = 0.0;  // depth.<stage>.supervision: ground-truth log-depth L1 (not in the paper)
   // depth.<stage>.pose_warmup: the first N iterations also regress PoseNet on the true relative poses
   // (not in the paper; no depth labels): a declared warm start that puts the pose in the loss's basin.

@@ -93,6 +93,41 @@ TEST(PairLoss, GeometryConsistencyIsZeroForConsistentDepthsUnderMotion) {
   EXPECT_NEAR(bad.geometry.item<float>(), 1.5 / 5.5, 1e-4);
 }
 
+namespace {
+// A static snippet (zero poses, constant depth: no geometry inconsistency) with L1 only, so that every
+// photometric error is the per-pixel |target - reference| by hand.
+SnippetLoss static_snippet_loss(const torch::Tensor& target, const std::vector<torch::Tensor>& references, bool best) {
+  const torch::Tensor depth = torch::full({1, 1, 8, 8}, 3.0f), zero = torch::zeros({1, 6});
+  std::vector<std::vector<torch::Tensor>> ref_depths(references.size(), {depth});
+  LossWeights w;
+  w.auto_mask = false;
+  w.ssim = false;
+  w.best_reference = best;
+  return snippet_loss(target, references, {depth}, ref_depths, std::vector<torch::Tensor>(references.size(), zero),
+                      std::vector<torch::Tensor>(references.size(), zero), intrinsics(4, 4, 4), w);
+}
+}  // namespace
+
+TEST(BestReference, APixelHiddenInOneReferenceIsMatchedInTheOther) {
+  // Each reference differs from the target in its own patch (something in front of it there), 0.5 brighter.
+  const torch::Tensor target = torch::full({1, 3, 8, 8}, 0.2f);
+  torch::Tensor left = target.clone(), right = target.clone();
+  left.slice(3, 0, 2).add_(0.5);
+  right.slice(3, 6, 8).add_(0.5);
+  // The mean over the four directions counts each patch (2 of 8 columns, error 0.5) in two of them.
+  EXPECT_NEAR(static_snippet_loss(target, {left, right}, false).photometric.item<float>(), 4 * 0.5 * 2 / 8.0, 1e-5);
+  // The per-pixel best finds every pixel in the reference where it is not hidden.
+  EXPECT_NEAR(static_snippet_loss(target, {left, right}, true).photometric.item<float>(), 0.0, 1e-6);
+}
+
+TEST(BestReference, EqualDirectionsWeighAsTheirSum) {
+  // One reference 0.1 brighter everywhere: both directions err 0.1 at every pixel. The sum of their means is
+  // 0.2; the best of them, counted once per direction, is the same, so the loss weights keep their balance.
+  const torch::Tensor target = torch::full({1, 3, 8, 8}, 0.2f);
+  EXPECT_NEAR(static_snippet_loss(target, {target + 0.1f}, false).photometric.item<float>(), 0.2, 1e-5);
+  EXPECT_NEAR(static_snippet_loss(target, {target + 0.1f}, true).photometric.item<float>(), 0.2, 1e-5);
+}
+
 TEST(Objective, PrefersTheTrueDepthToAFarConstantUnderRotation) {
   // A stage1 snippet with the motion of collect's random flight between frames 4 apart (0.4 m forward,
   // 0.1 m sideways, 0.3 rad of yaw each way). With the true poses, SC-SfMLearner's loss must be lower for the
