@@ -7,7 +7,7 @@
 profile: compare
 threads: 0                 # thread budget of each process (0: all cores)
 collect:
-  sequences: 32            # finetune/eval data on the navigation world
+  sequences: 64            # finetune data on the navigation world (as quick since 2026-12-22)
   length: 200              # frames per sequence at most (a crash ends one earlier)
   block_sequences: 16      # sequences per resumable block file
   deflate_level: 1         # HDF5 deflate (0..9); 1 is fast and about 5x smaller than raw
@@ -46,10 +46,10 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
     pose_warmup: 300       # throughout: the true poses drive the warp (README, depth_train; handed to PoseNet
                            # after 150, the depth fell back to the constant's level)
   finetune:
-    iterations: 2000       # on stage1, what the agent flies: AbsRel 0.23 after 300, 0.15 after 1000, 0.12 after 2000
+    iterations: 4000       # on stage1, what the agent flies (as quick since 2026-12-22; README, "The quick pipeline")
     learning_rate: 3.0e-4
     supervision: 0
-    pose_warmup: 2000      # throughout: PoseNet's own poses do not hold the depth yet at this budget
+    pose_warmup: 4000      # throughout: PoseNet's own poses do not hold the depth yet at this budget
 rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); reduced, same algorithm
   steps: 20000             # agent decisions (x action_repeat = 80,000 control periods; paper 100,000 periods)
   precision: bf16          # fp32 without AVX512_BF16; bf16: within the seeds' spread, 1.4x faster (README, Performance)

@@ -3,7 +3,8 @@
 profile: quick
 threads: 0                 # thread budget of each process (0: all cores)
 collect:
-  sequences: 32            # finetune/eval data on the navigation world
+  sequences: 64            # finetune data on the navigation world: 64 x 200 frames put near cylinders at their
+                           # distance (mean log ratio +0.035, 0.122 with 32; README, "The quick pipeline")
   length: 200              # frames per sequence at most (a crash ends one earlier)
   block_sequences: 16      # sequences per resumable block file
   deflate_level: 1         # HDF5 deflate (0..9); 1 is fast and about 5x smaller than raw
