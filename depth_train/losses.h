@@ -44,8 +44,8 @@ torch::Tensor log_depth_l1(const torch::Tensor& depth, const torch::Tensor& gt, 
 struct PairLoss {
   torch::Tensor photometric, geometry;
 };
-// One direction's per-pixel maps: photometric error per channel [B,C,H,W] (masks applied), and [B,1,H,W] the
-// colour difference (the best_reference choice), geometry inconsistency, where the pixel counts.
+// One direction's per-pixel maps: photometric error per channel [B,C,H,W] (self-discovered mask applied), and
+// [B,1,H,W] the colour difference (the best_reference choice), geometry inconsistency, where the pixel counts.
 struct PairMaps {
   torch::Tensor photometric, colour, geometry, valid;
 };
