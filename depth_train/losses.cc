@@ -95,16 +95,18 @@ SnippetLoss snippet_loss(const torch::Tensor& tgt_image, const std::vector<torch
       directions.push_back(pairwise_maps(refs[r], tgt, ref_depths[r][s], tgt_depths[s], poses_inv[r], K_s, w));
     }
     if (w.best_reference) {
-      auto stacked = [&](torch::Tensor PairMaps::*field) {
-        std::vector<torch::Tensor> maps;
-        for (const PairMaps& d : directions) maps.push_back((d.*field).size(1) == 1 ? d.*field : (d.*field).mean(1, true));
-        return torch::cat(maps, 1);
-      };
-      const torch::Tensor best = stacked(&PairMaps::colour).argmin(1, true);
-      const torch::Tensor valid = stacked(&PairMaps::valid).gather(1, best);
-      const double directions_count = static_cast<double>(directions.size());
-      photometric = photometric + directions_count * mean_on_mask(stacked(&PairMaps::photometric).gather(1, best), valid, w.min_mask_fraction);
-      geometry = geometry + directions_count * mean_on_mask(stacked(&PairMaps::geometry).gather(1, best), valid, w.min_mask_fraction);
+      std::vector<torch::Tensor> colour, valid, photo, geo;
+      for (const PairMaps& d : directions) {
+        colour.push_back(d.colour);
+        valid.push_back(d.valid);
+        photo.push_back(d.photometric.mean(1, true));
+        geo.push_back(d.geometry);
+      }
+      const torch::Tensor best = torch::cat(colour, 1).argmin(1, true);
+      const torch::Tensor best_valid = torch::cat(valid, 1).gather(1, best);
+      const double count = static_cast<double>(directions.size());
+      photometric = photometric + count * mean_on_mask(torch::cat(photo, 1).gather(1, best), best_valid, w.min_mask_fraction);
+      geometry = geometry + count * mean_on_mask(torch::cat(geo, 1).gather(1, best), best_valid, w.min_mask_fraction);
     } else {
       for (const PairMaps& d : directions) {
         photometric = photometric + mean_on_mask(d.photometric, d.valid, w.min_mask_fraction);

@@ -45,7 +45,7 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
     pose_warmup: 300       # throughout: the true poses drive the warp (README, depth_train; handed to PoseNet
                            # after 150, the depth fell back to the constant's level)
   finetune:
-    iterations: 4000       # on stage1, what the agent flies: held-out AbsRel 0.103, cylinders 0.236 (0.136 and 0.355 after
+    iterations: 4000       # on stage1, what the agent flies: with 32 sequences AbsRel 0.103, cylinders 0.236 (0.136, 0.355 after
                            # 2000); five agents 61 % moving success against 48 % for the same seeds, seven 52 % (README)
     learning_rate: 3.0e-4
     supervision: 0
