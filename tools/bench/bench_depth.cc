@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "core/rng.h"
 #include "core/threads.h"
 #include "depth_train/depth_model.h"
 #include "depth_train/losses.h"
@@ -136,7 +137,12 @@ void BM_Inference(benchmark::State& state) {
   const Precision precision = state.range(1) ? Precision::bf16 : Precision::fp32;
   if (!precision_available(state, precision)) return;
   auto model = DepthModel::load(path, "cpu", static_cast<int>(B), precision);
-  std::vector<uint8_t> rgb(static_cast<size_t>(B) * 160 * 128 * 3, 100);
+  // Random pixels, as the reference's torch.rand in compare_reference.sh: a constant frame ran the same
+  // network 5-8 % faster here (335 against 360 ms a batch at fp32, one run after the other). bench_evaluate
+  // times it on rendered frames.
+  std::vector<uint8_t> rgb(static_cast<size_t>(B) * 160 * 128 * 3);
+  Rng rng(1);
+  for (auto& v : rgb) v = static_cast<uint8_t>(rng.uniform_int(256));
   std::vector<float> depth(static_cast<size_t>(B) * 160 * 128);
   for (auto _ : state) model->predict(rgb.data(), B, 160, 128, depth.data());
   state.SetLabel(precision_name(precision));

@@ -4,10 +4,18 @@
 // (no observations, no rendering). Episodes of at most 20 steps on stage1, 4 per env instance streamed as
 // evaluate streams them; predicted depth also in bf16 (the depth network and the agent's trunk under
 // autocast; skipped where the CPU has no native bf16). Threads: all cores, or DCUPRL_THREADS.
+// Two rates: agent_steps/s over the whole run, and full_batch_steps/s over the stretches where every
+// instance was live (the network's batch all episodes, none of it padding): the run's last episodes end one
+// by one while the network still computes its fixed batch, a tail that 4 episodes an instance make about
+// eight times what it is in a 1,000-episode evaluation. With predicted depth, DepthModel's own rate on the
+// instances' rendered frames is timed before and after each run (outside the timed loop), so that
+// full_batch_ratio (issue 14's target: 0.9x) compares rates of one process, seconds apart, on like frames.
 #include <ATen/Parallel.h>
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -18,6 +26,7 @@
 #include "core/rng.h"
 #include "core/sha256.h"
 #include "core/threads.h"
+#include "depth_train/depth_model.h"
 #include "depth_train/depth_networks.h"
 #include "depth_train/model_file.h"
 #include "evaluate/eval_policy.h"
@@ -90,20 +99,62 @@ void BM_EvaluationSteps(benchmark::State& state) {
   opt.max_steps = 20;
   opt.observe = policy->observes();
   opt.waves = waves;
-  int64_t steps = 0, round = 0;
+  int64_t steps = 0, round = 0, full_steps = 0, model_frames = 0;
+  double full_seconds = 0, model_seconds = 0;
+  using Clock = std::chrono::steady_clock;
+  const DepthModel* model = source ? source->model() : nullptr;
+  const auto& cam = world->camera();
+  std::vector<uint8_t> frames(static_cast<size_t>(batch) * static_cast<size_t>(cam.width * cam.height * 3));
+  std::vector<float> depth(static_cast<size_t>(batch) * static_cast<size_t>(cam.width * cam.height));
+  auto time_model = [&] {  // three batches of the first instances' current frames, after one untimed
+    state.PauseTiming();
+    const size_t bytes = frames.size() / static_cast<size_t>(batch);
+    for (int i = 0; i < batch; ++i) std::memcpy(frames.data() + static_cast<size_t>(i) * bytes, env.rgb(i), bytes);
+    model->predict(frames.data(), batch, cam.width, cam.height, depth.data());
+    const Clock::time_point t0 = Clock::now();
+    for (int k = 0; k < 3; ++k) model->predict(frames.data(), batch, cam.width, cam.height, depth.data());
+    model_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    model_frames += 3 * batch;
+    state.ResumeTiming();
+  };
+  if (model) {  // rendered frames for the first timing
+    std::vector<int> all(static_cast<size_t>(env.size()));
+    std::vector<uint64_t> seeds(all.size());
+    for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i), seeds[i] = derive_seed(9, "bench.frames", i);
+    env.reset(all, seeds, opt.max_steps);
+  }
   for (auto _ : state) {
     std::vector<uint64_t> seeds;
     // 4 episodes per instance: as in evaluate, a finished instance starts the next one.
     const int episodes = 4 * waves * batch;
     for (int i = 0; i < episodes; ++i) seeds.push_back(derive_seed(9, "bench", static_cast<uint64_t>(round * episodes + i)));
     ++round;
+    if (model) time_model();
+    // Between two policy calls one wave is stepped (the earlier call's instances) and one wave observed.
+    Clock::time_point last_call;
+    size_t last_live = 0;
     for (const auto& o : run_episodes(env, source.get(), seeds, opt, [&](const uint8_t* obs, const std::vector<int>& envs, float* a) {
+           const Clock::time_point now = Clock::now();
+           if (last_live == static_cast<size_t>(batch) && envs.size() == last_live) {
+             full_steps += batch;
+             full_seconds += std::chrono::duration<double>(now - last_call).count();
+           }
+           last_live = envs.size();
+           last_call = now;
            policy->act(env, obs, envs, a);
          })) {
       steps += o.steps;
     }
+    if (model) time_model();
   }
   state.counters["agent_steps/s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsRate);
+  const double full_rate = full_seconds > 0 ? static_cast<double>(full_steps) / full_seconds : 0.0;
+  state.counters["full_batch_steps/s"] = full_rate;
+  if (model && model_seconds > 0) {
+    const double model_rate = static_cast<double>(model_frames) / model_seconds;
+    state.counters["depth_model_frames/s"] = model_rate;
+    state.counters["full_batch_ratio"] = full_rate / model_rate;
+  }
 }
 BENCHMARK(BM_EvaluationSteps)
     ->ArgsProduct({{1, 8, 16, 32}, {0, 1, 2}, {0}, {1}})
