@@ -5,9 +5,9 @@
 // evaluate streams them; predicted depth also in bf16 (the depth network and the agent's trunk under
 // autocast; skipped where the CPU has no native bf16). Threads: all cores, or DCUPRL_THREADS.
 // Two rates: agent_steps/s over the whole run, and full_batch_steps/s over the stretches where every
-// instance was live (the network's batch all episodes, none of it padding): the run's last episodes end one
-// by one while the network still computes its fixed batch, a tail that 4 episodes an instance make about
-// eight times what it is in a 1,000-episode evaluation. With predicted depth, DepthModel's own rate on the
+// instance was live (no padding in the network's batch): the run's last episodes end one by one while the
+// network still computes its fixed batch, a tail that 4 episodes an instance make about eight times what it
+// is in a 1,000-episode evaluation. With predicted depth, DepthModel's own rate on the
 // instances' rendered frames is timed before and after each run (outside the timed loop), so that
 // full_batch_ratio (issue 14's target: 0.9x) compares rates of one process, seconds apart, on like frames.
 #include <ATen/Parallel.h>
@@ -104,12 +104,12 @@ void BM_EvaluationSteps(benchmark::State& state) {
   using Clock = std::chrono::steady_clock;
   const DepthModel* model = source ? source->model() : nullptr;
   const auto& cam = world->camera();
-  std::vector<uint8_t> frames(static_cast<size_t>(batch) * static_cast<size_t>(cam.width * cam.height * 3));
-  std::vector<float> depth(static_cast<size_t>(batch) * static_cast<size_t>(cam.width * cam.height));
+  const size_t pixels = static_cast<size_t>(cam.width) * static_cast<size_t>(cam.height), frame_bytes = 3 * pixels;
+  std::vector<uint8_t> frames(static_cast<size_t>(batch) * frame_bytes);
+  std::vector<float> depth(static_cast<size_t>(batch) * pixels);
   auto time_model = [&] {  // three batches of the first instances' current frames, after one untimed
     state.PauseTiming();
-    const size_t bytes = frames.size() / static_cast<size_t>(batch);
-    for (int i = 0; i < batch; ++i) std::memcpy(frames.data() + static_cast<size_t>(i) * bytes, env.rgb(i), bytes);
+    for (int i = 0; i < batch; ++i) std::memcpy(frames.data() + static_cast<size_t>(i) * frame_bytes, env.rgb(i), frame_bytes);
     model->predict(frames.data(), batch, cam.width, cam.height, depth.data());
     const Clock::time_point t0 = Clock::now();
     for (int k = 0; k < 3; ++k) model->predict(frames.data(), batch, cam.width, cam.height, depth.data());
