@@ -25,7 +25,7 @@ EvalStats summarize(const std::vector<EpisodeOutcome>& episodes, double dt_s) {
   for (const EpisodeOutcome& e : episodes) {
     s.successes += e.success;
     s.crashes += e.crashed;
-    s.moving_successes += e.success && e.path_length_m >= kMovingSuccessPathM;
+    s.moving_successes += is_moving_success(e);
     s.steps += e.steps;
     s.mean_return += e.episode_return;
     s.mean_path_m += e.path_length_m;

@@ -18,7 +18,6 @@ constexpr double kZ95 = 1.959963984540054;
 // Wilson score interval of k successes in n trials; [0, 1] when n == 0.
 Interval wilson_interval(int64_t k, int64_t n, double z = kZ95);
 
-constexpr double kMovingSuccessPathM = 10.0;  // "moving success": success with a path of at least this
 constexpr double kHoveringSpeedMS = 0.05;      // below this mean speed a method is marked hovering
 
 struct EvalStats {

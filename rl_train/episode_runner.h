@@ -22,6 +22,10 @@ struct EpisodeOutcome {
   int crash_mesh = -1;            // index into World::meshes(), -1 without a crash
 };
 
+constexpr double kMovingSuccessPathM = 10.0;  // "moving success": success with a path of at least this
+// A success that also flew: the reward pays for staying alive, so hovering to the limit is a success.
+inline bool is_moving_success(const EpisodeOutcome& o) { return o.success && o.path_length_m >= kMovingSuccessPathM; }
+
 // What an episode went through, frame by frame (T = steps): evaluate stores it.
 struct EpisodeTrace {
   std::vector<double> pose;       // [T+1, 4] x, y, z, yaw at each frame

@@ -54,6 +54,14 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   s.updates_per_step = c.get_in_range<int>("rl.updates_per_step", s.updates_per_step, 0, 1000);
   s.eval_every = c.get_in_range<int64_t>("rl.eval_every", s.eval_every, 1, 1e9);
   s.eval_episodes = c.get_in_range<int>("rl.eval_episodes", s.eval_episodes, 1, 1e6);
+  const std::string best_by = c.get<std::string>("rl.best_by", "mean_return");
+  if (best_by == "mean_return") {
+    s.best_by = BestBy::mean_return;
+  } else if (best_by == "moving_success") {
+    s.best_by = BestBy::moving_success;
+  } else {
+    throw InputError(c.origin_of("rl.best_by") + ": rl.best_by: expected mean_return or moving_success, found '" + best_by + "'");
+  }
   s.max_episode_steps = c.get_in_range<int64_t>("rl.max_episode_steps", s.max_episode_steps, 0, 1e7);  // 0: the world's
   s.checkpoint_every = c.get_in_range<int64_t>("rl.checkpoint_every", s.checkpoint_every, 1, 1e9);
   s.action_repeat = c.get_in_range<int>("rl.action_repeat", s.action_repeat, 1, 1000);
@@ -110,6 +118,17 @@ ReplayOptions replay_options_for_run(const RlSettings& s) {
   return r;
 }
 
+std::vector<uint64_t> validation_episode_seeds(uint64_t training_seed, int episodes) {
+  std::vector<uint64_t> seeds;
+  for (int k = 0; k < episodes; ++k) seeds.push_back(derive_seed(training_seed, "rl.eval_episode", static_cast<uint64_t>(k)));
+  return seeds;
+}
+
+bool better_evaluation(BestBy by, const EvalPoint& e, const EvalPoint& best) {
+  if (by == BestBy::moving_success && e.moving_successes != best.moving_successes) return e.moving_successes > best.moving_successes;
+  return e.mean_return > best.mean_return;
+}
+
 int64_t run_updates(const RlSettings& s) {
   return std::max<int64_t>(1, (s.steps - s.init_random_steps) * std::max(1, s.updates_per_step));
 }
@@ -154,7 +173,8 @@ struct TrainState {
   double episode_return = 0;
   std::vector<float> episode_actions;  // normalised actions of the open episode, to re-fly it on resume
   std::array<double, 3> pose{};        // x, y, yaw after the last step: checks the re-flown episode
-  double best_eval = -1e300;
+  double best_eval = -1e300;  // the mean return of best/'s evaluation
+  int best_moving = -1;       // and its moving successes (-1: none yet, or a checkpoint from before it was kept)
   // What the next eval.csv row averages since the last evaluation: a checkpoint between two evaluations
   // carries it, so that a resumed run writes the row an uninterrupted one would.
   LossMeans losses;
@@ -166,7 +186,7 @@ json state_json(const TrainState& s) {
   return json{{"step", s.step},          {"updates", s.updates},
               {"episode", s.episode},    {"episode_open", s.episode_open},
               {"episode_return", s.episode_return}, {"episode_actions", s.episode_actions},
-              {"pose", s.pose},          {"best_eval", s.best_eval},
+              {"pose", s.pose},          {"best_eval", s.best_eval}, {"best_moving", s.best_moving},
               {"losses", s.losses},      {"train_return_sum", s.train_return_sum},
               {"train_episodes", s.train_episodes}};
 }
@@ -181,6 +201,7 @@ TrainState state_from(const json& j) {
   s.episode_actions = j.at("episode_actions").get<std::vector<float>>();
   s.pose = j.at("pose").get<std::array<double, 3>>();
   s.best_eval = j.at("best_eval");
+  s.best_moving = j.value("best_moving", -1);
   if (j.contains("losses")) {  // older checkpoints start the row's averages afresh
     s.losses = j.at("losses").get<LossMeans>();
     s.train_return_sum = j.at("train_return_sum");
@@ -211,6 +232,7 @@ class Trainer {
   void end_episode(bool crashed, double path_length_m);
   void update();
   void evaluate();
+  bool better_than_best(const TrainingEvaluation& e) const;
   void save_checkpoint();
 
   const RlSettings& s_;
@@ -274,7 +296,7 @@ Trainer::Trainer(const RlSettings& s, const RlRequest& req, const std::string& c
   identity_.crop = s.agent.crop;
   identity_.config_json = config_json;
   if (!model_path_.empty()) identity_.depth_model = model_path_, identity_.depth_model_sha256 = train_obs_.model()->sha256();
-  for (int k = 0; k < s.eval_episodes; ++k) eval_seeds_.push_back(derive_seed(req.seed, "rl.eval_episode", static_cast<uint64_t>(k)));
+  eval_seeds_ = validation_episode_seeds(req.seed, s.eval_episodes);
   frame_.resize(train_obs_.frame_bytes());
   obs_.resize(replay_.stack_bytes());
 }
@@ -419,6 +441,8 @@ void Trainer::evaluate() {
     e.mean_return += o.episode_return / static_cast<double>(outcomes.size());
     e.best_return = std::max(e.best_return, o.episode_return);
     e.successes += o.success ? 1 : 0;
+    e.moving_successes += is_moving_success(o) ? 1 : 0;
+    e.mean_path_m += o.path_length_m / static_cast<double>(outcomes.size());
   }
   e.train_episodes = st_.train_episodes;
   e.train_mean_return = st_.train_episodes ? st_.train_return_sum / st_.train_episodes : 0;
@@ -427,8 +451,9 @@ void Trainer::evaluate() {
   e.alpha = m.alpha, e.q_mean = m.q;
   e.steps_per_s = progress_->rate_per_s();
   log_->evaluation(e);
-  if (e.mean_return > st_.best_eval) {  // best/ is replaced as a set, like checkpoint/
+  if (better_than_best(e)) {  // best/ is replaced as a set, like checkpoint/
     st_.best_eval = e.mean_return;
+    st_.best_moving = e.moving_successes;
     write_directory(best_.string(), [&](const std::string& partial) {
       agent_.save(partial);
       write_best_step(partial, e.step);
@@ -437,6 +462,13 @@ void Trainer::evaluate() {
   st_.losses = LossMeans();
   st_.train_return_sum = 0;
   st_.train_episodes = 0;
+}
+
+bool Trainer::better_than_best(const TrainingEvaluation& e) const {
+  EvalPoint best;
+  best.mean_return = st_.best_eval;
+  best.moving_successes = st_.best_moving;
+  return better_evaluation(s_.best_by, e, best);
 }
 
 void Trainer::save_checkpoint() {

@@ -15,7 +15,7 @@ namespace dcuprl {
 namespace {
 constexpr const char* kEvalHeader =
     "step,eval_mean_return,eval_best_return,eval_successes,eval_episodes,train_mean_return,train_episodes,"
-    "critic_loss,actor_loss,temperature_loss,curl_loss,alpha,q_mean,steps_per_s";
+    "critic_loss,actor_loss,temperature_loss,curl_loss,alpha,q_mean,eval_moving_successes,eval_mean_path_m,steps_per_s";
 constexpr const char* kEpisodeHeader = "step,episode,return,steps,crashed,path_length_m";
 }  // namespace
 
@@ -45,10 +45,10 @@ void TrainingLog::episode(const TrainingEpisode& e) {
 
 void TrainingLog::evaluation(const TrainingEvaluation& e) {
   char row[512];
-  std::snprintf(row, sizeof(row), "%lld,%.4f,%.4f,%d,%d,%.4f,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.3f",
+  std::snprintf(row, sizeof(row), "%lld,%.4f,%.4f,%d,%d,%.4f,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%.3f,%.3f",
                 static_cast<long long>(e.step), e.mean_return, e.best_return, e.successes, e.episodes, e.train_mean_return,
                 e.train_episodes, e.critic_loss, e.actor_loss, e.temperature_loss, e.curl_loss, e.alpha, e.q_mean,
-                e.steps_per_s);
+                e.moving_successes, e.mean_path_m, e.steps_per_s);
   eval_csv_ << row << "\n";
   eval_csv_.flush();
   episode_csv_.flush();
@@ -64,7 +64,8 @@ void TrainingLog::evaluation(const TrainingEvaluation& e) {
       {"train_mean_return", e.train_mean_return, true}, {"train_episodes", static_cast<double>(e.train_episodes), false},
       {"critic_loss", e.critic_loss, true}, {"actor_loss", e.actor_loss, true},
       {"temperature_loss", e.temperature_loss, true}, {"curl_loss", e.curl_loss, true}, {"alpha", e.alpha, true},
-      {"q_mean", e.q_mean, true}, {"steps_per_s", e.steps_per_s, true}};
+      {"q_mean", e.q_mean, true}, {"eval_moving_successes", static_cast<double>(e.moving_successes), true},
+      {"eval_mean_path_m", e.mean_path_m, true}, {"steps_per_s", e.steps_per_s, true}};
   for (const Column& c : columns) {
     events_->scalar(e.step, std::string("eval/") + c.name, c.value);
     if (c.to_registry) registry_.add_metric(run_id_, e.step, c.name, c.value);

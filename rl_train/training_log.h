@@ -25,6 +25,8 @@ struct EvalPoint {
   int64_t step = 0;
   double mean_return = 0, best_return = 0;
   int successes = 0, episodes = 0;
+  int moving_successes = 0;  // is_moving_success (episode_runner.h)
+  double mean_path_m = 0;
   double train_mean_return = 0;
   int train_episodes = 0;
 };

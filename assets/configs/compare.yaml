@@ -59,8 +59,9 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); reduced, s
   batch_size: 64           # paper code: 128
   init_random_steps: 500   # CURL: 1000
   updates_per_step: 1
-  eval_every: 1000         # 10 deterministic episodes, as in the paper
-  eval_episodes: 10
+  eval_every: 1000         # deterministic episodes on validation seeds (never evaluate's test seeds)
+  eval_episodes: 20        # paper 10: 20 choose best/ more surely (docs/experiments.md)
+  best_by: moving_success  # best/ = the evaluation with the most moving successes, then return (paper: none)
   max_episode_steps: 500   # control periods (100 s; paper 1000): 10 m of path needs half the top speed
   checkpoint_every: 2000
   obs_size: 32             # 32 x 32 stacks cropped to 28 (paper 100 / 84): 3 x cheaper updates than 48 / 40
@@ -89,4 +90,5 @@ pipeline:                  # what workflow/Snakefile runs of this profile (no st
   pretrain: {worlds: "procedural:100:16", sequences: 32, length: 100}  # depth pretraining on procedural worlds
   heldout: {sequences: 8, length: 100}  # a held-out stage1 set for the depth metrics
   stage1_set: [collect.avoid_clearance_m=0.75]  # as quick: the finetune data comes nearer than 1.0 m (README)
+  checkpoint: best         # the test episodes fly best/, chosen on the validation seeds (paper: the last)
   resources: small         # each job's memory and time limits (workflow/Snakefile RESOURCES)

@@ -59,8 +59,9 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: one
   batch_size: 128          # the paper code's; tried for the swings of 64, which it did not remove (README, rl_train)
   init_random_steps: 500   # CURL: 1000
   updates_per_step: 1
-  eval_every: 1000         # 10 deterministic episodes, as in the paper
-  eval_episodes: 10
+  eval_every: 1000         # deterministic episodes on validation seeds (never evaluate's test seeds)
+  eval_episodes: 20        # paper 10: 20 choose best/ more surely (docs/experiments.md)
+  best_by: moving_success  # best/ = the evaluation with the most moving successes, then return (paper: none)
   max_episode_steps: 500   # control periods (100 s; paper 1000): 10 m of path needs half the top speed
   checkpoint_every: 1000
   obs_size: 32             # 32 x 32 stacks cropped to 28 (paper 100 / 84): 3 x cheaper updates than 48 / 40
@@ -91,4 +92,5 @@ pipeline:                  # what workflow/Snakefile runs of this profile (no st
   heldout: {sequences: 8, length: 100}  # a held-out stage1 set for the depth metrics
   stage1_set: [collect.avoid_clearance_m=0.75]  # the finetune data's reflex at 0.75 m, so that it comes nearer
                            # than 1.0 m to the obstacles (the pretraining and held-out sets keep 1.0; README)
+  checkpoint: best         # the test episodes fly best/, chosen on the validation seeds (paper: the last)
   resources: small         # each job's memory and time limits (workflow/Snakefile RESOURCES)

@@ -213,6 +213,38 @@ TEST(RlTrainCli, NonFiniteLossStopsAndKeepsTheLastGoodCheckpoint) {
   EXPECT_GE(state.at("state").at("step").get<int64_t>(), 10);  // written before the first update, intact
 }
 
+TEST(RlTrainCli, BestHoldsTheEvaluationTheRuleChooses) {
+  const std::string dir = fresh_dir("rl_best");
+  CommandResult r = run_tool("rl_train", "--out " + dir + "/run --steps 60" + kTiny + " --registry " + dir +
+                                             "/registry.sqlite --set rl.eval_every=5 --set rl.best_by=moving_success");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // eval.csv's columns: step (0), eval_mean_return (1), ..., eval_moving_successes (13), eval_mean_path_m (14).
+  std::stringstream in(read_text(dir + "/run/eval.csv"));
+  std::string line;
+  std::getline(in, line);
+  ASSERT_NE(line.find("q_mean,eval_moving_successes,eval_mean_path_m,steps_per_s"), std::string::npos) << line;
+  int64_t chosen = -1, rows = 0;
+  EvalPoint best;
+  best.moving_successes = -1;
+  best.mean_return = -1e300;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    ASSERT_EQ(cells.size(), 16u) << line;
+    EvalPoint p;
+    p.step = std::stoll(cells[0]);
+    p.mean_return = std::stod(cells[1]);
+    p.moving_successes = std::stoi(cells[13]);
+    EXPECT_GE(std::stod(cells[14]), 0.0);
+    EXPECT_LE(p.moving_successes, std::stoi(cells[3]));  // a moving success is a success
+    if (better_evaluation(BestBy::moving_success, p, best)) best = p, chosen = p.step;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 12);
+  EXPECT_EQ(std::stoll(read_text(dir + "/run/best/step.txt")), chosen);
+}
+
 TEST(RlTrainLearning, TrainedPolicyBeatsRandomActions) {
   // stage1, ground-truth depth, 32 x 32 observations, 60-step episodes: the random policy crashes often
   // from the start pose; the trained one must do clearly better on the same 10 evaluation seeds.
@@ -239,8 +271,7 @@ TEST(RlTrainLearning, TrainedPolicyBeatsRandomActions) {
   auto world = World::load("stage1");
   VectorEnv env(world, 10, 1);
   ObservationSource source(FrameKind::groundtruth_depth, "", 32, 10, "cpu");
-  std::vector<uint64_t> seeds;
-  for (int k = 0; k < 10; ++k) seeds.push_back(derive_seed(3, "rl.eval_episode", static_cast<uint64_t>(k)));
+  const std::vector<uint64_t> seeds = validation_episode_seeds(3, 10);
   Rng rng(17);
   double random_return = 0;
   for (int rep = 0; rep < 3; ++rep) {
