@@ -8,6 +8,7 @@
 #include "evaluate/report_figures.h"
 #include "evaluate/report_model.h"
 #include "evaluate/report_render.h"
+#include "evaluate/report_seeds.h"
 
 namespace fs = std::filesystem;
 
@@ -30,6 +31,9 @@ ReportResult write_report(const ReportRequest& req) {
   result.files.push_back(result.index_html);
   write_file_atomically(result.summary_md, render_markdown(model));
   result.files.push_back(result.summary_md);
+  const std::string results = (fs::path(req.out) / "results.json").string();
+  write_file_atomically(results, results_json(model));
+  result.files.push_back(results);
   result.problems = model.problems;
   return result;
 }

@@ -2,7 +2,9 @@
 // report of one runs folder: report/index.html (self-contained apart from the image files beside it) and
 // report/summary.md with the paper's tables (success and crash counts, Wilson 95% intervals, path length,
 // speed; baselines included), learning curves, top-down trajectory maps with every crash point, the
-// depth-quality table with sample frames, and every run that fed it (status, config, revision, seed, time).
+// depth-quality table with sample frames, every run that fed it (status, config, revision, seed, time),
+// and, where a method has 2 or more training seeds, rliable's statistics over them (report_seeds.h), also
+// as report/results.json.
 // Runs that failed or did not finish are listed at the top, never left out silently.
 // Three steps, one file each: gather the sections from the registry and the episode files
 // (report_model.h), draw the files beside the report (report_figures.h), render the two texts (report_render.h).

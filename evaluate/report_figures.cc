@@ -109,8 +109,8 @@ void write_curves(WorldCurves& c, FileWriter& files) {
   std::string csv = "method,seed,series,step,value\n";
   for (size_t k = 0; k < c.agents.size(); ++k) {
     const AgentCurve& a = c.agents[k];
-    PlotSeries train{a.label + " train", kColors[k % 8], {}, {}, false, false};
-    PlotSeries eval{a.label + " eval", kColors[k % 8], {}, {}, true, true};
+    PlotSeries train{a.label + " train", kColors[k % 8], {}, {}, false, false, {}, {}};
+    PlotSeries eval{a.label + " eval", kColors[k % 8], {}, {}, true, true, {}, {}};
     std::vector<double> returns;
     for (const MetricPoint& p : a.train_return) {
       train.x.push_back(static_cast<double>(p.step));
@@ -134,6 +134,41 @@ void write_curves(WorldCurves& c, FileWriter& files) {
   c.csv = base + ".csv";
   files.text(c.svg, line_plot_svg("Return during training on " + c.world, "environment step", "episode return", series));
   files.text(c.csv, csv);
+}
+
+// Over training seeds: every seed's moving success and the IQM with its interval, a column a group; the
+// IQM band of the periodic evaluation's success fraction, a line a training label.
+void write_seed_figures(WorldSeeds& w, FileWriter& files) {
+  const std::string stem = safe_name(w.world);
+  if (!w.table.rows.empty()) {
+    std::vector<IntervalCategory> categories;
+    for (const SeedGroup& g : w.groups) {
+      if (g.seeds.size() < 2) continue;
+      IntervalCategory c{g.label, kColors[categories.size() % 8], {}, 100 * g.moving_success.estimate,
+                         100 * g.moving_success.ci.lo, 100 * g.moving_success.ci.hi};
+      for (const SeedScore& s : g.seeds) c.points.push_back(100 * s.moving_success_rate);
+      categories.push_back(std::move(c));
+    }
+    w.svg = "seeds_" + stem + ".svg";
+    files.text(w.svg, interval_plot_svg("Moving success over training seeds on " + w.world, "moving success %", categories, 0, 100));
+  }
+  if (!w.curves.empty()) {
+    std::vector<PlotSeries> series;
+    for (size_t k = 0; k < w.curves.size(); ++k) {
+      const SeedCurveBand& c = w.curves[k];
+      PlotSeries s{c.label + " (" + std::to_string(c.seeds.size()) + " seeds)", kColors[k % 8], {}, {}, false, true, {}, {}};
+      for (size_t i = 0; i < c.band.steps.size(); ++i) {
+        s.x.push_back(static_cast<double>(c.band.steps[i]));
+        s.y.push_back(c.band.iqm[i].estimate);
+        s.lo.push_back(c.band.iqm[i].ci.lo);
+        s.hi.push_back(c.band.iqm[i].ci.hi);
+      }
+      series.push_back(std::move(s));
+    }
+    w.curves_svg = "curves_seeds_" + stem + ".svg";
+    files.text(w.curves_svg, line_plot_svg("Periodic evaluation's success over training seeds on " + w.world, "environment step",
+                                           "success fraction (IQM over seeds)", series));
+  }
 }
 
 }  // namespace
@@ -167,6 +202,7 @@ std::vector<std::string> write_report_figures(ReportModel& model, const ReportRe
     if (req.videos && !e.records.empty()) write_videos(e, stems[i], model.problems, files);
   }
   for (WorldCurves& c : model.curves) write_curves(c, files);
+  for (WorldSeeds& w : model.over_seeds) write_seed_figures(w, files);
   for (const DepthSamples& s : model.depth_samples) files.copy(s.source, s.name);
   for (WorldResults& r : model.results) {
     r.csv = "results_" + safe_name(r.world) + ".csv";

@@ -1,7 +1,8 @@
 // The files of a report beside its index.html and summary.md, drawn from a gathered model
 // (report_model.h): per evaluation a top-down trajectory map (SVG) with a CSV of its crash points and,
 // when asked, videos of its first success and first crash; per world the learning curves (SVG and CSV)
-// and the results table as CSV; copies of the depth evaluations' sample sheets.
+// and the results table as CSV; over training seeds, the seeds' moving success with its IQM and the IQM
+// band of the periodic evaluation's success (SVG); copies of the depth evaluations' sample sheets.
 //
 // Contract: writes into request.out only (each file atomically), records the names it wrote in the
 // model (relative to request.out) for the renderers, and returns every path written, in the order

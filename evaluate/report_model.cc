@@ -14,6 +14,7 @@
 
 #include "core/build_info.h"
 #include "evaluate/report.h"
+#include "evaluate/report_seeds.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -24,12 +25,6 @@ namespace {
 
 const std::vector<std::string> kMethodOrder = {"depth_cuprl", "curl_depth", "curl_rgb", "sac_cnn_prio",
                                                "random",      "circle",     "stationary"};
-
-int method_rank(const std::string& m) {
-  auto it = std::find(kMethodOrder.begin(), kMethodOrder.end(), m);
-  return static_cast<int>(it - kMethodOrder.begin());
-}
-bool is_baseline(const std::string& m) { return m == "random" || m == "circle" || m == "stationary"; }
 
 struct Run {
   RunRecord rec;
@@ -186,10 +181,17 @@ std::vector<ReportEvaluation> gather_evaluations(const Registry& registry, const
                                                  std::vector<std::string>& problems) {
   const std::vector<int64_t> shards = registry.inputs_within_stage("evaluate");
   const std::set<int64_t> merged_shards(shards.begin(), shards.end());
+  std::map<std::string, std::string> agent_seed;  // rl_train folder -> training seed
+  for (const auto& [key, run] : newest) {
+    if (key.first == "rl_train") agent_seed[canonical(key.second)] = run->field("seed");
+  }
   std::vector<ReportEvaluation> evals;
   for (const auto& [key, run] : newest) {
     if (key.first != "evaluate" || merged_shards.count(run->rec.id)) continue;
     evals.push_back(gather_evaluation(registry, *run, map_episodes, problems));
+    const std::string agent = run->field("agent");
+    const auto seed = agent.empty() ? agent_seed.end() : agent_seed.find(canonical(agent));
+    if (seed != agent_seed.end()) evals.back().training_seed = seed->second;
   }
   std::sort(evals.begin(), evals.end(), [](const ReportEvaluation& a, const ReportEvaluation& b) {
     return std::make_tuple(a.world, method_rank(a.policy), a.policy) < std::make_tuple(b.world, method_rank(b.policy), b.policy);
@@ -209,10 +211,12 @@ std::vector<WorldCurves> gather_curves(const Registry& registry, const NewestRun
     c.world = world;
     std::set<int64_t> eval_episodes;
     for (const Run* r : list) {
-      c.agents.push_back({r->training_label(), r->field("seed"), registry.metric_series(r->rec.id, "train_return"),
-                          registry.metric_series(r->rec.id, "eval_mean_return")});
       const json rl = r->config.value("rl", json::object());
-      if (rl.contains("eval_episodes") && rl["eval_episodes"].is_number_integer()) eval_episodes.insert(rl["eval_episodes"].get<int64_t>());
+      const bool counted = rl.contains("eval_episodes") && rl["eval_episodes"].is_number_integer();
+      if (counted) eval_episodes.insert(rl["eval_episodes"].get<int64_t>());
+      c.agents.push_back({r->training_label(), r->field("seed"), registry.metric_series(r->rec.id, "train_return"),
+                          registry.metric_series(r->rec.id, "eval_mean_return"), registry.metric_series(r->rec.id, "eval_successes"),
+                          counted ? rl["eval_episodes"].get<int64_t>() : 0});
     }
     c.eval_episodes.assign(eval_episodes.begin(), eval_episodes.end());
     curves.push_back(std::move(c));
@@ -294,13 +298,8 @@ std::string scale_text(const std::vector<Run>& runs, const NewestRuns& newest, c
   return scale.str();
 }
 
-// Per-world result tables: one row an evaluation, its training seed from the agent's rl_train run.
-std::vector<WorldResults> results_tables(const std::vector<Run>& runs, const NewestRuns& newest,
-                                         const std::vector<ReportEvaluation>& evals) {
-  std::map<std::string, std::string> agent_seed;  // rl_train folder -> training seed
-  for (const auto& [key, run] : newest) {
-    if (key.first == "rl_train") agent_seed[canonical(key.second)] = run->field("seed");
-  }
+// Per-world result tables: one row an evaluation, with its agent's training seed.
+std::vector<WorldResults> results_tables(const std::vector<Run>& runs, const std::vector<ReportEvaluation>& evals) {
   std::map<int64_t, const Run*> by_id;
   for (const Run& r : runs) by_id[r.rec.id] = &r;
   std::map<std::string, ReportTable> tables;
@@ -321,9 +320,8 @@ std::vector<WorldResults> results_tables(const std::vector<Run>& runs, const New
     if (e.records.empty()) notes.push_back("no episodes");
     std::string note;
     for (const std::string& n : notes) note += (note.empty() ? "" : "; ") + n;
-    const std::string agent = run.field("agent"), checkpoint = run.field("checkpoint");
-    const auto seed = agent.empty() ? agent_seed.end() : agent_seed.find(canonical(agent));
-    t.rows.push_back({e.policy, e.input, seed == agent_seed.end() ? "-" : seed->second, checkpoint.empty() ? "-" : checkpoint,
+    const std::string checkpoint = run.field("checkpoint");
+    t.rows.push_back({e.policy, e.input, e.training_seed.empty() ? "-" : e.training_seed, checkpoint.empty() ? "-" : checkpoint,
                       std::to_string(s.episodes), std::to_string(s.successes), std::to_string(s.crashes),
                       interval_text(s.success_rate, s.success_ci), std::to_string(s.moving_successes),
                       interval_text(s.moving_success_rate, s.moving_success_ci), format_number("%.2f", s.mean_path_m),
@@ -348,6 +346,13 @@ void gather_runs_section(const std::vector<Run>& runs, ReportModel& model) {
 }
 
 }  // namespace
+
+int method_rank(const std::string& m) {
+  auto it = std::find(kMethodOrder.begin(), kMethodOrder.end(), m);
+  return static_cast<int>(it - kMethodOrder.begin());
+}
+
+bool is_baseline(const std::string& m) { return m == "random" || m == "circle" || m == "stationary"; }
 
 std::string agent_label(const std::string& method, bool groundtruth) {
   return groundtruth ? method + "_groundtruth" : method;
@@ -382,7 +387,8 @@ ReportModel gather_report(const Registry& registry, const ReportRequest& req) {
   gather_depth_evaluations(registry, newest, model);
   model.depth_training = depth_training_notes(newest);
   model.scale = scale_text(runs, newest, model.evaluations);
-  model.results = results_tables(runs, newest, model.evaluations);
+  model.results = results_tables(runs, model.evaluations);
+  model.over_seeds = gather_seed_statistics(model.evaluations, model.curves);
   gather_runs_section(runs, model);
   return model;
 }

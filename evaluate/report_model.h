@@ -15,6 +15,7 @@
 #include "core/registry.h"
 #include "evaluate/episode_video.h"
 #include "evaluate/episodes_file.h"
+#include "evaluate/seed_statistics.h"
 #include "evaluate/statistics.h"
 
 namespace dcuprl {
@@ -32,6 +33,7 @@ struct ReportEvaluation {
   int64_t run_id = 0;
   std::string episodes_path, policy, input, world;
   std::string label;  // the policy, marked where it trained on ground-truth depth or flew other frames (evaluation_label)
+  std::string training_seed;  // the agent's rl_train run.seed; empty for a baseline or an agent without an rl_train row
   EpisodesHeader header;
   // Every episode; the trajectory only for the first map_episodes and for every crash (its last pose).
   std::vector<EpisodeRecord> records;
@@ -51,6 +53,8 @@ struct WorldResults {
 struct AgentCurve {
   std::string label, seed;
   std::vector<MetricPoint> train_return, eval_mean_return;
+  std::vector<MetricPoint> eval_successes;  // the periodic evaluation's successes
+  int64_t eval_episodes = 0;                // of its episodes (rl.eval_episodes; 0 where not recorded)
 };
 
 constexpr int kTrainingReturnAverageEpisodes = 10;  // the curves' moving average of the training return
@@ -60,6 +64,43 @@ struct WorldCurves {
   std::vector<AgentCurve> agents;       // in method order
   std::vector<int64_t> eval_episodes;  // the periodic evaluation's episode counts (rl.eval_episodes), distinct
   std::string svg, csv;                 // file names, filled in by report_figures
+};
+
+// One training seed's evaluation within a group over seeds.
+struct SeedScore {
+  std::string seed;
+  int64_t run_id = 0, episodes = 0;
+  double success_rate = 0, moving_success_rate = 0, mean_speed_m_s = 0, mean_path_m = 0;
+};
+
+// The evaluations of one label (method and input, the training seed left out) on one world, one a training
+// seed, and their IQM over the seeds with 95% stratified bootstrap intervals (seed_statistics.h), which
+// are set only where there are 2 or more seeds.
+struct SeedGroup {
+  std::string label, policy, input;
+  std::vector<SeedScore> seeds;  // by seed
+  IntervalEstimate success, moving_success, speed_m_s, path_m;
+  // The probability that depth_cuprl (the predicted-depth group) improves on this group's moving success,
+  // where both have 2 or more seeds and this group is not depth_cuprl's own.
+  bool has_improvement = false;
+  IntervalEstimate improvement;
+};
+
+// One training label's periodic-evaluation success fraction (successes / episodes), its IQM over seeds.
+struct SeedCurveBand {
+  std::string label;
+  std::vector<std::string> seeds;
+  CurveBand band;
+};
+
+// A world's statistics over training seeds (report_seeds.h).
+struct WorldSeeds {
+  std::string world;
+  std::vector<SeedGroup> groups;      // every label of a trained agent, 1 seed or more, in method order
+  std::vector<SeedCurveBand> curves;  // the training labels with 2 or more seeds
+  std::vector<std::string> notes;     // evaluations left out of the groups, and why
+  ReportTable table;                  // one row a group of 2 or more seeds (without rows or curves, no section)
+  std::string svg, curves_svg;        // file names, filled in by report_figures
 };
 
 // A depth_eval run's sample sheet: the file it recorded and the name of its copy in the report folder.
@@ -79,6 +120,7 @@ struct ReportModel {
   std::vector<ReportEvaluation> evaluations;  // by world, then method order
   std::vector<WorldResults> results;          // by world
   std::vector<WorldCurves> curves;            // by world
+  std::vector<WorldSeeds> over_seeds;         // by world: the worlds with a trained agent's evaluation or curve
   std::vector<std::string> depth_training;    // what trained the depth network, a note a run
   ReportTable depth;                          // depth_eval's metrics, every row of every run
   std::vector<DepthSamples> depth_samples;
@@ -89,6 +131,11 @@ struct ReportModel {
 
 // Reads the registry and the episode files; InputError where an episodes file cannot be read.
 ReportModel gather_report(const Registry& registry, const ReportRequest& request);
+
+// The methods' order in tables and figures (depth_cuprl first, the baselines last; unknown ones after them).
+int method_rank(const std::string& method);
+// random, circle, stationary: no training, no training seed.
+bool is_baseline(const std::string& method);
 
 // A method's name, marked where it flew ground-truth depth (the upper bound beside the same method on the
 // network's depth): what tells the two apart in curves, maps and their file names.

@@ -1,7 +1,9 @@
 #include "evaluate/report_render.h"
 
+#include <algorithm>
 #include <sstream>
 
+#include "evaluate/report_seeds.h"
 #include "evaluate/svg_plot.h"
 
 namespace dcuprl {
@@ -20,6 +22,67 @@ std::string fixed_seeds(const std::vector<int64_t>& counts) {
 std::string video_caption(const RenderedEpisode& v) {
   return (v.role == "crash" ? "first crash" : v.role == "success" ? "first success" : "episode") + std::string(", episode ") +
          std::to_string(v.episode) + (v.camera ? "" : " (map only: no frames stored)");
+}
+
+// A world's over-seeds section: where a group or a training label has 2 or more seeds (a one-seed report
+// has none; results.json still holds its per-seed values).
+bool shows_seed_statistics(const WorldSeeds& w) { return !w.table.rows.empty() || !w.curves.empty(); }
+bool shows_any(const ReportModel& m) { return std::any_of(m.over_seeds.begin(), m.over_seeds.end(), shows_seed_statistics); }
+
+// What the over-seeds numbers are, from the constants that define them.
+std::string seed_statistics_caption() {
+  return "One row per method and input with evaluations of 2 or more training seeds, one evaluation a seed (baselines have no "
+         "training seed). Over the seeds: the interquartile mean (IQM: scipy's trim_mean(x, 0.25), floor(n/4) seeds cut from each "
+         "end, so the mean of 2 or 3 seeds) with its " + g(100 * kBootstrapConfidence) + "% stratified bootstrap interval (percentile "
+         "method, " + std::to_string(kBootstrapReplicates) + " replicates, bootstrap seed " + std::to_string(kReportBootstrapSeed) +
+         "; rliable, Agarwal et al. 2021). These intervals cover the spread between training seeds, which the Wilson intervals "
+         "above do not; with few seeds they are wide. P(" + kImprovementReference + " improves): the probability that a " +
+         kImprovementReference + " seed's moving success exceeds one of this group's (all pairs, ties counted half), with its "
+         "stratified independent bootstrap interval.";
+}
+
+std::string seed_curves_caption() {
+  return "The periodic deterministic evaluation's success fraction during training (successes / episodes): at each step "
+         "every seed has, the IQM over training seeds with its " + g(100 * kBootstrapConfidence) + "% stratified bootstrap "
+         "interval, drawn as the table's are.";
+}
+
+void html_seed_statistics(const ReportModel& m, std::ostringstream& h) {
+  for (const WorldSeeds& w : m.over_seeds) {
+    if (!shows_seed_statistics(w)) continue;
+    h << "<h2>Over training seeds (rliable) on " << xml_escape(w.world) << "</h2>\n";
+    if (!w.table.rows.empty()) {
+      h << "<p>" << xml_escape(seed_statistics_caption()) << "</p>\n" << table_html(w.table) << "<p><img src=\"" << w.svg
+        << "\" alt=\"moving success over training seeds on " << xml_escape(w.world) << "\"/><br/>Dots: each training seed's "
+        << "moving success; bar: the IQM (thick tick) and its " << g(100 * kBootstrapConfidence) << "% interval.</p>\n";
+    }
+    if (!w.curves.empty()) {
+      h << "<p><img src=\"" << w.curves_svg << "\" alt=\"success over training seeds during training on " << xml_escape(w.world)
+        << "\"/><br/>" << xml_escape(seed_curves_caption()) << "</p>\n";
+    }
+    if (!w.notes.empty()) {
+      h << "<ul>\n";
+      for (const std::string& n : w.notes) h << "<li>" << xml_escape(n) << "</li>\n";
+      h << "</ul>\n";
+    }
+  }
+  if (shows_any(m)) h << "<p>Machine-readable, per seed and per group: <a href=\"results.json\">results.json</a></p>\n";
+}
+
+void markdown_seed_statistics(const ReportModel& m, std::ostringstream& md) {
+  for (const WorldSeeds& w : m.over_seeds) {
+    if (!shows_seed_statistics(w)) continue;
+    md << "## Over training seeds (rliable) on " << w.world << "\n\n";
+    if (!w.table.rows.empty()) {
+      md << seed_statistics_caption() << "\n\n" << table_markdown(w.table) << "\n![moving success over training seeds on "
+         << w.world << "](" << w.svg << ")\n\n";
+    }
+    if (!w.curves.empty()) md << "![success over training seeds during training on " << w.world << "](" << w.curves_svg << ") "
+                              << seed_curves_caption() << "\n\n";
+    for (const std::string& n : w.notes) md << "- " << n << "\n";
+    if (!w.notes.empty()) md << "\n";
+  }
+  if (shows_any(m)) md << "Machine-readable, per seed and per group: results.json\n\n";
 }
 
 const char* kStyle =
@@ -52,6 +115,7 @@ void html_results_and_curves(const ReportModel& m, std::ostringstream& h) {
     h << "<h2>Results on " << xml_escape(r.world) << "</h2>\n" << table_html(r.table) << "<p>CSV: <a href=\"" << r.csv << "\">"
       << r.csv << "</a></p>\n";
   }
+  html_seed_statistics(m, h);
   if (m.curves.empty()) return;
   h << "<h2>Learning curves</h2>\n";
   for (const WorldCurves& c : m.curves) {
@@ -102,6 +166,7 @@ void markdown_sections(const ReportModel& m, std::ostringstream& md) {
   for (const WorldResults& r : m.results) {
     md << "## Results on " << r.world << "\n\n" << table_markdown(r.table) << "\nCSV: " << r.csv << "\n\n";
   }
+  markdown_seed_statistics(m, md);
   if (!m.curves.empty()) md << "## Learning curves\n\n";
   for (const WorldCurves& c : m.curves) {
     md << "![learning curves on " << c.world << "](" << c.svg << ")\n\nSolid: training episodes (moving average of "

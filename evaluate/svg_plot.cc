@@ -37,6 +37,10 @@ std::string tick_label(double v) {
   return b;
 }
 
+bool has_band(const PlotSeries& s, size_t i) {
+  return i < s.lo.size() && i < s.hi.size() && std::isfinite(s.lo[i]) && std::isfinite(s.hi[i]);
+}
+
 // About five round ticks over [lo, hi].
 std::vector<double> ticks(double lo, double hi) {
   const double span = hi - lo, raw = span / 5, mag = std::pow(10, std::floor(std::log10(raw)));
@@ -60,6 +64,7 @@ std::string line_plot_svg(const std::string& title, const std::string& x_label, 
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
       x0 = std::min(x0, s.x[i]), x1 = std::max(x1, s.x[i]), y0 = std::min(y0, s.y[i]), y1 = std::max(y1, s.y[i]);
+      if (has_band(s, i)) y0 = std::min(y0, s.lo[i]), y1 = std::max(y1, s.hi[i]);
     }
   }
   if (!std::isfinite(x0)) x0 = 0, x1 = 1, y0 = 0, y1 = 1;
@@ -88,6 +93,16 @@ std::string line_plot_svg(const std::string& title, const std::string& x_label, 
   o << "<text x=\"" << L + pw / 2 << "\" y=\"" << H - 10 << "\" text-anchor=\"middle\">" << xml_escape(x_label) << "</text>\n";
   o << "<text transform=\"translate(16," << T + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">" << xml_escape(y_label)
     << "</text>\n";
+  for (const PlotSeries& s : series) {  // bands first, under every line
+    std::string upper, lower;
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !has_band(s, i)) continue;
+      upper += num(X(s.x[i])) + "," + num(Y(s.hi[i])) + " ";
+      lower = num(X(s.x[i])) + "," + num(Y(s.lo[i])) + " " + lower;
+    }
+    if (upper.empty()) continue;
+    o << "<polygon fill=\"" << s.color << "\" fill-opacity=\"0.18\" stroke=\"none\" points=\"" << upper << lower << "\"/>\n";
+  }
   for (size_t k = 0; k < series.size(); ++k) {
     const PlotSeries& s = series[k];
     std::string pts;
@@ -105,6 +120,67 @@ std::string line_plot_svg(const std::string& title, const std::string& x_label, 
     o << "<line x1=\"" << L + pw + 10 << "\" y1=\"" << ly << "\" x2=\"" << L + pw + 34 << "\" y2=\"" << ly << "\" stroke=\""
       << s.color << "\" stroke-width=\"2\"" << (s.dashed ? " stroke-dasharray=\"5,3\"" : "") << "/><text x=\"" << L + pw + 40
       << "\" y=\"" << ly + 4 << "\">" << xml_escape(s.label) << "</text>\n";
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
+std::string interval_plot_svg(const std::string& title, const std::string& y_label, const std::vector<IntervalCategory>& categories,
+                              double y_lo, double y_hi) {
+  size_t longest = 0;
+  for (const IntervalCategory& c : categories) longest = std::max(longest, c.label.size());
+  // Category labels run at 35 degrees below the axis: the bottom margin grows with the longest; the plot is
+  // as wide as its title (at most about 8 px a character at 14 px).
+  const double L = 64, T = 34, column = 90,
+               pw = std::max({240.0, column * static_cast<double>(categories.size()), 8.0 * static_cast<double>(title.size())}),
+               R = std::max(16.0, 5.8 * static_cast<double>(longest) - column / 2),
+               B = 40 + 4.2 * static_cast<double>(longest), W = L + pw + R, ph = 260, H = T + ph + B;
+  double y0 = y_lo, y1 = y_hi;
+  if (!(y0 < y1)) {
+    y0 = std::numeric_limits<double>::infinity(), y1 = -y0;
+    for (const IntervalCategory& c : categories) {
+      for (double v : c.points) {
+        if (std::isfinite(v)) y0 = std::min(y0, v), y1 = std::max(y1, v);
+      }
+      for (double v : {c.estimate, c.lo, c.hi}) {
+        if (std::isfinite(v)) y0 = std::min(y0, v), y1 = std::max(y1, v);
+      }
+    }
+    if (!std::isfinite(y0)) y0 = 0, y1 = 1;
+    if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
+    const double pad = 0.05 * (y1 - y0);
+    y0 -= pad, y1 += pad;
+  }
+  auto Y = [&](double y) { return T + ph - (std::clamp(y, y0, y1) - y0) / (y1 - y0) * ph; };
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << " "
+    << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  o << "<text x=\"" << L << "\" y=\"20\" font-size=\"14\">" << xml_escape(title) << "</text>\n";
+  for (double v : ticks(y0, y1)) {
+    o << "<line x1=\"" << L << "\" y1=\"" << num(Y(v)) << "\" x2=\"" << L + pw << "\" y2=\"" << num(Y(v))
+      << "\" stroke=\"#e5e5e5\"/><text x=\"" << L - 6 << "\" y=\"" << num(Y(v) + 4) << "\" text-anchor=\"end\">"
+      << tick_label(v) << "</text>\n";
+  }
+  o << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << pw << "\" height=\"" << ph
+    << "\" fill=\"none\" stroke=\"#444\"/>\n";
+  o << "<text transform=\"translate(16," << T + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">" << xml_escape(y_label)
+    << "</text>\n";
+  const double step = pw / static_cast<double>(std::max<size_t>(1, categories.size()));
+  for (size_t k = 0; k < categories.size(); ++k) {
+    const IntervalCategory& c = categories[k];
+    const double cx = L + step * (static_cast<double>(k) + 0.5);
+    // The interval as a light bar, the estimate as a dark tick across it, the points beside it.
+    o << "<rect x=\"" << num(cx - 14) << "\" y=\"" << num(Y(c.hi)) << "\" width=\"28\" height=\"" << num(std::max(1.0, Y(c.lo) - Y(c.hi)))
+      << "\" fill=\"" << c.color << "\" fill-opacity=\"0.3\" stroke=\"" << c.color << "\"/>\n";
+    o << "<line x1=\"" << num(cx - 18) << "\" y1=\"" << num(Y(c.estimate)) << "\" x2=\"" << num(cx + 18) << "\" y2=\"" << num(Y(c.estimate))
+      << "\" stroke=\"" << c.color << "\" stroke-width=\"3\"/>\n";
+    for (size_t i = 0; i < c.points.size(); ++i) {
+      if (!std::isfinite(c.points[i])) continue;
+      const double dx = 24 + 6 * static_cast<double>(i % 4);  // spread sideways so equal values stay visible
+      o << "<circle cx=\"" << num(cx + dx) << "\" cy=\"" << num(Y(c.points[i])) << "\" r=\"3.5\" fill=\"" << c.color
+        << "\" fill-opacity=\"0.8\" stroke=\"#222\" stroke-width=\"0.5\"/>\n";
+    }
+    o << "<text transform=\"translate(" << num(cx) << "," << T + ph + 14 << ") rotate(35)\">" << xml_escape(c.label) << "</text>\n";
   }
   o << "</svg>\n";
   return o.str();

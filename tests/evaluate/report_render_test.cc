@@ -8,6 +8,7 @@
 #include "evaluate/report_model.h"
 #include "evaluate/report_render.h"
 #include "evaluate/statistics.h"
+#include "evaluate/svg_plot.h"
 
 using namespace dcuprl;
 
@@ -103,4 +104,39 @@ TEST(ReportRender, EveryEvaluationGetsFilesOfItsOwn) {
   for (size_t i = 0; i < evals.size(); ++i) evals[i].run_id = static_cast<int64_t>(10 + i);
   EXPECT_EQ(evaluation_file_stems(evals), (std::vector<std::string>{"stage1_depth_cuprl", "stage1_depth_cuprl_run11",
                                                                      "stage1_depth_cuprl_on_groundtruth", "stage2_depth_cuprl"}));
+}
+
+TEST(ReportRender, OverSeedsSectionOnlyWhereAGroupHasTwoSeeds) {
+  ReportModel m = hand_made_model();
+  WorldSeeds w;
+  w.world = "w<1>";
+  w.notes = {"curl_rgb (RGB): one training seed (1), no statistics over seeds"};
+  m.over_seeds.push_back(w);
+  EXPECT_EQ(render_markdown(m).find("Over training seeds"), std::string::npos) << "no group of 2 or more seeds";
+  m.over_seeds[0].table = {{"method", "seeds"}, {{"depth_cuprl", "3"}}};
+  m.over_seeds[0].svg = "seeds_w_1_.svg";
+  const std::string md = render_markdown(m), html = render_html(m);
+  EXPECT_NE(md.find("## Over training seeds (rliable) on w<1>\n\n"), std::string::npos) << md;
+  EXPECT_NE(md.find("| depth_cuprl | 3 |"), std::string::npos);
+  EXPECT_NE(md.find("- curl_rgb (RGB): one training seed (1)"), std::string::npos);
+  EXPECT_LT(md.find("Over training seeds"), md.find("## Learning curves"));
+  EXPECT_NE(html.find("<h2>Over training seeds (rliable) on w&lt;1&gt;</h2>"), std::string::npos);
+  EXPECT_NE(html.find("<img src=\"seeds_w_1_.svg\""), std::string::npos);
+  EXPECT_NE(html.find("<a href=\"results.json\">"), std::string::npos);
+  EXPECT_EQ(html.find("w<1>"), std::string::npos) << "unescaped text in the HTML";
+}
+
+TEST(SvgPlot, IntervalPlotDrawsEverySeedAndLinesDrawTheirBands) {
+  const std::string svg = interval_plot_svg("t", "y", {{"a<b", "#111111", {10, 20, 30}, 20, 10, 30}, {"c", "#222222", {5, 5}, 5, 5, 5}}, 0, 100);
+  size_t circles = 0;
+  for (size_t at = svg.find("<circle"); at != std::string::npos; at = svg.find("<circle", at + 1)) ++circles;
+  EXPECT_EQ(circles, 5u);
+  EXPECT_NE(svg.find(">a&lt;b</text>"), std::string::npos);
+  EXPECT_EQ(svg.find("a<b"), std::string::npos);
+  // y from 0 to 100 over 260 px below y = 34: the estimate 20 at 34 + 260 * 0.8.
+  EXPECT_NE(svg.find("y1=\"242.00\""), std::string::npos) << svg;
+  PlotSeries banded{"iqm", "#333333", {0, 1}, {0.5, 0.6}, false, true, {0.4, 0.5}, {0.6, 0.7}};
+  EXPECT_NE(line_plot_svg("t", "x", "y", {banded}).find("<polygon"), std::string::npos);
+  banded.lo.clear(), banded.hi.clear();
+  EXPECT_EQ(line_plot_svg("t", "x", "y", {banded}).find("<polygon"), std::string::npos);
 }

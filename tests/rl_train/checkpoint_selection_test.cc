@@ -42,7 +42,7 @@ TEST(CheckpointSelection, KeyIsReadAndCheckedByName) {
   EXPECT_EQ(read_rl_settings(Config::from_text("rl: {}\n", "q.yaml"), "depth_cuprl").best_by, BestBy::mean_return);
   EXPECT_EQ(read_rl_settings(Config::from_text("rl: {best_by: moving_success}\n", "q.yaml"), "depth_cuprl").best_by,
             BestBy::moving_success);
-  const std::string msg = testing::input_error_of(
+  const std::string msg = dcuprl::testing::input_error_of(
       [] { read_rl_settings(Config::from_text("rl: {best_by: succes}\n", "q.yaml"), "depth_cuprl"); });
   EXPECT_NE(msg.find("q.yaml"), std::string::npos) << msg;
   EXPECT_NE(msg.find("rl.best_by"), std::string::npos) << msg;
