@@ -25,6 +25,7 @@
 #include "core/signals.h"
 #include "core/threads.h"
 #include "evaluate/episodes_file.h"
+#include "evaluate/eval_summary.h"
 #include "evaluate/eval_policy.h"
 #include "rl_train/observation_source.h"
 
@@ -87,25 +88,6 @@ EpisodeRow row_of(const EpisodeRecord& r) {
           o.min_clearance_m};
 }
 
-json stats_json(const EvalStats& s) {
-  return json{{"episodes", s.episodes},
-              {"successes", s.successes},
-              {"crashes", s.crashes},
-              {"moving_successes", s.moving_successes},
-              {"success_rate", s.success_rate},
-              {"crash_rate", s.crash_rate},
-              {"success_ci95", {s.success_ci.lo, s.success_ci.hi}},
-              {"moving_success_rate", s.moving_success_rate},
-              {"moving_success_ci95", {s.moving_success_ci.lo, s.moving_success_ci.hi}},
-              {"mean_return", s.mean_return},
-              {"mean_steps", s.mean_steps},
-              {"mean_path_m", s.mean_path_m},
-              {"mean_speed_m_s", s.mean_speed_m_s},
-              {"mean_net_displacement_m", s.mean_net_displacement_m},
-              {"mean_cells_visited", s.mean_cells},
-              {"hovering", s.hovering}};
-}
-
 // In episode order: the sums behind the statistics then do not depend on the order the episodes finished
 // in (a resumed run reads its finished blocks first), to the last bit.
 std::vector<EpisodeOutcome> outcomes_of(const std::vector<EpisodeRecord>& records) {
@@ -118,9 +100,10 @@ std::vector<EpisodeOutcome> outcomes_of(const std::vector<EpisodeRecord>& record
 }
 
 void write_summary(const fs::path& out, const EvaluationSummary& s, const EpisodesHeader& h) {
-  json j{{"format", "dcuprl.eval_summary"}, {"version", 1}, {"policy", s.policy}, {"input", s.input},
+  const json run = json::parse(h.config_json.empty() ? "{}" : h.config_json).value("run", json::object());
+  json j{{"format", kEvalSummaryFormat}, {"version", 1}, {"policy", s.policy}, {"input", s.input},
          {"world", s.world}, {"agent", h.agent}, {"checkpoint", h.checkpoint}, {"seed", h.seed},
-         {"max_steps", h.max_steps}, {"episodes", {s.first_episode, s.end_episode}}, {"stats", stats_json(s.stats)},
+         {"training", run.value("training", json())}, {"max_steps", h.max_steps}, {"episodes", {s.first_episode, s.end_episode}}, {"stats", stats_json(s.stats)},
          {"seconds", s.seconds}, {"agent_steps_per_s", s.steps_per_s}, {"created_by", h.created_by}};
   write_file_atomically((out / "summary.json").string(), j.dump(1) + "\n");
 }
@@ -192,6 +175,11 @@ ResolvedEvaluation resolve_evaluation(const EvaluationSettings& s, const Evaluat
                             {"checkpoint", h.checkpoint}, {"seed", req.seed}, {"episodes", req.episodes},
                             {"max_steps", h.max_steps}, {"batch", s.batch}, {"precision", precision_name(s.precision)},
                             {"shard", std::to_string(req.shard_index) + "/" + std::to_string(req.shard_count)}};
+  // What trained the agent, so that summary.json alone says which training seed a result belongs to.
+  if (!req.agent.empty()) {
+    registry_config["run"]["training"] = {{"method", ckpt.method}, {"depth_source", ckpt.depth_source},
+                                          {"world", ckpt.world}, {"seed", ckpt.seed}, {"step", ckpt.step}};
+  }
   h.config_json = registry_config.dump();
   h.created_by = git_revision();
   h.seed = req.seed;

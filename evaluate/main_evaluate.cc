@@ -15,6 +15,7 @@
 #include "evaluate/episode_video.h"
 #include "evaluate/evaluator.h"
 #include "evaluate/report.h"
+#include "evaluate/results_parts.h"
 
 int main(int argc, char** argv) {
   using namespace dcuprl;
@@ -73,6 +74,13 @@ int main(int argc, char** argv) {
   bool no_videos = false;
   report_cmd->add_flag("--no-videos", no_videos, "skip the videos of each evaluation's first success and first crash");
 
+  std::vector<std::string> part_dirs;
+  std::string parts_out;
+  CLI::App* aggregate_cmd = app.add_subcommand("aggregate", "the report of a run kept as result parts (the workflow's "
+                                               "parts/part<N>/ folders): whatever parts are given, the missing ones named");
+  aggregate_cmd->add_option("parts", part_dirs, "part folders (manifest.json, eval/, rl/)")->required();
+  aggregate_cmd->add_option("--out", parts_out, "report folder")->required();
+
   return run_cli(app, argc, argv, [&] {
     Config config = load_config(common);
     allow_other_sections(config, "evaluate");
@@ -108,6 +116,11 @@ int main(int argc, char** argv) {
     } else if (*merge) {
       const EvaluationSummary s = merge_evaluations(shards, merge_out, common.registry_path);
       std::printf("%s: %s", s.out.c_str(), format_evaluation_summary(s).c_str());
+    } else if (*aggregate_cmd) {
+      const ReportResult r = write_parts_report(part_dirs, parts_out);
+      std::printf("aggregate: %s (%d evaluations, %zu files)\n           %s\n", r.index_html.c_str(), r.evaluations, r.files.size(),
+                  r.summary_md.c_str());
+      for (const auto& p : r.problems) std::printf("problem: %s\n", p.c_str());
     } else {
       report.registry_path = common.registry_path;
       report.videos = !no_videos;

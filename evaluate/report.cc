@@ -22,6 +22,10 @@ ReportResult write_report(const ReportRequest& req) {
   const Registry registry(req.registry_path);
   fs::create_directories(req.out);
   ReportModel model = gather_report(registry, req);
+  return write_report_files(model, req);
+}
+
+ReportResult write_report_files(ReportModel& model, const ReportRequest& req) {
   ReportResult result;
   result.evaluations = static_cast<int>(model.evaluations.size());
   result.files = write_report_figures(model, req);

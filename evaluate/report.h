@@ -29,4 +29,8 @@ struct ReportResult {
 
 ReportResult write_report(const ReportRequest& request);
 
+struct ReportModel;
+// The files of a gathered model into request.out: figures, index.html, summary.md, results.json.
+ReportResult write_report_files(ReportModel& model, const ReportRequest& request);
+
 }  // namespace dcuprl

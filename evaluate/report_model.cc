@@ -306,27 +306,13 @@ std::vector<WorldResults> results_tables(const std::vector<Run>& runs, const std
   for (const ReportEvaluation& e : evals) {
     const Run& run = *by_id.at(e.run_id);
     ReportTable& t = tables[e.world];
-    if (t.header.empty()) {
-      t.header = {"method", "input", "training seed", "checkpoint", "episodes", "success", "crash", "success rate % [Wilson 95%]", "moving success",
-                  "moving success % [Wilson 95%]", "mean path m", "mean speed m/s", "net displacement m", "cells visited", "note"};
-    }
-    const EvalStats& s = e.stats;
+    if (t.header.empty()) t.header = results_header();
     std::vector<std::string> notes;
-    if (is_baseline(e.policy)) notes.push_back("baseline, no training");
-    if (s.hovering) notes.push_back("hovering (mean speed < " + format_number("%g", kHoveringSpeedMS) + " m/s)");
     const std::string shard = run.field("shard");
     if (!shard.empty() && shard != "0/1") notes.push_back("shard " + shard);
     if (run.rec.status != "finished") notes.push_back("run " + run.rec.status);
     if (e.records.empty()) notes.push_back("no episodes");
-    std::string note;
-    for (const std::string& n : notes) note += (note.empty() ? "" : "; ") + n;
-    const std::string checkpoint = run.field("checkpoint");
-    t.rows.push_back({e.policy, e.input, e.training_seed.empty() ? "-" : e.training_seed, checkpoint.empty() ? "-" : checkpoint,
-                      std::to_string(s.episodes), std::to_string(s.successes), std::to_string(s.crashes),
-                      interval_text(s.success_rate, s.success_ci), std::to_string(s.moving_successes),
-                      interval_text(s.moving_success_rate, s.moving_success_ci), format_number("%.2f", s.mean_path_m),
-                      format_number("%.3f", s.mean_speed_m_s), format_number("%.2f", s.mean_net_displacement_m),
-                      format_number("%.1f", s.mean_cells), note});
+    t.rows.push_back(results_row(e, run.field("checkpoint"), notes));
   }
   std::vector<WorldResults> results;
   for (auto& [world, table] : tables) results.push_back({world, std::move(table), ""});
@@ -346,6 +332,25 @@ void gather_runs_section(const std::vector<Run>& runs, ReportModel& model) {
 }
 
 }  // namespace
+
+std::vector<std::string> results_header() {
+  return {"method", "input", "training seed", "checkpoint", "episodes", "success", "crash", "success rate % [Wilson 95%]", "moving success",
+          "moving success % [Wilson 95%]", "mean path m", "mean speed m/s", "net displacement m", "cells visited", "note"};
+}
+
+std::vector<std::string> results_row(const ReportEvaluation& e, const std::string& checkpoint, std::vector<std::string> notes) {
+  const EvalStats& s = e.stats;
+  if (s.hovering) notes.insert(notes.begin(), "hovering (mean speed < " + format_number("%g", kHoveringSpeedMS) + " m/s)");
+  if (is_baseline(e.policy)) notes.insert(notes.begin(), "baseline, no training");
+  std::string note;
+  for (const std::string& n : notes) note += (note.empty() ? "" : "; ") + n;
+  return {e.policy, e.input, e.training_seed.empty() ? "-" : e.training_seed, checkpoint.empty() ? "-" : checkpoint,
+          std::to_string(s.episodes), std::to_string(s.successes), std::to_string(s.crashes),
+          interval_text(s.success_rate, s.success_ci), std::to_string(s.moving_successes),
+          interval_text(s.moving_success_rate, s.moving_success_ci), format_number("%.2f", s.mean_path_m),
+          format_number("%.3f", s.mean_speed_m_s), format_number("%.2f", s.mean_net_displacement_m),
+          format_number("%.1f", s.mean_cells), note};
+}
 
 int method_rank(const std::string& m) {
   auto it = std::find(kMethodOrder.begin(), kMethodOrder.end(), m);
@@ -377,6 +382,7 @@ ReportModel gather_report(const Registry& registry, const ReportRequest& req) {
   model.title = "Depth-CUPRL report: " + req.runs_dir;
   model.runs_dir = req.runs_dir;
   model.registry_path = req.registry_path;
+  model.source = req.registry_path + " and the episode files it names";
   model.written_at = utc_timestamp();
   model.revision = git_revision();
   const std::vector<Run> runs = runs_in_folder(registry, req.runs_dir);

@@ -115,6 +115,7 @@ struct RunConfiguration {
 
 struct ReportModel {
   std::string title, runs_dir, registry_path, written_at, revision;
+  std::string source;                 // what the report was written from, as its header says
   std::string scale;                  // the scale of the runs behind the report, against the paper's
   std::vector<std::string> problems;  // runs that failed or did not finish, missing files
   std::vector<ReportEvaluation> evaluations;  // by world, then method order
@@ -131,6 +132,11 @@ struct ReportModel {
 
 // Reads the registry and the episode files; InputError where an episodes file cannot be read.
 ReportModel gather_report(const Registry& registry, const ReportRequest& request);
+
+// The results table of a world: its header, and the row of one evaluation (notes: what else to say of it,
+// after the baseline and hovering marks).
+std::vector<std::string> results_header();
+std::vector<std::string> results_row(const ReportEvaluation& e, const std::string& checkpoint, std::vector<std::string> notes);
 
 // The methods' order in tables and figures (depth_cuprl first, the baselines last; unknown ones after them).
 int method_rank(const std::string& method);

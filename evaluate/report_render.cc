@@ -41,6 +41,11 @@ std::string seed_statistics_caption() {
          "stratified independent bootstrap interval.";
 }
 
+const char kPaperTableCaption[] =
+    "The paper's numbers, not these runs': 1,000 deterministic test episodes of one agent per method at the paper's scale "
+    "(100,000 steps on env 1, about 300,000 on env 2; the paper's reward, 1,000-step episodes), success without a crash. "
+    "The tables above are this project's reduced runs (their header), over training seeds.";
+
 std::string seed_curves_caption() {
   return "The periodic deterministic evaluation's success fraction during training (successes / episodes): at each step "
          "every seed has, the IQM over training seeds with its " + g(100 * kBootstrapConfidence) + "% stratified bootstrap "
@@ -66,7 +71,9 @@ void html_seed_statistics(const ReportModel& m, std::ostringstream& h) {
       h << "</ul>\n";
     }
   }
-  if (shows_any(m)) h << "<p>Machine-readable, per seed and per group: <a href=\"results.json\">results.json</a></p>\n";
+  if (!shows_any(m)) return;
+  h << "<p>Machine-readable, per seed and per group: <a href=\"results.json\">results.json</a></p>\n<h3>The paper's Table I, for "
+    << "comparison</h3>\n<p>" << xml_escape(kPaperTableCaption) << "</p>\n" << table_html(paper_table_one());
 }
 
 void markdown_seed_statistics(const ReportModel& m, std::ostringstream& md) {
@@ -82,7 +89,9 @@ void markdown_seed_statistics(const ReportModel& m, std::ostringstream& md) {
     for (const std::string& n : w.notes) md << "- " << n << "\n";
     if (!w.notes.empty()) md << "\n";
   }
-  if (shows_any(m)) md << "Machine-readable, per seed and per group: results.json\n\n";
+  if (!shows_any(m)) return;
+  md << "Machine-readable, per seed and per group: results.json\n\n### The paper's Table I, for comparison\n\n" << kPaperTableCaption
+     << "\n\n" << table_markdown(paper_table_one()) << "\n";
 }
 
 const char* kStyle =
@@ -98,7 +107,7 @@ void html_head(const ReportModel& m, std::ostringstream& h) {
   h << "<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n<title>"
     << xml_escape(m.title) << "</title>\n" << kStyle << "</head>\n<body>\n<h1>" << xml_escape(m.title) << "</h1>\n<p>"
     << xml_escape(m.scale) << "</p>\n<p>Written " << xml_escape(m.written_at) << " by evaluate " << xml_escape(m.revision)
-    << " from " << xml_escape(m.registry_path) << " and the episode files it names. Success: the step limit reached without "
+    << " from " << xml_escape(m.source) << ". Success: the step limit reached without "
     << "a crash. Moving success: a success with a path of at least " << g(kMovingSuccessPathM) << " m (the reward pays for "
     << "staying alive, so hovering can score 100%).</p>\n";
   if (!m.problems.empty()) {
@@ -126,7 +135,12 @@ void html_results_and_curves(const ReportModel& m, std::ostringstream& h) {
   }
 }
 
+bool has_maps(const ReportModel& m) {
+  return std::any_of(m.evaluations.begin(), m.evaluations.end(), [](const ReportEvaluation& e) { return !e.map_svg.empty(); });
+}
+
 void html_maps(const ReportModel& m, std::ostringstream& h) {
+  if (!has_maps(m)) return;  // results kept without their episodes
   h << "<h2>Trajectory maps</h2>\n";
   for (const ReportEvaluation& e : m.evaluations) {
     if (e.map_svg.empty()) continue;
@@ -172,7 +186,7 @@ void markdown_sections(const ReportModel& m, std::ostringstream& md) {
     md << "![learning curves on " << c.world << "](" << c.svg << ")\n\nSolid: training episodes (moving average of "
        << kTrainingReturnAverageEpisodes << "); dashed: periodic deterministic evaluation. CSV: " << c.csv << "\n\n";
   }
-  md << "## Trajectory maps\n\n";
+  if (has_maps(m)) md << "## Trajectory maps\n\n";
   for (const ReportEvaluation& e : m.evaluations) {
     if (e.map_svg.empty()) continue;
     md << "![" << e.label << " on " << e.world << "](" << e.map_svg << ") (crash points: " << e.map_crashes_csv << ")\n\n";
@@ -209,7 +223,7 @@ std::string render_html(const ReportModel& m) {
 
 std::string render_markdown(const ReportModel& m) {
   std::ostringstream md;
-  md << "# " << m.title << "\n\n" << m.scale << "\n\nWritten " << m.written_at << " from " << m.registry_path
+  md << "# " << m.title << "\n\n" << m.scale << "\n\nWritten " << m.written_at << " from " << m.source
      << ". Success: the step limit reached without a crash; moving success: a success with a path >= "
      << g(kMovingSuccessPathM) << " m.\n\n";
   if (!m.problems.empty()) {

@@ -184,6 +184,16 @@ std::vector<WorldSeeds> gather_seed_statistics(const std::vector<ReportEvaluatio
   return out;
 }
 
+ReportTable paper_table_one() {
+  ReportTable t;
+  t.header = {"method (the paper's name)", "input", "env 1 (stage1) success", "env 2 (stage2) success"};
+  t.rows = {{"curl_depth (CURL (Depth))", "depth", "1000/1000 (100%)", "936/1000 (93.6%)"},
+            {"curl_rgb (CURL (Classic))", "RGB", "856/1000 (85.6%)", "553/1000 (55.3%)"},
+            {"sac_cnn_prio (SAC (CNN prio.))", "depth", "1000/1000 (100%)", "822/1000 (82.2%)"},
+            {"depth_cuprl (Depth-CUPRL)", "depth", "1000/1000 (100%)", "992/1000 (99.2%)"}};
+  return t;
+}
+
 std::string results_json(const ReportModel& model) {
   json worlds = json::array();
   for (const WorldSeeds& w : model.over_seeds) {

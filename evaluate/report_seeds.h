@@ -26,6 +26,10 @@ constexpr char kImprovementReference[] = "depth_cuprl";  // the label whose impr
 std::vector<WorldSeeds> gather_seed_statistics(const std::vector<ReportEvaluation>& evaluations,
                                                const std::vector<WorldCurves>& curves);
 
+// The paper's Table I (REFERENCE.md): success over 1,000 test episodes per method on its env 1 and env 2,
+// which the shipped stage1 and stage2 stand for; shown beside the over-seeds tables, labelled as the paper's.
+ReportTable paper_table_one();
+
 // results.json: the revision, runs folder and time of the report; the bootstrap's definition; per world
 // every group's per-seed values and (2 or more seeds) its aggregates, the learning-curve bands and the notes.
 // Rates are fractions (0 to 1), not percent.

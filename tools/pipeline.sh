@@ -11,7 +11,8 @@
 # "1 2 3"; agents of seeds after the first get a _seed<N> suffix), DCUPRL_EVAL_SEED (default 7), DCUPRL_RUNS_DIR
 # (default runs), DCUPRL_CORES (default nproc), DCUPRL_JOB_THREADS (each job's --threads, default 2; results
 # are bit-identical for a given value whatever the cores and the order of jobs), DCUPRL_EVAL_SHARDS (default 1),
-# DCUPRL_DEVICE (cpu|cuda),
+# DCUPRL_DEVICE (cpu|cuda), DCUPRL_PART (N: only part N of the profile's pipeline.parts, its result files
+# kept in <runs>/<profile>/parts/partN/ and the report of the parts there in parts/report/),
 # DCUPRL_BIN_DIR (use these binaries: no setup, no build; the tests use it).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -31,6 +32,7 @@ config=(profile="$profile" runs="$runs" bin="$bin" threads="${DCUPRL_JOB_THREADS
         eval_seed="${DCUPRL_EVAL_SEED:-7}" eval_shards="${DCUPRL_EVAL_SHARDS:-1}" device="${DCUPRL_DEVICE:-cpu}"
         started="$(date -u +%Y-%m-%dT%H:%M:%SZ)")
 [ -n "${DCUPRL_SEEDS:-}" ] && config+=(seeds="$DCUPRL_SEEDS")
+[ -n "${DCUPRL_PART:-}" ] && config+=(part="$DCUPRL_PART")
 # A workflow killed outright (not with Ctrl-C) leaves its lock; with no workflow of this folder running, it is stale.
 if ! pgrep -f "snakemake.*--directory $root( |$)" >/dev/null; then
   snakemake -s workflow/Snakefile --directory "$root" --unlock --config "${config[@]}" >/dev/null 2>&1 || true
@@ -44,12 +46,21 @@ case " $* " in
                    gpu="$(nvidia-smi -L 2>/dev/null | grep -c '^GPU' || true)") ;;
 esac
 # --rerun-incomplete: an interrupted job reruns (and resumes); --rerun-triggers mtime: a job reruns when an
-# input is newer, not when the Snakefile's text changes; the report is written again on every run.
+# input is newer, not when the Snakefile's text changes; the report is written again on every run (a part's
+# run writes its part's files instead: forcing the report would pull in every other part's jobs).
+forced=(--forcerun report)
+[ -n "${DCUPRL_PART:-}" ] && forced=()
 start=$SECONDS
 snakemake -s workflow/Snakefile --directory "$root" --cores "${DCUPRL_CORES:-$(nproc)}" "${local_limits[@]}" \
-  --rerun-incomplete --rerun-triggers mtime --forcerun report --config "${config[@]}" "$@"
+  --rerun-incomplete --rerun-triggers mtime "${forced[@]}" --config "${config[@]}" "$@"
 case " $* " in *" -n "*|*" --dry-run "*|*" --dryrun "*|*" --unlock "*|*" --dag "*|*" --rulegraph "*) exit 0 ;; esac
 
+if [ -n "${DCUPRL_PART:-}" ]; then
+  echo
+  echo "pipeline ($profile, part $DCUPRL_PART) produced $out/parts/part$DCUPRL_PART/ (keep it: cp -r it to docs/results/$profile/)"
+  echo "  and $out/parts/report/ (the report of the parts in $out/parts). The workflow took $((SECONDS - start)) s."
+  exit 0
+fi
 echo
 echo "pipeline ($profile) produced:"
 echo "  $out/report/index.html   the report: tables, learning curves, trajectory maps, depth quality, every run"

@@ -1,9 +1,9 @@
 # compare: the paper's comparison at a reduced but learning scale: the four methods and Depth-CUPRL on
-# ground-truth depth (the upper bound) x stage1, stage2 x three seeds (tools/pipeline.sh compare). The data,
-# depth network, agent sizes and task are quick's; the agents train longer (batch 64, bf16) and are evaluated
-# on more episodes.
-# Hours on a 2-core machine (README, Profiles). Counts and sizes are reduced from the paper's, and the
-# report's header says which.
+# ground-truth depth (the upper bound), on stage1 over five training seeds and on stage2 over three. The data,
+# depth network, agents, task and budget are quick's, the same for every method; each agent is tested on
+# 100 episodes. About 8 hours on a 2-core machine, so it runs in four parts of about 2 hours
+# (DCUPRL_PART=N tools/pipeline.sh compare; docs/workflow.md). Counts and sizes are reduced from the
+# paper's, and the report's header says which.
 profile: compare
 threads: 0                 # thread budget of each process (0: all cores)
 collect:
@@ -50,20 +50,20 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
     learning_rate: 3.0e-4
     supervision: 0
     pose_warmup: 4000      # throughout: PoseNet's own poses do not hold the depth yet at this budget
-rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); reduced, same algorithm
-  steps: 20000             # agent decisions (x action_repeat = 80,000 control periods; paper 100,000 periods)
-  precision: bf16          # fp32 without AVX512_BF16; bf16: within the seeds' spread, 1.4x faster (README, Performance)
+rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); reduced, same algorithm; quick's agent
+  steps: 12000             # agent decisions (x action_repeat = 48,000 control periods; paper 100,000 periods)
+  precision: fp32          # as quick (a bf16 agent was 1.08x faster and learned less: docs/experiments.md)
   action_repeat: 4         # each action held for 4 x 0.2 s (CURL's action repeat; paper 1): a crash is 4 x fewer
                            # decisions from the turn that avoids it (README, rl_train: 0/10 -> 7/10 in 5,000)
-  replay_capacity: 20000   # paper: 35,000 (all of this run's decisions)
-  batch_size: 64           # paper code: 128
+  replay_capacity: 12000   # paper: 35,000 (all of this run's decisions)
+  batch_size: 128          # the paper code's
   init_random_steps: 500   # CURL: 1000
   updates_per_step: 1
   eval_every: 1000         # deterministic episodes on validation seeds (never evaluate's test seeds)
   eval_episodes: 20        # paper 10: 20 choose best/ more surely (docs/experiments.md)
   best_by: moving_success  # best/ = the evaluation with the most moving successes, then return (paper: none)
   max_episode_steps: 500   # control periods (100 s; paper 1000): 10 m of path needs half the top speed
-  checkpoint_every: 2000
+  checkpoint_every: 1000
   obs_size: 32             # 32 x 32 stacks cropped to 28 (paper 100 / 84): 3 x cheaper updates than 48 / 40
   crop: 28
   hidden: 256              # paper 1024: 1.7 x cheaper updates at 28 px (README, rl_train)
@@ -74,19 +74,25 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); reduced, s
     crash: -3              # paper -1: at -1 the agent trades safety for speed and its last policy crashes (README)
     near_clearance_m: 1.0  # paper: none. As quick: each period ending nearer than 1 m costs up to 0.05 (README,
     near_penalty: 0.05     # rl_train "A near penalty")
-evaluate:                  # evaluate run: 200 episodes per agent and baseline (paper: 1000)
-  episodes: 200
-  precision: bf16          # fp32 without AVX512_BF16; bf16: within the seeds' spread, 1.4x faster (README, Performance)
+evaluate:                  # evaluate run: 100 test episodes per agent and baseline (paper: 1000)
+  episodes: 100
+  precision: fp32          # as the agents trained
   max_episode_steps: 500   # as in training (paper: 1000)
   batch: 10                # env instances = fixed network batch (an instance whose episode ends starts the next)
   overlap: false           # true: 2 x batch instances in two waves, one rendering while the other's networks run (README)
   block_episodes: 50
   frames_episodes: 2
 pipeline:                  # what workflow/Snakefile runs of this profile (no stage reads or records it)
-  worlds: [stage1, stage2]  # the four methods on both worlds, three seeds
+  worlds: [stage1, stage2]  # the four methods on both worlds
   # each seed's agents, plus depth_cuprl on ground-truth depth (the upper bound)
   methods: [depth_cuprl, curl_depth, curl_rgb, sac_cnn_prio]
-  seeds: [1, 2, 3]         # training seeds (DCUPRL_SEEDS replaces them); the first also seeds the data
+  seeds: {stage1: [1, 2, 3, 4, 5], stage2: [1, 2, 3]}  # training seeds per world (DCUPRL_SEEDS: these on both);
+                           # stage1's first also seeds the data
+  parts:                   # DCUPRL_PART=N runs part N (the data and depth first, on a fresh runs folder)
+    - {stage1: [1, 2]}
+    - {stage1: [3, 4]}
+    - {stage1: [5], stage2: [1]}
+    - {stage2: [2, 3]}
   pretrain: {worlds: "procedural:100:16", sequences: 32, length: 100}  # depth pretraining on procedural worlds
   heldout: {sequences: 8, length: 100}  # a held-out stage1 set for the depth metrics
   stage1_set: [collect.avoid_clearance_m=0.75]  # as quick: the finetune data comes nearer than 1.0 m (README)

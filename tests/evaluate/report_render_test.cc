@@ -18,6 +18,7 @@ ReportModel hand_made_model() {
   ReportModel m;
   m.title = "Depth-CUPRL report: runs/t";
   m.registry_path = "runs/registry.sqlite";
+  m.source = m.registry_path;
   m.written_at = "2026-01-02T03:04:05Z";
   m.revision = "abc123";
   m.scale = "Profile: t.";

@@ -1,0 +1,194 @@
+#include "evaluate/results_parts.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/build_info.h"
+#include "core/error.h"
+#include "evaluate/eval_summary.h"
+#include "evaluate/report_seeds.h"
+#include "rl_train/rl_trainer.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace dcuprl {
+
+namespace {
+
+json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string() + ": cannot read");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw InputError(path.string() + ": not JSON (" + e.what() + ")");
+  }
+}
+
+// "stage1 seeds 1, 2; stage2 seed 1"
+std::string plan_text(const json& part) {
+  std::string text;
+  for (const auto& [world, seeds] : part.items()) {
+    text += (text.empty() ? "" : "; ") + world + (seeds.size() == 1 ? " seed " : " seeds ");
+    for (size_t i = 0; i < seeds.size(); ++i) text += (i ? ", " : "") + seeds[i].dump();
+  }
+  return text;
+}
+
+struct Part {
+  fs::path dir;
+  json manifest;
+  int number = 0;
+};
+
+Part read_part(const fs::path& dir) {
+  Part p{dir, read_json(dir / "manifest.json"), 0};
+  const std::string file = (dir / "manifest.json").string();
+  const json& m = p.manifest;
+  if (!m.is_object() || m.value("format", "") != kResultsPartFormat || m.value("version", 0) != 1) {
+    throw InputError(file + ": format: expected " + kResultsPartFormat + " version 1");
+  }
+  for (const char* field : {"profile", "part", "plan", "revision", "machine", "started", "finished", "wall_s", "agents", "evaluations"}) {
+    if (!m.contains(field)) throw InputError(file + ": " + field + ": missing");
+  }
+  if (!m["part"].is_number_integer() || !m["plan"].is_array() || m["part"].get<int>() < 1 ||
+      m["part"].get<size_t>() > m["plan"].size()) {
+    throw InputError(file + ": part: expected a number within the plan's " + std::to_string(m["plan"].size()) + " parts");
+  }
+  p.number = m["part"].get<int>();
+  return p;
+}
+
+// An agent's learning curve from its eval.csv and episodes.csv (step,episode,return,...).
+AgentCurve read_curve(const fs::path& agent_dir, const json& agent) {
+  const std::string method = agent.at("method"), source = agent.at("depth_source");
+  AgentCurve c;
+  c.label = agent_label(method, source == "groundtruth");
+  c.seed = agent.at("seed").dump();
+  for (const EvalPoint& p : read_learning_curve((agent_dir / "eval.csv").string())) {
+    c.eval_mean_return.push_back({p.step, p.mean_return});
+    c.eval_successes.push_back({p.step, static_cast<double>(p.successes)});
+    c.eval_episodes = p.episodes;
+  }
+  std::ifstream episodes(agent_dir / "episodes.csv");
+  std::string line;
+  std::getline(episodes, line);  // header
+  while (std::getline(episodes, line)) {
+    std::stringstream row(line);
+    std::string step, episode, ret;
+    if (std::getline(row, step, ',') && std::getline(row, episode, ',') && std::getline(row, ret, ',')) {
+      c.train_return.push_back({std::stoll(step), std::stod(ret)});
+    }
+  }
+  return c;
+}
+
+std::string hours(double seconds) { return format_number("%.2f h", seconds / 3600); }
+
+}  // namespace
+
+ReportModel gather_parts(const std::vector<std::string>& part_dirs) {
+  if (part_dirs.empty()) throw InputError("no part folders given");
+  std::vector<Part> parts;
+  for (const std::string& d : part_dirs) parts.push_back(read_part(d));
+  std::sort(parts.begin(), parts.end(), [](const Part& a, const Part& b) { return a.number < b.number; });
+  const json plan = parts.front().manifest["plan"];
+  const std::string profile = parts.front().manifest["profile"];
+  std::set<int> present;
+  for (const Part& p : parts) {
+    if (p.manifest["plan"] != plan || p.manifest["profile"] != profile) {
+      throw InputError((p.dir / "manifest.json").string() + ": plan: not the plan of " + (parts.front().dir / "manifest.json").string());
+    }
+    if (!present.insert(p.number).second) throw InputError((p.dir / "manifest.json").string() + ": part " + std::to_string(p.number) + " given twice");
+  }
+
+  ReportModel model;
+  model.title = "Depth-CUPRL results: " + profile + ", " + std::to_string(parts.size()) + " of " + std::to_string(plan.size()) + " parts";
+  model.written_at = utc_timestamp();
+  model.revision = git_revision();
+  model.source = "the result parts (manifest.json, summary.json and eval.csv files; no episode files)";
+  for (size_t k = 0; k < plan.size(); ++k) {
+    if (!present.count(static_cast<int>(k + 1))) {
+      model.problems.push_back("part " + std::to_string(k + 1) + " of " + std::to_string(plan.size()) + " (" + plan_text(plan[k]) +
+                               ") is missing: not run yet, or its folder not given");
+    }
+  }
+  model.runs.header = {"part", "worlds and training seeds", "revision", "machine", "started", "finished", "wall time", "job time",
+                       "depth model sha256"};
+  std::map<std::string, WorldCurves> curves;
+  std::set<std::string> revisions, depth_models;
+  double wall = 0, jobs = 0;
+  int64_t episodes = -1;
+  for (const Part& p : parts) {
+    const json& m = p.manifest;
+    const double part_jobs = m.value("job_s", 0.0);
+    wall += m["wall_s"].get<double>(), jobs += part_jobs;
+    const std::string depth = m.value("depth_model_sha256", "");
+    model.runs.rows.push_back({std::to_string(p.number), plan_text(plan[p.number - 1]), m["revision"], m["machine"], m["started"],
+                               m["finished"], hours(m["wall_s"].get<double>()), hours(part_jobs), depth.substr(0, 12)});
+    revisions.insert(m["revision"].get<std::string>());
+    if (!depth.empty()) depth_models.insert(depth);
+    for (const auto& name : m["evaluations"]) {
+      const EvalSummaryFile f = read_eval_summary((p.dir / "eval" / name.get<std::string>() / "summary.json").string());
+      ReportEvaluation e;
+      e.run_id = static_cast<int64_t>(model.evaluations.size()) + 1;
+      e.policy = f.policy, e.input = f.input, e.world = f.world;
+      e.label = evaluation_label(f.policy, f.input);
+      if (f.training.known) e.training_seed = std::to_string(f.training.seed);
+      e.header.checkpoint = f.checkpoint;
+      e.stats = f.stats;
+      episodes = std::max<int64_t>(episodes, f.stats.episodes);
+      model.evaluations.push_back(std::move(e));
+    }
+    for (const auto& [name, agent] : m["agents"].items()) {
+      const std::string world = agent.at("world");
+      WorldCurves& c = curves[world];
+      c.world = world;
+      c.agents.push_back(read_curve(p.dir / "rl" / name, agent));
+    }
+  }
+  std::stable_sort(model.evaluations.begin(), model.evaluations.end(), [](const ReportEvaluation& a, const ReportEvaluation& b) {
+    return std::make_tuple(a.world, method_rank(a.policy), a.label) < std::make_tuple(b.world, method_rank(b.policy), b.label);
+  });
+  std::map<std::string, ReportTable> tables;
+  for (const ReportEvaluation& e : model.evaluations) {
+    ReportTable& t = tables[e.world];
+    if (t.header.empty()) t.header = results_header();
+    t.rows.push_back(results_row(e, e.header.checkpoint, {}));
+  }
+  for (auto& [world, table] : tables) model.results.push_back({world, std::move(table), ""});
+  for (auto& [world, c] : curves) {
+    std::set<int64_t> counts;
+    for (const AgentCurve& a : c.agents) counts.insert(a.eval_episodes);
+    c.eval_episodes.assign(counts.begin(), counts.end());
+    model.curves.push_back(std::move(c));
+  }
+  model.over_seeds = gather_seed_statistics(model.evaluations, model.curves);
+  model.revisions.assign(revisions.begin(), revisions.end());
+  std::ostringstream scale;
+  scale << "Profile: " << profile << " (reduced from the paper's scale: see assets/configs/" << profile << ".yaml). Parts present: "
+        << parts.size() << " of " << plan.size() << "; their wall time " << hours(wall) << ", the jobs' time " << hours(jobs)
+        << ". Test episodes per evaluation: " << episodes << " (paper 1,000).";
+  if (depth_models.size() > 1) scale << " The parts' depth models differ (" << depth_models.size() << " sha256s): see Runs.";
+  model.scale = scale.str();
+  return model;
+}
+
+ReportResult write_parts_report(const std::vector<std::string>& part_dirs, const std::string& out) {
+  if (out.empty()) throw InputError("--out is required");
+  ReportModel model = gather_parts(part_dirs);
+  fs::create_directories(out);
+  ReportRequest req;
+  req.out = out;
+  req.videos = false;
+  return write_report_files(model, req);
+}
+
+}  // namespace dcuprl
