@@ -35,6 +35,7 @@ pipeline:                  # what workflow/Snakefile runs of this profile (no st
   # each seed's agents, plus depth_cuprl on ground-truth depth (the upper bound)
   methods: [depth_cuprl, curl_depth, curl_rgb, sac_cnn_prio]
   seeds: [1]               # training seeds (DCUPRL_SEEDS replaces them); the first also seeds the data
+  parts: [{stage1: [1]}, {stage2: [1]}]  # DCUPRL_PART=1, 2: the run in two parts (the workflow test's)
   pretrain: {worlds: "procedural:100:2", sequences: 2, length: 12}  # depth pretraining on procedural worlds
   heldout: {sequences: 1, length: 12}  # a held-out stage1 set for the depth metrics
   resources: smoke         # each job's memory and time limits (workflow/Snakefile RESOURCES)

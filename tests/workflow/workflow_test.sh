@@ -7,6 +7,9 @@
 #                                               then, as root, the same workflow through a single-node Slurm
 #                                               cluster (tools/slurm_local.sh): every job a finished Slurm job
 #                                               in sacct, the outputs equal the local runs'
+#   workflow_test.sh BIN_DIR parts              the run in its two parts (DCUPRL_PART): each part runs its own
+#                                               world's jobs only and keeps its result files; the parts' report
+#                                               names the missing part until both are there
 set -euo pipefail
 bin=$(cd "$1" && pwd)
 case_name=$2
@@ -165,6 +168,41 @@ case "$case_name" in
       done
       expect_same_outputs "$scratch/parallel/smoke" "$scratch/slurm_runs/smoke" "Slurm vs local"
     fi
+    ;;
+
+  parts)
+    runs=$scratch/runs
+    out=$runs/smoke
+    pipeline "$runs" "$scratch/part1.log" DCUPRL_PART=1 || fail "part 1 failed:"$'\n'"$(tail -n 40 "$scratch/part1.log")"
+    part1=$out/parts/part1
+    [ -s "$part1/manifest.json" ] || fail "part 1 left no manifest.json"
+    [ ! -e "$out/rl/stage2" ] || fail "part 1 trained agents on stage2 (part 2's world)"
+    [ ! -e "$out/report" ] || fail "part 1 wrote the whole run's report"
+    summaries=$(find "$part1/eval" -name summary.json | wc -l)
+    [ "$summaries" -eq 11 ] || fail "part 1 kept $summaries evaluation summaries, expected 11 (8 agent, 3 baseline on stage1)"
+    curves=$(find "$part1/rl" -name eval.csv | wc -l)
+    [ "$curves" -eq 5 ] || fail "part 1 kept $curves learning curves, expected 5 (the stage1 agents)"
+    python3 - "$part1/manifest.json" <<'PY' || fail "part 1's manifest"
+import json, sys
+m = json.load(open(sys.argv[1]))
+assert m["format"] == "dcuprl.results_part" and m["part"] == 1 and len(m["plan"]) == 2, m
+assert m["wall_s"] > 0 and m["job_s"] > 0 and len(m["depth_model_sha256"]) == 64, m
+assert sorted(m["evaluations"]) == sorted(set(m["evaluations"])) and len(m["evaluations"]) == 11, m["evaluations"]
+PY
+    expect_in "$out/parts/report/summary.md" "part 2 of 2 (stage2 seed 1) is missing" "the report of part 1 alone"
+    expect_in "$scratch/part1.log" "pipeline (smoke, part 1) produced" "part 1's last words"
+    pipeline "$runs" "$scratch/part2.log" DCUPRL_PART=2 || fail "part 2 failed:"$'\n'"$(tail -n 40 "$scratch/part2.log")"
+    [ -s "$out/parts/part2/manifest.json" ] || fail "part 2 left no manifest.json"
+    if grep -qE "output: .*/(rl|eval)/stage1/|output: .*/depth/finetune.pt" "$scratch/part2.log"; then
+      fail "part 2 ran jobs of part 1 again"
+    fi
+    if grep -q "is missing" "$out/parts/report/summary.md"; then fail "both parts there, the report still names one missing"; fi
+    # The kept parts alone, elsewhere (the runs folder gone): the same report.
+    cp -r "$out/parts/part1" "$out/parts/part2" "$scratch/"
+    rm -rf "$runs"
+    "$bin/evaluate" aggregate "$scratch/part1" "$scratch/part2" --out "$scratch/kept_report" > "$scratch/aggregate.log" 2>&1 ||
+      fail "evaluate aggregate of the kept parts failed:"$'\n'"$(cat "$scratch/aggregate.log")"
+    expect_in "$scratch/kept_report/summary.md" "Parts present: 2 of 2" "the kept parts' report"
     ;;
 
   *) echo "workflow_test.sh: unknown case $case_name" >&2; exit 2 ;;
