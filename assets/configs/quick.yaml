@@ -88,6 +88,7 @@ pipeline:                  # what workflow/Snakefile runs of this profile (no st
   worlds: [stage1]         # Depth-CUPRL alone on stage1: what fits 45 minutes on 2 cores while it learns
   methods: [depth_cuprl]   # each seed's agents, plus depth_cuprl on ground-truth depth (the upper bound)
   seeds: [1]               # training seeds (DCUPRL_SEEDS replaces them); the first also seeds the data
+  parts: [{stage1: [1, 2, 3]}, {stage1: [4, 5]}]  # DCUPRL_SEEDS="1 2 3 4 5" in two parts (DCUPRL_PART=1, 2)
   pretrain: {worlds: "procedural:100:16", sequences: 32, length: 100}  # depth pretraining on procedural worlds
   heldout: {sequences: 8, length: 100}  # a held-out stage1 set for the depth metrics
   stage1_set: [collect.avoid_clearance_m=0.75]  # the finetune data's reflex at 0.75 m, so that it comes nearer
