@@ -50,6 +50,18 @@ std::vector<double> ticks(double lo, double hi) {
   return t;
 }
 
+// The horizontal grid lines with their tick labels over [y0, y1], and the plot's frame.
+template <class ToY>
+void y_grid_and_frame(std::ostringstream& o, double y0, double y1, const ToY& Y, double L, double T, double pw, double ph) {
+  for (double v : ticks(y0, y1)) {
+    o << "<line x1=\"" << L << "\" y1=\"" << num(Y(v)) << "\" x2=\"" << L + pw << "\" y2=\"" << num(Y(v))
+      << "\" stroke=\"#e5e5e5\"/><text x=\"" << L - 6 << "\" y=\"" << num(Y(v) + 4) << "\" text-anchor=\"end\">"
+      << tick_label(v) << "</text>\n";
+  }
+  o << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << pw << "\" height=\"" << ph
+    << "\" fill=\"none\" stroke=\"#444\"/>\n";
+}
+
 }  // namespace
 
 std::string line_plot_svg(const std::string& title, const std::string& x_label, const std::string& y_label,
@@ -83,13 +95,7 @@ std::string line_plot_svg(const std::string& title, const std::string& x_label, 
       << "\" stroke=\"#e5e5e5\"/><text x=\"" << num(X(v)) << "\" y=\"" << T + ph + 16 << "\" text-anchor=\"middle\">"
       << tick_label(v) << "</text>\n";
   }
-  for (double v : ticks(y0, y1)) {
-    o << "<line x1=\"" << L << "\" y1=\"" << num(Y(v)) << "\" x2=\"" << L + pw << "\" y2=\"" << num(Y(v))
-      << "\" stroke=\"#e5e5e5\"/><text x=\"" << L - 6 << "\" y=\"" << num(Y(v) + 4) << "\" text-anchor=\"end\">"
-      << tick_label(v) << "</text>\n";
-  }
-  o << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << pw << "\" height=\"" << ph
-    << "\" fill=\"none\" stroke=\"#444\"/>\n";
+  y_grid_and_frame(o, y0, y1, Y, L, T, pw, ph);
   o << "<text x=\"" << L + pw / 2 << "\" y=\"" << H - 10 << "\" text-anchor=\"middle\">" << xml_escape(x_label) << "</text>\n";
   o << "<text transform=\"translate(16," << T + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">" << xml_escape(y_label)
     << "</text>\n";
@@ -156,13 +162,7 @@ std::string interval_plot_svg(const std::string& title, const std::string& y_lab
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << " "
     << H << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   o << "<text x=\"" << L << "\" y=\"20\" font-size=\"14\">" << xml_escape(title) << "</text>\n";
-  for (double v : ticks(y0, y1)) {
-    o << "<line x1=\"" << L << "\" y1=\"" << num(Y(v)) << "\" x2=\"" << L + pw << "\" y2=\"" << num(Y(v))
-      << "\" stroke=\"#e5e5e5\"/><text x=\"" << L - 6 << "\" y=\"" << num(Y(v) + 4) << "\" text-anchor=\"end\">"
-      << tick_label(v) << "</text>\n";
-  }
-  o << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << pw << "\" height=\"" << ph
-    << "\" fill=\"none\" stroke=\"#444\"/>\n";
+  y_grid_and_frame(o, y0, y1, Y, L, T, pw, ph);
   o << "<text transform=\"translate(16," << T + ph / 2 << ") rotate(-90)\" text-anchor=\"middle\">" << xml_escape(y_label)
     << "</text>\n";
   const double step = pw / static_cast<double>(std::max<size_t>(1, categories.size()));

@@ -2,7 +2,7 @@
 # ground-truth depth (the upper bound), on stage1 over five training seeds and on stage2 over three. The data,
 # depth network, agents, task and budget are quick's, the same for every method; each agent is tested on
 # 100 episodes. About 8 hours on a 2-core machine, so it runs in four parts of about 2 hours
-# (DCUPRL_PART=N tools/pipeline.sh compare; docs/workflow.md). Counts and sizes are reduced from the
+# (DCUPRL_PART=N tools/pipeline.sh compare; README, "Long runs in parts"). Counts and sizes are reduced from the
 # paper's, and the report's header says which.
 profile: compare
 threads: 0                 # thread budget of each process (0: all cores)
