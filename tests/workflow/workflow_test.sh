@@ -97,6 +97,7 @@ case "$case_name" in
                "DCUPRL_EVAL_SHARDS=0|'eval_shards': '0' is not a positive integer" \
                "DCUPRL_JOB_THREADS=two|'threads': 'two' is not an integer" \
                "DCUPRL_DEVICE=tpu|'device': 'tpu' is neither cpu nor cuda" \
+               "DCUPRL_PART=3|'part': '3': profile smoke has 2 parts" "DCUPRL_PART=x|'part': 'x' is not an integer" \
                "DCUPRL_BIN_DIR=$scratch|'bin': $scratch/collect is not an executable"; do
       setting=${bad%%|*} message=${bad#*|}
       if env DCUPRL_BIN_DIR="$bin" DCUPRL_RUNS_DIR="$runs" "$setting" "$root/tools/pipeline.sh" smoke > "$scratch/log" 2>&1; then
