@@ -18,7 +18,7 @@ collect:
   avoid_slide_m_s: 0.3
 depth:
   layers: 18
-  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (README, Performance)
+  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (docs, Performance)
   width: 160
   height: 128
   batch_size: 4
@@ -43,7 +43,7 @@ depth:
     pose_warmup: 0
 rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); env 1 of the paper
   steps: 100000            # env 1: 100,000 steps (env 2: ~300,000 with replay 140,000)
-  precision: bf16          # fp32 without AVX512_BF16; bf16: within the seeds' spread, 1.4x faster (README, Performance)
+  precision: bf16          # fp32 without AVX512_BF16; bf16: within the seeds' spread, 1.4x faster (docs, Performance)
   replay_capacity: 35000
   batch_size: 128          # CURL's code (the paper's table lists 512)
   init_random_steps: 1000
@@ -61,7 +61,7 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); env 1 of t
   encoder_lr: 1.0e-3
   alpha_lr: 1.0e-4
   lr_final_fraction: 1.0   # constant learning rates (CURL's); below 1: a linear decay to that fraction
-  policy_average_tau: 0    # the live actor acts in evaluations (CURL's); > 0: a Polyak average of it does (README)
+  policy_average_tau: 0    # the live actor acts in evaluations (CURL's); > 0: a Polyak average of it does (docs)
   critic_tau: 0.01
   encoder_tau: 0.05
   actor_update_every: 2
@@ -70,10 +70,10 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); env 1 of t
   per: {alpha: 0.6, beta_start: 0.4, beta_end: 1.0, beta_samplings: 100000, epsilon: 1.0e-5}
 evaluate:                  # evaluate run (DESIGN.md, evaluation)
   episodes: 1000           # the paper's tables
-  precision: bf16          # fp32 without AVX512_BF16; bf16: within the seeds' spread, 1.4x faster (README, Performance)
+  precision: bf16          # fp32 without AVX512_BF16; bf16: within the seeds' spread, 1.4x faster (docs, Performance)
   max_episode_steps: 0     # 0: the world's limit (1000 steps)
   batch: 32                # env instances = fixed network batch
-  overlap: false           # true: 2 x batch instances in two waves, one rendering while the other's networks run (README)
+  overlap: false           # true: 2 x batch instances in two waves, one rendering while the other's networks run (docs)
   block_episodes: 50       # resumable block files
   frames_episodes: 3       # RGB + observation frames stored for the first 3 episodes
 pipeline:                  # what workflow/Snakefile runs of this profile (no stage reads or records it)

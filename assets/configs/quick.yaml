@@ -4,12 +4,12 @@ profile: quick
 threads: 0                 # thread budget of each process (0: all cores)
 collect:
   sequences: 64            # finetune data on the navigation world: 64 x 200 frames put near cylinders at their
-                           # distance (mean log ratio +0.035, 0.122 with 32; README, "The quick pipeline")
+                           # distance (mean log ratio +0.035, 0.122 with 32; docs, "The quick pipeline")
   length: 200              # frames per sequence at most (a crash ends one earlier)
   block_sequences: 16      # sequences per resumable block file
   deflate_level: 1         # HDF5 deflate (0..9); 1 is fast and about 5x smaller than raw
   speed_scale: 3.0         # random flight up to 3 x 0.22 m/s: enough parallax for self-supervised depth
-  yaw_scale: 0.4           # yaw rate up to 0.4 x 0.25 rad/s: rotation flow below the parallax (README, collect)
+  yaw_scale: 0.4           # yaw rate up to 0.4 x 0.25 rad/s: rotation flow below the parallax (docs, collect)
   lateral_m_s: 0.3         # sideways speed up to this
   forward_mean: 0.3        # OU mean of the normalised forward command
   ou_theta: 0.5            # 1/s, mean reversion of the OU process
@@ -19,9 +19,9 @@ collect:
   avoid_slide_m_s: 0.3     # and along it, at least (sideways motion: parallax)
 depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
   layers: 18               # ResNet18 encoder (50 for ResNet50)
-  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (README, Performance)
-  width: 96                # network input: the 160 x 128 frames resized (README, depth_train): learns within
-  height: 64               # a few hundred iterations where 160 x 128 does not, and 2.6 x faster (README)
+  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (docs, Performance)
+  width: 96                # network input: the 160 x 128 frames resized (docs, depth_train): learns within
+  height: 64               # a few hundred iterations where 160 x 128 does not, and 2.6 x faster (docs)
   batch_size: 4
   stride: 4                # snippets (t-4, t, t+4): usable parallax
   scales: 1                # loss at full resolution only, like the released scripts
@@ -35,28 +35,28 @@ depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
     max_rotation_rad: 0.1    # and rotate at most this
   pose_warmup_translation_scale: 0.2  # the warm start's translations in 5 m units: the network's unit, whose
                            # 0.1 (its largest disparity) is the nearest depth it can say: 0.45 m (0.91 m at 10 m
-                           # units, where a crash is at 0.62 m; README, rl_train "nothing nearer than 0.91 m")
+                           # units, where a crash is at 0.62 m; docs, rl_train "nothing nearer than 0.91 m")
   warmup_trains_pose_net: false  # the warm start runs throughout: PoseNet's poses are never used, so it is not
-                           # run (1.7 x faster iterations, the same depth network bit for bit; README, depth_train)
+                           # run (1.7 x faster iterations, the same depth network bit for bit; docs, depth_train)
   pretrain:
     iterations: 300        # quick: far below the paper's scale (200,000)
-    learning_rate: 3.0e-4  # paper 1e-4: at 1e-4 the depth learns too little in quick's iterations (README)
+    learning_rate: 3.0e-4  # paper 1e-4: at 1e-4 the depth learns too little in quick's iterations (docs)
     supervision: 0         # no depth labels (the paper's objective)
-    pose_warmup: 300       # throughout: the true poses drive the warp (README, depth_train; handed to PoseNet
+    pose_warmup: 300       # throughout: the true poses drive the warp (docs, depth_train; handed to PoseNet
                            # after 150, the depth fell back to the constant's level)
   finetune:
     iterations: 4000       # on stage1, what the agent flies: with 32 sequences AbsRel 0.103, cylinders 0.236 (0.136, 0.355 after
-                           # 2000); five agents 61 % moving success against 48 % for the same seeds, seven 52 % (README)
+                           # 2000); five agents 61 % moving success against 48 % for the same seeds, seven 52 % (docs)
     learning_rate: 3.0e-4
     supervision: 0
     pose_warmup: 4000      # throughout: PoseNet's own poses do not hold the depth yet at this budget
 rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: one agent, reduced, same algorithm
   steps: 12000             # agent decisions (x action_repeat = 48,000 control periods; paper 100,000 periods)
-  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (README, Performance)
+  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (docs, Performance)
   action_repeat: 4         # each action held for 4 x 0.2 s (CURL's action repeat; paper 1): a crash is 4 x fewer
-                           # decisions from the turn that avoids it (README, rl_train: 0/10 -> 7/10 in 5,000)
+                           # decisions from the turn that avoids it (docs, rl_train: 0/10 -> 7/10 in 5,000)
   replay_capacity: 12000   # paper: 35,000 (all of this run's decisions)
-  batch_size: 128          # the paper code's; tried for the swings of 64, which it did not remove (README, rl_train)
+  batch_size: 128          # the paper code's; tried for the swings of 64, which it did not remove (docs, rl_train)
   init_random_steps: 500   # CURL: 1000
   updates_per_step: 1
   eval_every: 1000         # deterministic episodes on validation seeds (never evaluate's test seeds)
@@ -66,22 +66,22 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); quick: one
   checkpoint_every: 1000
   obs_size: 32             # 32 x 32 stacks cropped to 28 (paper 100 / 84): 3 x cheaper updates than 48 / 40
   crop: 28
-  hidden: 256              # paper 1024: 1.7 x cheaper updates at 28 px (README, rl_train)
+  hidden: 256              # paper 1024: 1.7 x cheaper updates at 28 px (docs, rl_train)
   init_temperature: 0.01   # CURL's constructor default; the paper's 0.1 drowns the +0.01-a-step reward
   reward:                  # the task, over the world's reward block (rl_train and evaluate)
     kind: speed            # the alive reward x forward speed / maximum: hovering earns nothing (paper: kind
-                           # paper, which stationary wins by hovering; README, rl_train)
+                           # paper, which stationary wins by hovering; docs, rl_train)
     crash: -3              # paper -1: at -1 the agent trades safety for speed and its last policy crashes; at -3
                            # it flew 98 % of stage1's episodes on ground truth, 94 % on predicted depth with the
-                           # 10 m-unit depth model, before the near penalty (README)
+                           # 10 m-unit depth model, before the near penalty (docs)
     near_clearance_m: 1.0  # paper: none. Each period ending nearer than 1 m costs up to 0.05 (all of it at the crash
-    near_penalty: 0.05     # clearance): on predicted depth the agents crashed by side-swiping cylinders (README, rl_train)
+    near_penalty: 0.05     # clearance): on predicted depth the agents crashed by side-swiping cylinders (docs, rl_train)
 evaluate:                  # evaluate run; quick: 50 episodes per agent and baseline (paper: 1000)
   episodes: 50
-  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (README, Performance)
+  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (docs, Performance)
   max_episode_steps: 500   # as in training (paper: 1000)
   batch: 10                # env instances = fixed network batch (an instance whose episode ends starts the next)
-  overlap: false           # true: 2 x batch instances in two waves, one rendering while the other's networks run (README)
+  overlap: false           # true: 2 x batch instances in two waves, one rendering while the other's networks run (docs)
   block_episodes: 25
   frames_episodes: 2
 pipeline:                  # what workflow/Snakefile runs of this profile (no stage reads or records it)

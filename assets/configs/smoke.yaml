@@ -6,7 +6,7 @@ collect:
   length: 20
 depth:
   batch_size: 1
-  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (README, Performance)
+  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (docs, Performance)
   checkpoint_every: 2
   log_every: 1
   calibration_frames: 8
@@ -14,7 +14,7 @@ depth:
   finetune: {iterations: 2}
 rl:
   steps: 60
-  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (README, Performance)
+  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (docs, Performance)
   batch_size: 8
   replay_capacity: 200
   init_random_steps: 20
@@ -24,7 +24,7 @@ rl:
   checkpoint_every: 30
 evaluate:
   episodes: 4
-  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (README, Performance)
+  precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (docs, Performance)
   max_episode_steps: 20
   batch: 2
   overlap: false
