@@ -89,3 +89,10 @@ foreach(workflow_case bad-config parallel-resume parts)
   set_tests_properties(workflow_${workflow_case} PROPERTIES TIMEOUT ${DCUPRL_PIPELINE_TEST_TIMEOUT}
                        RESOURCE_LOCK torch_cores ENVIRONMENT "TMPDIR=${CMAKE_BINARY_DIR}/test_tmp")
 endforeach()
+
+# The documentation against the tree: every relative link and image resolves, every command in a code block
+# names a script or executable that exists, and every --flag it gives one of ours is in that one's --help.
+# The benchmarks are among the executables the docs show, so it needs the build that has them.
+if(DCUPRL_BUILD_BENCHMARKS)
+  add_test(NAME docs_check COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/docs_check.py ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
+endif()
