@@ -5,7 +5,8 @@
 
 Fails (exit 1, every problem printed) when a relative link or image does not resolve (file, or a heading
 anchor of a Markdown file), when a command in a code block names a script or executable that does not
-exist, or when it passes one of our executables a --flag its --help does not list.
+exist, when it passes one of our executables a --flag its --help does not list, or when a report kept in
+docs/results/ has a table that does not parse or does not say what it was written from.
 """
 import os
 import re
@@ -105,6 +106,29 @@ for page in pages():
                 problems.append(f"{os.path.relpath(page, root)}:{n}: link {target}: {os.path.relpath(full, root)} does not exist")
             elif anchor and full.endswith(".md") and anchor not in anchors(full):
                 problems.append(f"{os.path.relpath(page, root)}:{n}: link {target}: no heading #{anchor} in {os.path.relpath(full, root)}")
+
+# The results kept in docs/results/: each report's tables parse (every row as wide as its header) and the
+# report says what it was written from and lists the runs or parts behind it.
+for dirpath, _, files in os.walk(os.path.join(root, "docs", "results")):
+    if "summary.md" not in files:
+        continue
+    path = os.path.join(dirpath, "summary.md")
+    where = os.path.relpath(path, root)
+    text = open(path, encoding="utf-8").read()
+    if not re.search(r"^Written \S+ from .+", text, re.M):
+        problems.append(f"{where}: no 'Written <time> from <source>' line")
+    if "## Runs" not in text:
+        problems.append(f"{where}: no Runs section (the revisions, machines and dates behind the numbers)")
+    width = None
+    for n, line in enumerate(text.splitlines(), 1):
+        if not line.startswith("|"):
+            width = None
+            continue
+        cells = len(re.findall(r"(?<!\\)\|", line)) - 1
+        if width is None:
+            width = cells
+        elif cells != width:
+            problems.append(f"{where}:{n}: a table row of {cells} cells under a header of {width}")
 
 for p in problems:
     print(p)
