@@ -130,6 +130,11 @@ for dirpath, _, files in os.walk(os.path.join(root, "docs", "results")):
         elif cells != width:
             problems.append(f"{where}:{n}: a table row of {cells} cells under a header of {width}")
 
+# The README's copies of those reports' tables (tools/results_block.py) are the reports' own.
+blocks = subprocess.run([sys.executable, os.path.join(root, "tools", "results_block.py"), "check"], capture_output=True, text=True)
+if blocks.returncode != 0:
+    problems += [line for line in (blocks.stdout + blocks.stderr).splitlines() if line]
+
 for p in problems:
     print(p)
 print(f"docs_check: {len(problems)} problem(s)")

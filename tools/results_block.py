@@ -1,0 +1,56 @@
+#!/usr/bin/env python3
+"""The README's copy of a kept report's tables, made from the report, never typed.
+
+  results_block.py write NAME   replace README.md's block <!-- results NAME --> ... <!-- /results NAME -->
+                                with the over-seeds tables of docs/results/NAME/report/summary.md
+  results_block.py check        every such block of README.md equals what `write` would put there
+
+A block holds, per world, the report's "Over training seeds" table, then the line that names its source.
+"""
+import os
+import re
+import sys
+
+root = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+readme = os.path.join(root, "README.md")
+BLOCK = re.compile(r"(<!-- results (\S+) -->\n)(.*?)(<!-- /results \2 -->)", re.S)
+
+
+def block_text(name):
+    path = os.path.join(root, "docs", "results", name, "report", "summary.md")
+    text = open(path, encoding="utf-8").read()
+    written = re.search(r"^Written (\S+) from", text, re.M)
+    out = []
+    for world, body in re.findall(r"^## Over training seeds \(rliable\) on (\S+)\n\n(.*?)(?=^## |\Z)", text, re.M | re.S):
+        table = [line for line in body.splitlines() if line.startswith("|")]
+        table = table[: next((i for i in range(1, len(table)) if table[i].count("|") != table[0].count("|")), len(table))]
+        out.append(f"**{world}**, over training seeds:\n\n" + "\n".join(table) + "\n")
+    if not out:
+        raise SystemExit(f"results_block.py: {path}: no 'Over training seeds' table")
+    rel = os.path.relpath(path, root)
+    out.append(f"From [{rel}]({rel}) (written {written.group(1) if written else '?'} by `tools/keep_results.sh`; "
+               "revisions, machines and dates in its Runs table).\n")
+    return "\n".join(out)
+
+
+def main():
+    if len(sys.argv) == 3 and sys.argv[1] == "write":
+        text = open(readme, encoding="utf-8").read()
+        name = sys.argv[2]
+        if f"<!-- results {name} -->" not in text:
+            raise SystemExit(f"results_block.py: README.md has no block <!-- results {name} --> ... <!-- /results {name} -->")
+        text = BLOCK.sub(lambda m: m.group(1) + block_text(name) + m.group(4) if m.group(2) == name else m.group(0), text)
+        with open(readme + ".partial", "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(readme + ".partial", readme)
+    elif len(sys.argv) == 2 and sys.argv[1] == "check":
+        stale = [m.group(2) for m in BLOCK.finditer(open(readme, encoding="utf-8").read()) if m.group(3) != block_text(m.group(2))]
+        for name in stale:
+            print(f"README.md: the block 'results {name}' differs from docs/results/{name}/report/summary.md "
+                  f"(tools/results_block.py write {name})")
+        sys.exit(1 if stale else 0)
+    else:
+        raise SystemExit(__doc__)
+
+
+main()
