@@ -90,6 +90,12 @@ foreach(workflow_case bad-config parallel-resume parts)
                        RESOURCE_LOCK torch_cores ENVIRONMENT "TMPDIR=${CMAKE_BINARY_DIR}/test_tmp")
 endforeach()
 
+# The run registry on a network file system the test mounts itself (sshfs, twice: two nodes), eight jobs of
+# every stage at once through both; skipped where FUSE is missing.
+add_test(NAME registry_shared_fs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/workflow/shared_fs_test.sh ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(registry_shared_fs PROPERTIES TIMEOUT ${DCUPRL_PIPELINE_TEST_TIMEOUT} SKIP_RETURN_CODE 77
+                     RESOURCE_LOCK torch_cores ENVIRONMENT "TMPDIR=${CMAKE_BINARY_DIR}/test_tmp")
+
 # The documentation against the tree: every relative link and image resolves, every command in a code block
 # names a script or executable that exists, and every --flag it gives one of ours is in that one's --help.
 # The benchmarks are among the executables the docs show, so it needs the build that has them.

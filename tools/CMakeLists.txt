@@ -11,6 +11,10 @@ dcuprl_tool(dataset_inspect)
 dcuprl_tool(dataset_export)
 dcuprl_tool(dataset_merge)
 
+add_executable(registry registry.cc)  # needs the core library only
+target_link_libraries(registry PRIVATE dcuprl_core)
+set_target_properties(registry PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
 if(DCUPRL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -19,6 +19,7 @@ packages=(
   snakemake graphviz procps  # the workflow (tools/pipeline.sh) and its DAG picture
   libprotobuf-dev protobuf-compiler python3-protobuf  # TensorBoard event files, and the test's independent decoder
   chromium fonts-dejavu-core  # the report checked in a real browser (tests/tools/report_browser_check.sh)
+  sshfs openssh-sftp-server  # a network file system the registry test mounts (tests/workflow/shared_fs_test.sh)
 )
 for arg in "$@"; do
   case "$arg" in
