@@ -5,6 +5,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/registry.h"
+#include "core/registry_records.h"
 #include "evaluate/report_figures.h"
 #include "evaluate/report_model.h"
 #include "evaluate/report_render.h"
@@ -17,7 +18,9 @@ namespace dcuprl {
 // Gather, draw, render: the model is read in full before any file is written.
 ReportResult write_report(const ReportRequest& req) {
   if (!fs::is_directory(req.runs_dir)) throw InputError("--runs " + req.runs_dir + ": no such folder");
-  if (!fs::exists(req.registry_path)) throw InputError("--registry " + req.registry_path + ": no such file");
+  if (!fs::exists(req.registry_path) && !fs::is_directory(registry_records_dir(req.registry_path))) {
+    throw InputError("--registry " + req.registry_path + ": no such file (nor its record folder)");
+  }
   if (req.out.empty()) throw InputError("--out is required");
   const Registry registry(req.registry_path);
   fs::create_directories(req.out);
