@@ -100,6 +100,26 @@ void ReplayBuffer::stack_at(int64_t k, uint8_t* out) const {
   }
 }
 
+ReplayBuffer::NStep ReplayBuffer::n_step_from(int64_t k) const {
+  NStep n;
+  n.last = k;
+  n.reward = reward_[static_cast<size_t>(pos(k))];
+  n.terminal = terminal_[static_cast<size_t>(pos(k))] != 0;
+  double weight = 1;
+  // Later slots of the same episode, while written: an episode's end (a crash, or the time limit before
+  // the next episode's first slot) and the newest slot end the sum early.
+  for (int m = 1; m < opt_.n_step && !n.terminal; ++m) {
+    const int64_t next = n.last + 1;
+    if (next >= written_ || first_[static_cast<size_t>(pos(next))]) break;
+    weight *= opt_.discount;
+    n.reward += weight * reward_[static_cast<size_t>(pos(next))];
+    n.terminal = terminal_[static_cast<size_t>(pos(next))] != 0;
+    n.last = next;
+  }
+  n.bootstrap = weight;
+  return n;
+}
+
 ReplayBatch ReplayBuffer::sample(int64_t batch, Rng& rng) {
   if (valid_ < 1) throw std::logic_error("ReplayBuffer::sample on an empty buffer");
   ReplayBatch b;
@@ -119,12 +139,19 @@ ReplayBatch ReplayBuffer::sample(int64_t batch, Rng& rng) {
     const int64_t k = p + opt_.capacity * ((written_ - 1 - p) / opt_.capacity);         // absolute slot at p
     b.slot[i] = p;
     stack_at(k - 1, b.obs.data() + i * stack_bytes());
-    stack_at(k, b.next_obs.data() + i * stack_bytes());
     const size_t q = static_cast<size_t>(p);
     b.action[2 * i] = action_[2 * q];
     b.action[2 * i + 1] = action_[2 * q + 1];
-    b.reward[i] = reward_[q];
-    b.not_done[i] = terminal_[q] ? 0.f : 1.f;
+    if (opt_.n_step == 1) {
+      stack_at(k, b.next_obs.data() + i * stack_bytes());
+      b.reward[i] = reward_[q];
+      b.not_done[i] = terminal_[q] ? 0.f : 1.f;
+    } else {
+      const NStep n = n_step_from(k);
+      stack_at(n.last, b.next_obs.data() + i * stack_bytes());
+      b.reward[i] = static_cast<float>(n.reward);
+      b.not_done[i] = n.terminal ? 0.f : static_cast<float>(n.bootstrap);
+    }
     w[i] = std::pow(static_cast<double>(valid_) * tree_.get(p) / total, -beta_now);
   }
   if (opt_.prioritized) {

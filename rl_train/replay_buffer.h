@@ -25,12 +25,18 @@ struct ReplayOptions {
   bool prioritized = true;
   double alpha = 0.6, beta_start = 0.4, beta_end = 1.0, epsilon = 1e-5;
   int64_t beta_samplings = 100000;  // sample() calls over which beta goes linearly from start to end
+  // n-step returns (DrQ-v2): a sampled transition's reward is the discounted sum of up to n_step rewards of
+  // its episode, its next_obs the stack after the last of them. 1: the one-step transition (Algorithm 1).
+  int n_step = 1;
+  double discount = 0.99;  // per stored transition (decision), for the n-step sum
 };
 
 struct ReplayBatch {
   int64_t size = 0;
   std::vector<uint8_t> obs, next_obs;  // [B, stack * C, S, S]
   std::vector<float> action;           // [B, 2]
+  // reward: the (n-step) return; not_done: the weight of the bootstrap beside the agent's discount, 0 after
+  // a crash, else discount^(m-1) for m summed rewards (1 for one step, so one-step batches are unchanged).
   std::vector<float> reward, not_done, weight;
   std::vector<int64_t> slot;           // ring positions, for update_priorities
 };
@@ -69,6 +75,13 @@ class ReplayBuffer {
   void load(const std::string& path);
 
  private:
+  struct NStep {
+    int64_t last = 0;   // absolute slot whose stack is next_obs
+    double reward = 0;  // sum over m slots of discount^j r_j
+    double bootstrap = 1;  // discount^(m-1)
+    bool terminal = false;
+  };
+  NStep n_step_from(int64_t k) const;  // from the transition at absolute slot k
   int64_t pos(int64_t k) const { return k % opt_.capacity; }
   int64_t oldest() const { return written_ > opt_.capacity ? written_ - opt_.capacity : 0; }
   bool is_valid(int64_t k) const;

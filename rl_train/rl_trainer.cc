@@ -98,6 +98,8 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   r.beta_samplings = c.get_in_range<int64_t>("rl.per.beta_samplings", 0, 0, 1e12);  // 0: the run's updates (replay_options_for_run)
   r.epsilon = c.get_in_range<double>("rl.per.epsilon", r.epsilon, 0, 1, true);
   r.prioritized = s.method.prioritized;
+  r.n_step = c.get_in_range<int>("rl.n_step", r.n_step, 1, 1000);  // paper: 1
+  r.discount = a.discount;
   r.frame_size = a.obs_size;
   r.frame_channels = s.method.rgb ? 3 : 1;
   r.stack = s.stack;

@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <set>
 
 #include "rl_train/replay_buffer.h"
 #include "rl_train/rl_trainer.h"
@@ -172,4 +174,53 @@ TEST(Replay, OneHundredThousandDepthTransitionsFitIn1_2GB) {
   EXPECT_GE(ReplayBuffer::bytes_for(o), size_t{100000} * 100 * 100);  // every frame stored once, not 3 x
   ReplayOptions small = tiny(1000, true);
   EXPECT_EQ(ReplayBuffer(small).allocated_bytes(), ReplayBuffer::bytes_for(small));
+}
+
+// n-step returns by hand: discount 0.5, three steps. Episode A: rewards 1, 2, 4, 8 then a crash (-16);
+// episode B ends at the time limit after rewards 1, 3 (the next episode's start is not part of it).
+TEST(Replay, NStepReturnsSumAnEpisodesRewardsAndStopAtItsEnd) {
+  ReplayOptions o = tiny(64, false);
+  o.n_step = 3;
+  o.discount = 0.5;
+  ReplayBuffer r(o);
+  r.start_episode(frame(10).data());
+  step(r, 11, false, 1.f);
+  step(r, 12, false, 2.f);
+  step(r, 13, false, 4.f);
+  step(r, 14, false, 8.f);
+  step(r, 15, true, -16.f);
+  r.start_episode(frame(20).data());
+  step(r, 21, false, 1.f);
+  step(r, 22, false, 3.f);
+  r.start_episode(frame(30).data());
+  // By the frame its obs stack ends at: the return, the last frame of next_obs, the bootstrap weight.
+  struct Expected {
+    float reward;
+    int next_frame;
+    float not_done;
+  };
+  const std::map<int, Expected> expected = {
+      {10, {1 + 0.5f * 2 + 0.25f * 4, 13, 0.25f}},   // three rewards, bootstrap discount^2 beside the agent's
+      {11, {2 + 0.5f * 4 + 0.25f * 8, 14, 0.25f}},
+      {12, {4 + 0.5f * 8 + 0.25f * -16, 15, 0.f}},   // reaches the crash: no bootstrap
+      {13, {8 + 0.5f * -16, 15, 0.f}},               // the crash is the second step
+      {14, {-16, 15, 0.f}},
+      {20, {1 + 0.5f * 3, 22, 0.5f}},                // the time limit after two steps: bootstrap discount^1
+      {21, {3, 22, 1.f}},
+  };
+  Rng rng(3);
+  std::set<int> seen;
+  for (int k = 0; k < 40; ++k) {
+    const ReplayBatch b = r.sample(7, rng);
+    for (int64_t i = 0; i < b.size; ++i) {
+      const size_t n = static_cast<size_t>(i);
+      const int obs_frame = b.obs[n * 12 + 8];
+      const Expected& e = expected.at(obs_frame);
+      EXPECT_FLOAT_EQ(b.reward[n], e.reward) << "from frame " << obs_frame;
+      EXPECT_EQ(b.next_obs[n * 12 + 8], e.next_frame) << "from frame " << obs_frame;
+      EXPECT_FLOAT_EQ(b.not_done[n], e.not_done) << "from frame " << obs_frame;
+      seen.insert(obs_frame);
+    }
+  }
+  EXPECT_EQ(seen.size(), expected.size());
 }
