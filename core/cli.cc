@@ -15,7 +15,8 @@ void add_common_options(CLI::App& app, CommonOptions& options, bool with_config)
   if (with_config) app.add_option("--config", options.config_path, "YAML profile (assets/configs/*.yaml)");
   app.add_option("--registry", options.registry_path, "SQLite run registry")->capture_default_str();
   app.add_option("--threads", options.threads, "thread budget for the whole process (0: all cores)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0, 4096));  // as the config's `threads`
   app.add_flag("--print-config", options.print_config, "print the resolved configuration and exit");
   app.add_option("--set", options.overrides, "override a config key, e.g. --set collect.length=200");
   // What the outputs record as created_by and the registry as git_rev: the workflow asks it of the binary.

@@ -319,8 +319,9 @@ void Config::check_all_keys_known() const {
       }
     }
     if (!allowed(path)) {
-      std::string msg = origin_ + ": unknown key '" + path + "'";
-      if (node.Mark().line >= 0) msg += " (line " + std::to_string(node.Mark().line + 1) + ")";
+      const std::string from = origin_of(path);
+      std::string msg = from + ": unknown key '" + path + "'";
+      if (from == origin_ && node.Mark().line >= 0) msg += " (line " + std::to_string(node.Mark().line + 1) + ")";
       unknown.push_back(msg);
     }
   };

@@ -80,11 +80,22 @@ int main(int argc, char** argv) {
     const Precision resolved = configured_precision(config, "depth.precision", precision, device);
     if (*pretrain || *finetune) {
       const std::string stage = *pretrain ? "pretrain" : "finetune";
+      const std::string other = *pretrain ? "finetune" : "pretrain";
+      // A value a flag replaces is checked all the same (--set depth.pretrain.iterations=abc --iterations 1).
+      if (iterations > 0) config.get_in_range<int64_t>("depth." + stage + ".iterations", 1, 1, 1e9);
+      if (batch_size > 0) config.get_in_range<int>("depth.batch_size", 1, 1, 4096);
       // Flags go into the configuration, so the run's recorded config is the one that ran.
       if (iterations > 0) config.set_override("depth." + stage + ".iterations=" + std::to_string(iterations));
       if (batch_size > 0) config.set_override("depth.batch_size=" + std::to_string(batch_size));
       const TrainSettings settings = read_train_settings(config, stage);
-      config.allow_subtree("depth");  // the other stage's keys
+      {
+        // The other stage's keys and values too, so a misspelt one is an error whichever stage runs. On a
+        // copy: the run records its own stage's values only.
+        Config both = config;
+        read_train_settings(both, other);
+        both.check_all_keys_known();
+      }
+      config.allow_subtree("depth." + other);
       config.check_all_keys_known();
       if (common.print_config) {
         std::fputs(config.resolved_yaml().c_str(), stdout);
@@ -94,6 +105,11 @@ int main(int argc, char** argv) {
       train.registry_path = common.registry_path;
       train.device = device;
       const TrainSummary s = run_training(settings, train, stage_config_json(config));
+      if (s.already_complete) {
+        std::printf("%s: already complete: %lld iterations, metric scale %.4f\n", s.out.c_str(),
+                    static_cast<long long>(s.iterations), s.scale);
+        return;
+      }
       std::printf("%s: %lld iterations, loss %.4f -> %.4f, %.2f it/s, metric scale %.4f\n", s.out.c_str(),
                   static_cast<long long>(s.iterations), s.first_loss, s.last_loss, s.iterations_per_s, s.scale);
       return;

@@ -214,7 +214,7 @@ TrainSummary finished_run(const TrainSettings& s, const TrainRequest& req, const
   const DepthModelMeta meta = read_depth_model_meta(req.out);
   summary.iterations = meta.iterations;
   summary.scale = meta.scale;
-  spdlog::info("{}: already complete ({} iterations)", req.out, meta.iterations);
+  summary.already_complete = true;
   fs::remove_all(ckpt);
   Registry registry(req.registry_path);
   registry.settle_completed_run("depth_" + s.stage, req.out, "depth_model", req.out, [&](int64_t run_id) {

@@ -68,6 +68,7 @@ struct TrainSummary {
   int64_t iterations = 0;
   double first_loss = 0, last_loss = 0, iterations_per_s = 0, scale = 1.0;
   std::string out;
+  bool already_complete = false;  // --resume found the model finished: nothing trained
 };
 
 TrainSummary run_training(const TrainSettings& settings, const TrainRequest& request, const std::string& config_json);

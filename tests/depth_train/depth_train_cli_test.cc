@@ -70,6 +70,11 @@ TEST(DepthTrainCli, TrainsResumesAfterSigintEvaluatesAndPredicts) {
   h5::read_dataset<float>(g.id(), "depth", &dims, "pred");
   EXPECT_EQ(dims, (std::vector<hsize_t>{12, 128, 160}));
 
+  // --resume of the finished model trains nothing and says so (no "loss 0.0000 -> 0.0000").
+  CommandResult again = run_tool("depth_train", train + " --resume");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("m.pt: already complete: 6 iterations"), std::string::npos) << again.output;
+
   Registry registry(dir + "/registry.sqlite");
   ASSERT_EQ(registry.runs("depth_pretrain").size(), 1u);
   EXPECT_EQ(registry.runs("depth_pretrain")[0].status, "finished");
@@ -155,6 +160,20 @@ TEST(DepthTrainCli, BadInputExitsTwo) {
   r = run_tool("depth_train", "pretrain --data " + dir + "/none.h5 --out " + dir + "/m.pt --set depth.smoothness_weight=1e9");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("depth.smoothness_weight"), std::string::npos) << r.output;
+  // Every key and value on the command line is checked: an unknown key with no --config, a value a flag
+  // then replaces, and a misspelt key of the other stage.
+  r = run_tool("depth_train", "pretrain --data " + dir + "/none.h5 --out " + dir + "/m.pt --set depth.bogus=1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--set: unknown key 'depth.bogus'"), std::string::npos) << r.output;
+  r = run_tool("depth_train", "pretrain --data " + dir + "/none.h5 --out " + dir + "/m.pt --set depth.pretrain.iterations=abc --iterations 1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("depth.pretrain.iterations"), std::string::npos) << r.output;
+  r = run_tool("depth_train", "pretrain --data " + dir + "/none.h5 --out " + dir + "/m.pt --set depth.finetune.iteratons=3");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("unknown key 'depth.finetune.iteratons'"), std::string::npos) << r.output;
+  r = run_tool("depth_train", "pretrain --data " + dir + "/none.h5 --out " + dir + "/m.pt --threads -3");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--threads"), std::string::npos) << r.output;
   // PoseNet skipped by a warm start that ends inside the stage would hand the warp to an untrained PoseNet.
   r = run_tool("depth_train", "pretrain --data " + dir + "/none.h5 --out " + dir + "/m.pt --iterations 10 --set "
                               "depth.pretrain.pose_warmup=5 --set depth.warmup_trains_pose_net=false");
