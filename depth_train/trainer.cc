@@ -30,6 +30,7 @@
 #include "depth_train/snippet_dataset.h"
 #include "depth_train/snippet_objective.h"
 #include "depth_train/torch_device.h"
+#include "depth_train/adam_file.h"
 #include "depth_train/torch_file.h"
 
 namespace fs = std::filesystem;
@@ -201,7 +202,7 @@ void save_checkpoint(const fs::path& dir, Networks& nets, torch::optim::Adam& ad
     const fs::path partial(partial_dir);
     save_torch_file(nets.disp, (partial / "disp.pt").string());
     save_torch_file(nets.pose, (partial / "pose.pt").string());
-    save_torch_file(adam, (partial / "adam.pt").string());
+    save_adam(adam, (partial / "adam.pt").string());
     write_file_atomically((partial / "state.json").string(), nlohmann::json{{"iteration", iteration}}.dump());
   });
 }
@@ -230,7 +231,7 @@ int64_t load_checkpoint(const fs::path& ckpt, Networks& nets, torch::optim::Adam
   const int64_t start = nlohmann::json::parse(in).at("iteration").get<int64_t>();
   torch::load(nets.disp, (ckpt / "disp.pt").string(), device);
   torch::load(nets.pose, (ckpt / "pose.pt").string(), device);
-  torch::load(adam, (ckpt / "adam.pt").string(), device);
+  load_adam(adam, (ckpt / "adam.pt").string(), device);
   return start;
 }
 

@@ -8,6 +8,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "depth_train/adam_file.h"
 #include "depth_train/torch_file.h"
 #include "rl_train/crops.h"
 #include "rl_train/networks.h"
@@ -256,10 +257,10 @@ void Agent::save(const std::string& dir) const {
   save_torch_file(m.critic_target, (d / "critic_target.pt").string());
   if (m.actor_average) save_torch_file(m.actor_average, (d / "actor_average.pt").string());
   save_torch_file(std::vector<torch::Tensor>{m.log_alpha, m.curl_W}, (d / "scalars.pt").string());
-  save_torch_file(*m.actor_opt, (d / "actor_opt.pt").string());
-  save_torch_file(*m.critic_opt, (d / "critic_opt.pt").string());
-  save_torch_file(*m.alpha_opt, (d / "alpha_opt.pt").string());
-  save_torch_file(*m.curl_opt, (d / "curl_opt.pt").string());
+  save_adam(*m.actor_opt, (d / "actor_opt.pt").string());
+  save_adam(*m.critic_opt, (d / "critic_opt.pt").string());
+  save_adam(*m.alpha_opt, (d / "alpha_opt.pt").string());
+  save_adam(*m.curl_opt, (d / "curl_opt.pt").string());
 }
 
 void Agent::load(const std::string& dir) {
@@ -284,10 +285,10 @@ void Agent::load(const std::string& dir) {
     throw InputError(dir + ": agent networks do not match this configuration (in_channels, crop, sizes): " +
                      std::string(e.what_without_backtrace()).substr(0, 300));
   }
-  torch::load(*m.actor_opt, path("actor_opt.pt"), m.device);
-  torch::load(*m.critic_opt, path("critic_opt.pt"), m.device);
-  torch::load(*m.alpha_opt, path("alpha_opt.pt"), m.device);
-  torch::load(*m.curl_opt, path("curl_opt.pt"), m.device);
+  load_adam(*m.actor_opt, path("actor_opt.pt"), m.device);
+  load_adam(*m.critic_opt, path("critic_opt.pt"), m.device);
+  load_adam(*m.alpha_opt, path("alpha_opt.pt"), m.device);
+  load_adam(*m.curl_opt, path("curl_opt.pt"), m.device);
 }
 
 }  // namespace dcuprl

@@ -39,13 +39,12 @@ pipeline() {  # pipeline RUNS_DIR LOG [env assignments...] -- [snakemake options
 # The outputs that are bit-identical whatever the parallelism: data, depth models, agents' networks and replay,
 # learning curves, every episode (HDF5 files by their arrays). Not: wall times (eval.csv's last column,
 # summary.json's seconds and rates, the report's timings), registry rows, logs, the HDF5 attributes that name
-# paths and the build (the runs folders differ; `created_by` says -dirty once the checkout is edited), the
-# evaluation shards (their merge is compared), and LibTorch's optimizer files (*_opt.pt), whose state it keys
-# by the parameters' memory addresses, so their bytes differ from process to process (the networks trained
-# with them are compared).
+# paths and the build (the runs folders differ; `created_by` says -dirty once the checkout is edited), and the
+# evaluation shards (their merge is compared). The optimizer files (*_opt.pt) are compared too: they keep
+# Adam's state by parameter position (depth_train/adam_file.h), not by memory address as LibTorch's own do.
 fingerprint() {  # fingerprint OUT: one line per deterministic output
   (cd "$1" && find . -type f \( -name '*.pt' -o -name 'episodes.csv' -o -name 'state.json' -o -name 'eval.txt' \
-      -o -name 'samples.png' \) -not -name '*_opt.pt' -not -path './report/*' -not -path './eval/*' | sort | xargs sha256sum)
+      -o -name 'samples.png' \) -not -path './report/*' -not -path './eval/*' | sort | xargs sha256sum)
   (cd "$1" && for f in $(find . -name '*.h5' -not -path '*.shards/*' | sort); do
     echo "$f $(h5dump -A 0 -m '%.17g' "$f" | tail -n +2 | sha256sum)"
   done)

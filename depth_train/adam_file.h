@@ -1,0 +1,23 @@
+// Adam's state saved by parameter position, so that the same state gives the same bytes in every process.
+// LibTorch's own optimizer archive keys each parameter's state by its tensor's memory address
+// (`state_["0x557c..."]`), so two identical runs wrote optimizer files whose bytes differ, and the
+// registry's artifact hashes with them. Files of that older kind still load.
+#pragma once
+#include <string>
+
+namespace torch {
+namespace optim {
+class Adam;
+}
+}  // namespace torch
+namespace c10 {
+struct Device;
+}
+
+namespace dcuprl {
+
+void save_adam(const torch::optim::Adam& adam, const std::string& path);
+// InputError naming the file when its groups or shapes do not match the optimizer's.
+void load_adam(torch::optim::Adam& adam, const std::string& path, const c10::Device& device);
+
+}  // namespace dcuprl
