@@ -483,9 +483,9 @@ void Trainer::save_checkpoint() {
 
 }  // namespace
 
-RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::string& config_json) {
-  if (req.out.empty()) throw InputError("--out is required");
-  agent_frame_kind(s.method, req.depth_source);  // a bad --depth-source before anything is touched
+namespace {
+
+RlSummary train_or_settle(const RlSettings& s, const RlRequest& req, const std::string& config_json) {
   const fs::path out = req.out, ckpt = out / "checkpoint";
   recover_directory(ckpt.string());  // a kill inside a save (before: checkpoint.old blocked every later save)
   recover_directory((out / "best").string());
@@ -517,6 +517,23 @@ RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::
   summary.steps_per_s = seconds > 0 ? static_cast<double>(s.steps) / seconds : 0;
   summary.curve = read_learning_curve((out / "eval.csv").string());  // the whole run, resumed parts included
   return summary;
+}
+
+}  // namespace
+
+RlSummary run_rl_training(const RlSettings& s, const RlRequest& req, const std::string& config_json) {
+  if (req.out.empty()) throw InputError("--out is required");
+  agent_frame_kind(s.method, req.depth_source);  // a bad --depth-source before anything is touched
+  const bool fresh = !fs::exists(req.out);
+  try {
+    return train_or_settle(s, req, config_json);
+  } catch (...) {
+    // A new run that fails with no checkpoint to resume from leaves nothing behind: not its CSV files, event
+    // files or folder, which a later run would take for a run's progress.
+    std::error_code ec;
+    if (fresh && !fs::exists(fs::path(req.out) / "checkpoint" / "state.json", ec)) fs::remove_all(req.out, ec);
+    throw;
+  }
 }
 
 std::vector<EvalPoint> read_learning_curve(const std::string& eval_csv) {

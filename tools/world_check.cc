@@ -54,8 +54,8 @@ int main(int argc, char** argv) {
     }
     std::printf("spawn disc (radius %.2f m): %d of %d points clear by >= %.2f m%s\n", sp.position_noise_m, clear, samples,
                 sp.min_clearance_m, start.clearance_m < sp.min_clearance_m ? "; the start itself is NOT clear" : "");
-    if (clear == 0) {
-      throw RunError(world->spec().source + ": spawn: no point of the spawn disc is clear by spawn.min_clearance_m " +
+    if (clear == 0) {  // the world file is at fault: bad input, as every stage that loads it says
+      throw InputError(world->spec().source + ": spawn: no point of the spawn disc is clear by spawn.min_clearance_m " +
                      std::to_string(sp.min_clearance_m) + " m (closest obstacle at the start: " +
                      std::to_string(start.clearance_m) + " m)");
     }

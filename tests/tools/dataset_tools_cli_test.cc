@@ -124,7 +124,8 @@ TEST(DatasetTools, ExportWritesFramesDepthInMillimetresAndKittiLayout) {
   EXPECT_FALSE(b.empty());
 }
 
-// A spawn disc inside a cylinder: world_check says so and exits 1 (env would fail every reset).
+// A spawn disc inside a cylinder: world_check says so and exits 2, the world file being at fault, as
+// collect, rl_train and evaluate do with it (env would fail every reset).
 TEST(DatasetTools, WorldCheckFailsOnASpawnThatIsNotClear) {
   const std::string dir = fresh_dir("world_check_spawn");
   fs::copy(std::string(DCUPRL_SOURCE_DIR) + "/assets/worlds/stage1", dir + "/w", fs::copy_options::recursive);
@@ -134,7 +135,7 @@ TEST(DatasetTools, WorldCheckFailsOnASpawnThatIsNotClear) {
   yaml.replace(yaml.find(start), start.size(), "position: [2.0, 2.0, 2.0]");  // cylinder_ne's axis
   std::ofstream(dir + "/w/world.yaml") << yaml;
   const CommandResult r = run_tool("world_check", dir + "/w");
-  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("spawn: no point of the spawn disc is clear"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("NOT clear"), std::string::npos) << r.output;
 }
