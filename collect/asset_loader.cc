@@ -64,7 +64,15 @@ std::vector<LoadedMesh> load_mesh_file(const std::string& path, const Eigen::Aff
                          std::to_string(p.y) + ", " + std::to_string(p.z) + ")");
       }
       m.positions.push_back((world_from_file * Eigen::Vector3d(p.x, p.y, p.z)).cast<float>());
-      if (src->HasTextureCoords(0)) m.uvs.emplace_back(src->mTextureCoords[0][v].x, src->mTextureCoords[0][v].y);
+      if (src->HasTextureCoords(0)) {
+        const aiVector3D& uv = src->mTextureCoords[0][v];
+        if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) {
+          throw InputError(context + ": " + path + ": mesh " + std::to_string(mi) + " vertex " + std::to_string(v) +
+                           ": texture coordinates must be finite, found (" + std::to_string(uv.x) + ", " +
+                           std::to_string(uv.y) + ")");
+        }
+        m.uvs.emplace_back(uv.x, uv.y);
+      }
     }
     for (unsigned f = 0; f < src->mNumFaces; ++f) {
       const aiFace& face = src->mFaces[f];

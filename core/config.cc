@@ -114,8 +114,50 @@ const char* type_name() {
   return "a list of finite numbers";
 }
 
+// Well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF): names go into JSON,
+// the registry and the report, which take nothing else.
+bool valid_utf8(const std::string& s) {
+  size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    int extra = 0;
+    uint32_t cp = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      extra = 1, cp = c & 0x1F;
+    } else if ((c & 0xF0) == 0xE0) {
+      extra = 2, cp = c & 0x0F;
+    } else if ((c & 0xF8) == 0xF0) {
+      extra = 3, cp = c & 0x07;
+    } else {
+      return false;
+    }
+    if (i + static_cast<size_t>(extra) >= s.size()) return false;  // cut short
+    for (int k = 1; k <= extra; ++k) {
+      const auto d = static_cast<unsigned char>(s[i + static_cast<size_t>(k)]);
+      if ((d & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    const uint32_t least[] = {0, 0x80, 0x800, 0x10000};
+    if (cp < least[extra] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += static_cast<size_t>(extra) + 1;
+  }
+  return true;
+}
+
 template <class T>
 T convert(const YAML::Node& node, const std::string& origin, const std::string& path) {
+  if constexpr (std::is_same_v<T, std::string>) {
+    if (node.IsScalar() && !valid_utf8(node.Scalar())) {
+      std::ostringstream msg;
+      msg << origin << ": " << path;
+      if (node.Mark().line >= 0) msg << " (line " << node.Mark().line + 1 << ")";
+      msg << ": not UTF-8 text";
+      throw InputError(msg.str());
+    }
+  }
   try {
     if constexpr (std::is_same_v<T, std::string>) {
       if (!node.IsScalar()) throw YAML::BadConversion(node.Mark());

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "collect/mesh_distance.h"
 #include "collect/mesh_primitives.h"
@@ -148,6 +149,25 @@ TEST(World, BadWorldsNameTheCulprit) {
   msg = world_error(dir.string());
   EXPECT_NE(msg.find("wall.obj"), std::string::npos) << msg;
   EXPECT_NE(msg.find("vertex 2"), std::string::npos) << msg;
+
+  // Texture coordinates that are not finite (a glTF buffer can hold a NaN; OBJ text cannot through
+  // assimp) are named too, not sampled as garbage.
+  {
+    dir = write_small_world("nan_uv");
+    Assimp::Importer importer;
+    const aiScene* scene = importer.ReadFile((dir / "wall.obj").string(), 0);
+    ASSERT_NE(scene, nullptr);
+    ASSERT_TRUE(scene->mMeshes[0]->HasTextureCoords(0));
+    scene->mMeshes[0]->mTextureCoords[0][1].x = std::numeric_limits<float>::quiet_NaN();
+    Assimp::Exporter exporter;
+    ASSERT_EQ(exporter.Export(scene, "gltf2", (dir / "wall.gltf").string()), AI_SUCCESS) << exporter.GetErrorString();
+    std::ofstream(dir / "world.yaml") << "format: dcuprl.world\nversion: 1\nname: nan_uv\nmeshes:\n"
+                                         "  - {name: wall, file: wall.gltf, obstacle: true, position: [3, 0, 0]}\n"
+                                         "spawn: {position: [0, 0, 2], yaw_noise_rad: 0, position_noise_m: 0}\n";
+    msg = world_error(dir.string());
+    EXPECT_NE(msg.find("wall.gltf"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("texture coordinates must be finite"), std::string::npos) << msg;
+  }
 
   // A mesh file without geometry gets a reason, not assimp's empty error string.
   dir = write_small_world("no_geometry", "", false);

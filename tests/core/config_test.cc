@@ -111,3 +111,19 @@ TEST(Config, ComplexKeysAndScalarSectionsAreNamedErrors) {
   msg = dcuprl::testing::input_error_of([&] { c.set_override("meshes[x].scale=2"); });
   EXPECT_NE(msg.find("meshes[x]"), std::string::npos) << msg;
 }
+
+// Names go into JSON, the registry and the report: text that is not UTF-8 is bad input naming the key.
+TEST(Config, TextThatIsNotUtf8IsAnInputErrorNamingTheKey) {
+  const Config ok = Config::from_text("name: \"caf\xC3\xA9 \xF0\x9F\x9A\x81\"\n", "w.yaml");
+  EXPECT_EQ(ok.get<std::string>("name", ""), "caf\xC3\xA9 \xF0\x9F\x9A\x81");
+  for (const std::string bad : {std::string("\xFF"), std::string("caf\xC3"), std::string("\xC0\xAF"),
+                                std::string("\xED\xA0\x80"), std::string("\xF4\x90\x80\x80")}) {
+    const Config c = Config::from_text("name: \"" + bad + "\"\n", "w.yaml");
+    try {
+      c.get<std::string>("name", "");
+      FAIL() << "accepted bytes " << bad.size();
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("w.yaml: name (line 1): not UTF-8 text"), std::string::npos) << e.what();
+    }
+  }
+}
