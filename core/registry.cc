@@ -1,8 +1,8 @@
 #include "core/registry.h"
 
-#include <spdlog/spdlog.h>
 #include <sqlite3.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -89,7 +89,8 @@ std::string sqlite_real_text(double value) {
 Registry::Registry(const std::string& path) : path_(path) {
   const RegistryModeChoice choice = choose_registry_mode(path);
   mode_ = choice.mode;
-  spdlog::info("run registry {}: {}", path, choice.reason);
+  // To stderr, the log: a stage's stdout is its result (the workflow keeps depth_train eval's as eval.txt).
+  std::fprintf(stderr, "run registry %s: %s\n", path.c_str(), choice.reason.c_str());
   make_parent_dirs(path);
   try {
     if (mode_ == RegistryMode::direct) {

@@ -1,6 +1,5 @@
 // Registry, records mode: folding the record files' lines into a database (the view, at open), and
 // writing the view as the registry file (`registry fold`).
-#include <spdlog/spdlog.h>
 #include <sqlite3.h>
 #include <unistd.h>
 
@@ -214,8 +213,6 @@ FoldSummary Registry::fold_into_file() {
   unfolded_lines_ = 0;
   record_files_folded_ = 0;
   own_lines_in_file_ = own_lines;
-  spdlog::info("run registry {}: {} lines of {} record files folded; {} runs", path_, summary.lines_folded,
-               summary.record_files, summary.runs);
   return summary;
 }
 
