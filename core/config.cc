@@ -1,5 +1,7 @@
 #include "core/config.h"
 
+#include <map>
+
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -18,6 +20,9 @@ namespace dcuprl {
 struct Config::Nodes {
   YAML::Node root{YAML::NodeType::Map};
   YAML::Node resolved{YAML::NodeType::Map};
+  // Command-line values a later --set (or a flag, which the stages turn into one) replaced: still checked
+  // when the key is read, so a bad value never passes for being overridden.
+  std::map<std::string, std::vector<YAML::Node>> replaced;
 };
 
 namespace {
@@ -204,6 +209,7 @@ Config::Config(const Config& other)
       allowed_subtrees_(other.allowed_subtrees_) {
   nodes_->root = YAML::Clone(other.nodes_->root);
   nodes_->resolved = YAML::Clone(other.nodes_->resolved);
+  nodes_->replaced = other.nodes_->replaced;  // never changed in place: sharing the nodes is safe
 }
 Config& Config::operator=(const Config& other) {
   if (this != &other) {
@@ -257,6 +263,10 @@ size_t Config::list_size(const std::string& path) const {
 template <class T>
 T Config::get(const std::string& path, const T& fallback) const {
   read_paths_.insert(path);
+  const auto replaced = nodes_->replaced.find(path);
+  if (replaced != nodes_->replaced.end()) {
+    for (const YAML::Node& n : replaced->second) convert<T>(n, "--set", path);
+  }
   YAML::Node node = find_node(nodes_->root, path, origin_);
   if (!node.IsDefined() || node.IsNull()) {
     make_node(nodes_->resolved, path, origin_) = fallback;
@@ -286,6 +296,12 @@ template <class T>
 T Config::get_in_range(const std::string& path, const T& fallback, double lo, double hi, bool lo_open) const {
   const T value = get<T>(path, fallback);
   require_in_range(origin_of(path), path, static_cast<double>(value), lo, hi, lo_open);
+  const auto replaced = nodes_->replaced.find(path);
+  if (replaced != nodes_->replaced.end()) {
+    for (const YAML::Node& n : replaced->second) {
+      require_in_range("--set", path, static_cast<double>(convert<T>(n, "--set", path)), lo, hi, lo_open);
+    }
+  }
   return value;
 }
 template double Config::get_in_range<double>(const std::string&, const double&, double, double, bool) const;
@@ -322,6 +338,10 @@ void Config::set_override(const std::string& assignment) {
     value = YAML::Load(assignment.substr(eq + 1));
   } catch (const YAML::Exception& e) {
     throw InputError("--set " + assignment + ": value is not valid YAML: " + e.msg);
+  }
+  if (overridden_paths_.count(path)) {
+    const YAML::Node before = find_node(nodes_->root, path, origin_);
+    if (before.IsDefined() && !before.IsNull()) nodes_->replaced[path].push_back(YAML::Clone(before));
   }
   make_node(nodes_->root, path, "--set " + assignment) = value;
   make_node(nodes_->resolved, path, "--set " + assignment) = YAML::Clone(value);

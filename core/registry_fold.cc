@@ -184,8 +184,9 @@ FoldSummary Registry::fold_into_file() {
     SqliteStatement mark(db_, "INSERT OR REPLACE INTO record_folds(records, lines, complete) VALUES(?,?,0);", path_);
     mark.bind(1, records_->key()).bind(2, records_->lines());
     mark.step();
+    SqliteStatement keep(db_, "INSERT OR REPLACE INTO record_handles(records, handle, run_id) VALUES(?,?,?);", path_);
     for (const auto& [run_id, handle] : handle_of_run_) {
-      SqliteStatement keep(db_, "INSERT OR REPLACE INTO record_handles(records, handle, run_id) VALUES(?,?,?);", path_);
+      keep.reset();
       keep.bind(1, records_->key()).bind(2, handle).bind(3, run_id);
       keep.step();
     }

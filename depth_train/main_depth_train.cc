@@ -81,10 +81,8 @@ int main(int argc, char** argv) {
     if (*pretrain || *finetune) {
       const std::string stage = *pretrain ? "pretrain" : "finetune";
       const std::string other = *pretrain ? "finetune" : "pretrain";
-      // A value a flag replaces is checked all the same (--set depth.pretrain.iterations=abc --iterations 1).
-      if (iterations > 0) config.get_in_range<int64_t>("depth." + stage + ".iterations", 1, 1, 1e9);
-      if (batch_size > 0) config.get_in_range<int>("depth.batch_size", 1, 1, 4096);
-      // Flags go into the configuration, so the run's recorded config is the one that ran.
+      // Flags go into the configuration, so the run's recorded config is the one that ran (a --set value
+      // they replace is still checked: Config keeps it).
       if (iterations > 0) config.set_override("depth." + stage + ".iterations=" + std::to_string(iterations));
       if (batch_size > 0) config.set_override("depth.batch_size=" + std::to_string(batch_size));
       const TrainSettings settings = read_train_settings(config, stage);

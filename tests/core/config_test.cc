@@ -116,7 +116,7 @@ TEST(Config, ComplexKeysAndScalarSectionsAreNamedErrors) {
 TEST(Config, TextThatIsNotUtf8IsAnInputErrorNamingTheKey) {
   const Config ok = Config::from_text("name: \"caf\xC3\xA9 \xF0\x9F\x9A\x81\"\n", "w.yaml");
   EXPECT_EQ(ok.get<std::string>("name", ""), "caf\xC3\xA9 \xF0\x9F\x9A\x81");
-  for (const std::string bad : {std::string("\xFF"), std::string("caf\xC3"), std::string("\xC0\xAF"),
+  for (const std::string& bad : {std::string("\xFF"), std::string("caf\xC3"), std::string("\xC0\xAF"),
                                 std::string("\xED\xA0\x80"), std::string("\xF4\x90\x80\x80")}) {
     const Config c = Config::from_text("name: \"" + bad + "\"\n", "w.yaml");
     try {
@@ -126,4 +126,26 @@ TEST(Config, TextThatIsNotUtf8IsAnInputErrorNamingTheKey) {
       EXPECT_NE(std::string(e.what()).find("w.yaml: name (line 1): not UTF-8 text"), std::string::npos) << e.what();
     }
   }
+}
+
+// A command-line value that a later --set (or a stage's flag) replaces is still checked when its key is read.
+TEST(Config, ACommandLineValueThatIsReplacedIsStillChecked) {
+  Config c;
+  c.set_override("depth.pretrain.iterations=abc");
+  c.set_override("depth.pretrain.iterations=5");
+  EXPECT_THROW(c.get<int64_t>("depth.pretrain.iterations", 1), InputError);
+  Config r;
+  r.set_override("depth.batch_size=-4");
+  r.set_override("depth.batch_size=2");
+  try {
+    r.get_in_range<int>("depth.batch_size", 1, 1, 4096);
+    FAIL() << "a replaced value out of range passed";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--set: depth.batch_size: must be in [1, 4096], found -4"), std::string::npos) << e.what();
+  }
+  Config fine;
+  fine.set_override("rl.steps=100");
+  fine.set_override("rl.steps=200");
+  EXPECT_EQ(fine.get_in_range<int64_t>("rl.steps", 1, 1, 1e9), 200);
+  EXPECT_EQ(Config(fine).get<int64_t>("rl.steps", 1), 200);
 }
