@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/threads.h"
 #include "depth_train/evaluation.h"
+#include "depth_train/interchange.h"
 #include "depth_train/precision.h"
 #include "depth_train/trainer.h"
 
@@ -72,6 +73,24 @@ int main(int argc, char** argv) {
   predict_cmd->add_option("--device", device, "cpu | cuda | auto")->capture_default_str();
   predict_cmd->add_option("--precision", precision, "fp32 | bf16 inference: override depth.precision");
 
+  ImportRequest import_req;
+  CLI::App* import_cmd = app.add_subcommand(
+      "import", "a model file from torchvision or SC-SfMLearner weights (then: pretrain or finetune --init it)");
+  import_cmd->add_option("--out", import_req.out, "model file to write, e.g. runs/imagenet_init.pt")->required();
+  import_cmd->add_option("--encoder-weights", import_req.encoder_weights,
+                         "torchvision ResNet state_dict (resnet18-*.pth): both encoders, as SC-SfMLearner's --with-pretrain");
+  import_cmd->add_option("--disp", import_req.disp, "SC-SfMLearner DispResNet checkpoint (dispnet_*.pth.tar)");
+  import_cmd->add_option("--pose", import_req.pose, "SC-SfMLearner PoseResNet checkpoint (exp_pose_*.pth.tar)");
+  import_cmd->add_option("--seed", import_req.seed, "seed of what no file sets (the decoders)")->capture_default_str();
+
+  ExportRequest export_req;
+  std::string export_format;
+  CLI::App* export_cmd = app.add_subcommand("export", "a model file as SC-SfMLearner checkpoints");
+  export_cmd->add_option("--model", export_req.model, "model file")->required();
+  export_cmd->add_option("--format", export_format, "scsfm: dispnet_checkpoint.pth.tar and exp_pose_checkpoint.pth.tar")
+      ->required()->check(CLI::IsMember({"scsfm"}));
+  export_cmd->add_option("--out", export_req.out_dir, "folder for the checkpoints")->required();
+
   return run_cli(app, argc, argv, [&] {
     Config config = load_config(common);
     allow_other_sections(config, "depth");
@@ -112,10 +131,24 @@ int main(int argc, char** argv) {
                   static_cast<long long>(s.iterations), s.first_loss, s.last_loss, s.iterations_per_s, s.scale);
       return;
     }
+    const TrainSettings import_settings = *import_cmd ? read_train_settings(config, "pretrain") : TrainSettings{};
     config.allow_subtree("depth");
     config.check_all_keys_known();
     if (common.print_config) {
       std::fputs(config.resolved_yaml().c_str(), stdout);
+      return;
+    }
+    if (*import_cmd) {
+      import_req.registry_path = common.registry_path;
+      import_req.config_json = stage_config_json(config);
+      run_import(import_settings, import_req);
+      std::printf("%s: written\n", import_req.out.c_str());
+      return;
+    }
+    if (*export_cmd) {
+      export_req.registry_path = common.registry_path;
+      run_export(export_req);
+      std::printf("%s: dispnet_checkpoint.pth.tar and exp_pose_checkpoint.pth.tar written\n", export_req.out_dir.c_str());
       return;
     }
     if (*eval_cmd) {

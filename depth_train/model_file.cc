@@ -88,6 +88,19 @@ DepthModelMeta read_depth_model_meta(const std::string& path) {
   return m;
 }
 
+int disparity_scales_of(const std::string& path) {
+  read_depth_model_meta(path);
+  torch::serialize::InputArchive root, disp, decoder, head;
+  root.load_from(path);
+  if (!root.try_read("disp", disp) || !disp.try_read("decoder", decoder)) {
+    throw InputError(path + ": the model file has no 'disp' network with a decoder");
+  }
+  int scales = 0;
+  while (scales < 4 && decoder.try_read(std::to_string(10 + scales), head)) ++scales;  // heads follow the 10 upconvs
+  if (scales == 0) throw InputError(path + ": the DispResNet decoder has no disparity head");
+  return scales;
+}
+
 DepthModelMeta load_depth_model(const std::string& path, DispResNet& disp, PoseResNet* pose) {
   const DepthModelMeta meta = read_depth_model_meta(path);
   const int built = disp->encoder->encoder->channels().back() == 512 ? 18 : 50;

@@ -21,6 +21,8 @@ struct DepthModelMeta {
 
 void save_depth_model(const std::string& path, DispResNet& disp, PoseResNet& pose, const DepthModelMeta& meta);
 DepthModelMeta read_depth_model_meta(const std::string& path);
+// The number of disparity heads the file's DispResNet has (depth.scales when it was trained).
+int disparity_scales_of(const std::string& path);
 // Loads weights into networks built for meta.layers; pose may be null.
 DepthModelMeta load_depth_model(const std::string& path, DispResNet& disp, PoseResNet* pose);
 

@@ -20,6 +20,7 @@ packages=(
   libprotobuf-dev protobuf-compiler python3-protobuf  # TensorBoard event files, and the test's independent decoder
   chromium fonts-dejavu-core  # the report checked in a real browser (tests/tools/report_browser_check.sh)
   sshfs openssh-sftp-server  # a network file system the registry test mounts (tests/workflow/shared_fs_test.sh)
+  python3-torch python3-torchvision  # tools/torch_weights.py, and the weight tests' Python side (the same libtorch)
 )
 for arg in "$@"; do
   case "$arg" in
