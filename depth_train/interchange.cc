@@ -25,9 +25,12 @@ void log_transfer(const std::string& path, const std::string& into, const Weight
 }  // namespace
 
 void run_import(const TrainSettings& s, const ImportRequest& req) {
-  if (req.encoder_weights.empty() && req.disp.empty() && req.pose.empty()) {
-    throw InputError("import: give --encoder-weights, --disp or --pose (or several)");
+  if (req.encoder_weights.empty() && req.pose_encoder_weights.empty() && req.disp.empty() && req.pose.empty()) {
+    throw InputError("import: give --encoder-weights, --pose-encoder-weights, --disp or --pose (or several)");
   }
+  // PoseResNet is a ResNet18 whatever depth.layers is (as SC-SfMLearner's).
+  const std::string pose_encoder =
+      !req.pose_encoder_weights.empty() ? req.pose_encoder_weights : s.layers == 18 ? req.encoder_weights : "";
   if (std::filesystem::exists(req.out)) throw InputError(req.out + ": already exists; remove it or choose another --out");
   torch::manual_seed(req.seed);
   DispResNet disp(s.layers, s.scales);
@@ -38,14 +41,15 @@ void run_import(const TrainSettings& s, const ImportRequest& req) {
     if (!req.encoder_weights.empty()) {
       log_transfer(req.encoder_weights, "DispResNet's encoder",
                    load_torchvision_encoder(req.encoder_weights, disp->encoder->encoder, 1));
-      if (req.pose.empty()) {
-        log_transfer(req.encoder_weights, "PoseResNet's encoder",
-                     load_torchvision_encoder(req.encoder_weights, pose->encoder->encoder, 2));
-      }
+    }
+    if (!pose_encoder.empty() && req.pose.empty()) {
+      log_transfer(pose_encoder, "PoseResNet's encoder", load_torchvision_encoder(pose_encoder, pose->encoder->encoder, 2));
+    } else if (!req.encoder_weights.empty() && req.pose.empty()) {
+      spdlog::info("PoseResNet (a ResNet18) starts from --seed: --pose-encoder-weights gives it resnet18 weights");
     }
     if (!req.disp.empty()) log_transfer(req.disp, "DispResNet", load_scsfm_disp(req.disp, disp));
     if (!req.pose.empty()) log_transfer(req.pose, "PoseResNet", load_scsfm_pose(req.pose, pose));
-    for (const std::string& input : {req.encoder_weights, req.disp, req.pose}) {
+    for (const std::string& input : {req.encoder_weights, req.pose_encoder_weights, req.disp, req.pose}) {
       if (!input.empty()) registry.add_input(run_id, 0, input, sha256_file(input));
     }
     DepthModelMeta meta;

@@ -10,7 +10,8 @@ struct TrainSettings;
 
 struct ImportRequest {
   std::string out;              // the model file to write
-  std::string encoder_weights;  // torchvision ResNet state_dict: both encoders (ImageNet-style start)
+  std::string encoder_weights;  // torchvision ResNet state_dict: DispResNet's encoder, and PoseResNet's when ResNet18
+  std::string pose_encoder_weights;  // a ResNet18 state_dict for PoseResNet's encoder (always ResNet18)
   std::string disp, pose;       // SC-SfMLearner checkpoints: the whole DispResNet / PoseResNet
   int64_t seed = 0;             // what no file sets (decoders, unless a checkpoint gives them) is initialised from it
   std::string registry_path;

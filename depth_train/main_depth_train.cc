@@ -78,7 +78,10 @@ int main(int argc, char** argv) {
       "import", "a model file from torchvision or SC-SfMLearner weights (then: pretrain or finetune --init it)");
   import_cmd->add_option("--out", import_req.out, "model file to write, e.g. runs/imagenet_init.pt")->required();
   import_cmd->add_option("--encoder-weights", import_req.encoder_weights,
-                         "torchvision ResNet state_dict (resnet18-*.pth): both encoders, as SC-SfMLearner's --with-pretrain");
+                         "torchvision ResNet state_dict (resnet18-*.pth): both encoders, as SC-SfMLearner's --with-pretrain "
+                         "(with depth.layers 50: DispResNet's)");
+  import_cmd->add_option("--pose-encoder-weights", import_req.pose_encoder_weights,
+                         "torchvision ResNet18 state_dict for PoseResNet's encoder (always a ResNet18)");
   import_cmd->add_option("--disp", import_req.disp, "SC-SfMLearner DispResNet checkpoint (dispnet_*.pth.tar)");
   import_cmd->add_option("--pose", import_req.pose, "SC-SfMLearner PoseResNet checkpoint (exp_pose_*.pth.tar)");
   import_cmd->add_option("--seed", import_req.seed, "seed of what no file sets (the decoders)")->capture_default_str();
