@@ -18,6 +18,8 @@
 #include "depth_train/depth_model.h"
 #include "depth_train/depth_sample_image.h"
 #include "depth_train/frame_store.h"
+#include "depth_train/model_file.h"
+#include "depth_train/torch_device.h"
 
 namespace fs = std::filesystem;
 
@@ -114,7 +116,7 @@ EvalSummary measure_depth(const DepthModel& model, const FrameStore& store, cons
 
 // What the registry row records as the run's configuration: the flags it ran with.
 std::string eval_config_json(const EvalRequest& req) {
-  nlohmann::json run = {{"model", req.model},   {"data", req.data},       {"every", req.every},
+  nlohmann::json run = {{"model", req.model},   {"data", req.data},       {"every", req.every}, {"pose_stride", req.pose_stride},
                         {"device", req.device}, {"samples", req.samples_png}, {"precision", precision_name(req.precision)}};
   return nlohmann::json{{"run", run}}.dump();
 }
@@ -146,6 +148,23 @@ EvalSummary run_eval(const EvalRequest& req) {
     registry.add_metric(run_id, 0, "observation_mae_uint8", summary.observation_mae);
     registry.add_metric(run_id, 0, "log_depth_spread_prediction", summary.log_spread_prediction);
     registry.add_metric(run_id, 0, "log_depth_spread_ground_truth", summary.log_spread_ground_truth);
+    if (req.pose_stride > 0) {
+      const DepthModelMeta meta = read_depth_model_meta(req.model);
+      DispResNet disp(meta.layers, 1);
+      PoseResNet pose;
+      load_depth_model(req.model, disp, &pose);
+      const torch::Device device = torch_device(req.device);
+      pose->to(device);
+      summary.pose = measure_pose_accuracy(pose, *store, meta.width, meta.height, req.pose_stride, device);
+      if (summary.pose.snippets > 0) {
+        registry.add_metric(run_id, 0, "pose_snippets", static_cast<double>(summary.pose.snippets));
+        registry.add_metric(run_id, 0, "pose_stride", summary.pose.stride);
+        registry.add_metric(run_id, 0, "pose_ate_mean", summary.pose.ate_mean);
+        registry.add_metric(run_id, 0, "pose_ate_std", summary.pose.ate_std);
+        registry.add_metric(run_id, 0, "pose_re_deg_mean", summary.pose.re_deg_mean);
+        registry.add_metric(run_id, 0, "pose_re_deg_std", summary.pose.re_deg_std);
+      }
+    }
     if (!sample_rows.empty()) {
       cv::Mat sheet;
       cv::vconcat(sample_rows, sheet);
@@ -177,6 +196,14 @@ std::string format_eval_table(const EvalSummary& s) {
                 s.log_spread_prediction, s.log_spread_ground_truth,
                 s.log_spread_ground_truth > 0 ? s.log_spread_prediction / s.log_spread_ground_truth : 0.0);
   out += line;
+  if (s.pose.snippets > 0) {
+    std::snprintf(line, sizeof(line),
+                  "PoseNet over %lld %d-frame snippets, frames %d apart (test_pose.py): ATE %.4f +- %.4f m "
+                  "(scale-aligned), rotation error %.3f +- %.3f deg\n",
+                  static_cast<long long>(s.pose.snippets), s.pose.length, s.pose.stride, s.pose.ate_mean, s.pose.ate_std,
+                  s.pose.re_deg_mean, s.pose.re_deg_std);
+    out += line;
+  }
   return out;
 }
 

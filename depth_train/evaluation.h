@@ -4,13 +4,15 @@
 // uint8 100 x 100 observation and the within-frame spread of log depth (is the prediction near-constant?);
 // results go to the registry and a table: a depth_eval row started once the model and data load, marked
 // finished, failed or interrupted by how the evaluation ended, with the model and data as inputs, the
-// depth_metrics rows and the sample sheet as its artifact. predict: metric depth
+// depth_metrics rows and the sample sheet as its artifact, and PoseNet's ATE and rotation error
+// (pose_evaluation.h) as its pose_* metrics. predict: metric depth
 // for every frame as a depth_predictions v1 HDF5 file.
 #pragma once
 #include <string>
 #include <vector>
 
 #include "depth_train/depth_metrics.h"
+#include "depth_train/pose_evaluation.h"
 #include "depth_train/precision.h"
 
 namespace dcuprl {
@@ -18,6 +20,7 @@ namespace dcuprl {
 struct EvalRequest {
   std::string model, data, registry_path = "runs/registry.sqlite", device = "cpu", samples_png;
   int every = 1;  // evaluate every n-th frame
+  int pose_stride = 0;  // PoseNet's accuracy over snippets of frames this far apart (depth.stride); 0: not measured
   Precision precision = Precision::fp32;  // of the network's forward pass (resolved)
 };
 
@@ -32,6 +35,7 @@ struct EvalSummary {
   // Mean over frames of the within-frame spread of log depth (all valid pixels): prediction vs ground truth.
   double log_spread_prediction = 0, log_spread_ground_truth = 0;
   int64_t frames = 0;
+  PoseAccuracy pose;  // snippets 0: not measured (or no stored poses)
 };
 
 EvalSummary run_eval(const EvalRequest& request);

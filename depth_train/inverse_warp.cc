@@ -53,4 +53,13 @@ std::array<double, 6> pose_vec_from_transform(const Eigen::Isometry3d& T) {
   return {T.translation().x(), T.translation().y(), T.translation().z(), a, b, c};
 }
 
+Eigen::Isometry3d transform_from_pose_vec(const std::array<double, 6>& p) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(p[3], Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(p[4], Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(p[5], Eigen::Vector3d::UnitZ()))
+                   .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
+  return T;
+}
+
 }  // namespace dcuprl

@@ -29,5 +29,7 @@ WarpResult inverse_warp(const torch::Tensor& ref_image, const torch::Tensor& tgt
 
 // The 6-vector of a rigid transform, the inverse of pose_vec_to_mat (for ground-truth poses).
 std::array<double, 6> pose_vec_from_transform(const Eigen::Isometry3d& T_ref_tgt);
+// pose_vec_to_mat for one vector, in double.
+Eigen::Isometry3d transform_from_pose_vec(const std::array<double, 6>& pose);
 
 }  // namespace dcuprl

@@ -135,6 +135,7 @@ int main(int argc, char** argv) {
       return;
     }
     const TrainSettings import_settings = *import_cmd ? read_train_settings(config, "pretrain") : TrainSettings{};
+    const TrainSettings eval_settings = *eval_cmd ? read_train_settings(config, "finetune") : TrainSettings{};  // PoseNet's stride
     config.allow_subtree("depth");
     config.check_all_keys_known();
     if (common.print_config) {
@@ -156,6 +157,7 @@ int main(int argc, char** argv) {
     }
     if (*eval_cmd) {
       eval.registry_path = common.registry_path;
+      eval.pose_stride = eval_settings.stride;
       eval.device = device;
       eval.precision = resolved;
       const EvalSummary s = run_eval(eval);

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -234,6 +235,19 @@ void gather_depth_evaluations(const Registry& registry, const NewestRuns& newest
       std::vector<std::string> row{"#" + id, r.data, r.predictor, r.split, r.scaling};
       for (double v : {r.abs_rel, r.sq_rel, r.rmse, r.rmse_log, r.a1, r.a2, r.a3}) row.push_back(format_number("%.3f", v));
       model.depth.rows.push_back(row);
+    }
+    auto metric = [&](const std::string& key) {
+      const auto series = registry.metric_series(run->rec.id, key);
+      return series.empty() ? std::nan("") : series.back().value;
+    };
+    if (metric("pose_snippets") > 0) {
+      model.depth_pose.push_back(
+          "PoseNet (#" + id + ") against the stored poses over " + format_number("%.0f", metric("pose_snippets")) +
+          " 5-frame snippets, frames " + format_number("%.0f", metric("pose_stride")) +
+          " apart (SC-SfMLearner's test_pose.py: scale-aligned ATE, rotation error): ATE " +
+          format_number("%.4f", metric("pose_ate_mean")) + " ± " + format_number("%.4f", metric("pose_ate_std")) +
+          " m, rotation error " + format_number("%.3f", metric("pose_re_deg_mean")) + " ± " +
+          format_number("%.3f", metric("pose_re_deg_std")) + "°.");
     }
     for (const ArtifactRecord& a : registry.artifacts(run->rec.id)) {
       if (a.kind != "depth_samples" || !fs::exists(a.path)) continue;

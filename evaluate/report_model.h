@@ -124,6 +124,7 @@ struct ReportModel {
   std::vector<WorldSeeds> over_seeds;         // by world: the worlds with a trained agent's evaluation or curve
   std::vector<std::string> depth_training;    // what trained the depth network, a note a run
   ReportTable depth;                          // depth_eval's metrics, every row of every run
+  std::vector<std::string> depth_pose;        // PoseNet's accuracy, a line per depth_eval run that measured it
   std::vector<DepthSamples> depth_samples;
   ReportTable runs;
   std::vector<std::string> revisions;  // distinct, sorted

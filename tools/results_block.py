@@ -5,7 +5,8 @@
                                 with the over-seeds tables of docs/results/NAME/report/summary.md
   results_block.py check        every such block of README.md equals what `write` would put there
 
-A block holds, per world, the report's "Over training seeds" table, then the line that names its source.
+A block holds, per world, the report's "Over training seeds" table (or, while the kept parts give one seed a
+world, its "Results on" table), then the line that names its source.
 """
 import os
 import re
@@ -25,8 +26,12 @@ def block_text(name):
         table = [line for line in body.splitlines() if line.startswith("|")]
         table = table[: next((i for i in range(1, len(table)) if table[i].count("|") != table[0].count("|")), len(table))]
         out.append(f"**{world}**, over training seeds:\n\n" + "\n".join(table) + "\n")
+    if not out:  # one training seed so far: the per-agent table
+        for world, body in re.findall(r"^## Results on (\S+)\n\n(.*?)(?=^## |\Z)", text, re.M | re.S):
+            table = [line for line in body.splitlines() if line.startswith("|")]
+            out.append(f"**{world}**, one training seed so far:\n\n" + "\n".join(table) + "\n")
     if not out:
-        raise SystemExit(f"results_block.py: {path}: no 'Over training seeds' table")
+        raise SystemExit(f"results_block.py: {path}: no 'Over training seeds' or 'Results on' table")
     rel = os.path.relpath(path, root)
     out.append(f"From [{rel}]({rel}) (written {written.group(1) if written else '?'} by `tools/keep_results.sh`; "
                "revisions, machines and dates in its Runs table).\n")
