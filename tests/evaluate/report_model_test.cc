@@ -80,6 +80,10 @@ struct SmallRunsFolder {
 
     depth = reg.start_run("depth_eval", dir + "/depth/finetune.pt on " + dir + "/heldout.h5", "{}", false);
     reg.add_depth_metrics(depth, {dir + "/heldout.h5", "model", "all_valid", "median", 0.12345, 1.5, 2.0, 0.5, 0.25, 0.5, 0.75});
+    for (auto [key, value] : {std::pair<const char*, double>{"pose_snippets", 18}, {"pose_stride", 4}, {"pose_ate_mean", 0.01234},
+                              {"pose_ate_std", 0.005}, {"pose_re_deg_mean", 0.5678}, {"pose_re_deg_std", 0.25}}) {
+      reg.add_metric(depth, 0, key, value);
+    }
     reg.finish_run(depth, "finished");
 
     failed = reg.start_run("collect", dir + "/sequences.h5", "{}", false);
@@ -255,6 +259,9 @@ TEST(ReportModel, CurvesDepthAndRunsComeFromTheRegistry) {
   EXPECT_EQ(d[2], "model");
   EXPECT_EQ(d[5], "0.123");
   EXPECT_EQ(d.back(), "0.750");
+  ASSERT_EQ(m.depth_pose.size(), 1u);
+  EXPECT_NE(m.depth_pose[0].find("over 18 5-frame snippets, frames 4 apart"), std::string::npos) << m.depth_pose[0];
+  EXPECT_NE(m.depth_pose[0].find("ATE 0.0123 ± 0.0050 m, rotation error 0.568 ± 0.250°"), std::string::npos) << m.depth_pose[0];
 
   EXPECT_EQ(m.runs.rows.size(), 6u) << "every run of the folder, not the one elsewhere";
   EXPECT_EQ(m.configurations.size(), m.runs.rows.size());

@@ -45,6 +45,7 @@ ReportModel hand_made_model() {
   v.camera = true;
   e.videos.push_back(v);
   m.evaluations.push_back(e);
+  m.depth_pose = {"PoseNet (#9) <ATE>"};
   m.runs = {{"id", "stage"}, {{"3", "collect"}}};
   m.configurations.push_back({3, "collect x", "{}"});
   return m;
@@ -62,7 +63,7 @@ TEST(ReportRender, MarkdownHasEverySectionOfTheModel) {
   EXPECT_NE(md.find("(moving average of " + std::to_string(kTrainingReturnAverageEpisodes) + ")"), std::string::npos);
   EXPECT_NE(md.find("![circle on w<1>](map_w_circle.svg) (crash points: map_w_circle_crashes.csv)"), std::string::npos);
   EXPECT_NE(md.find("- circle on w<1>, first crash, episode 4: [video](videos/w_circle/episode_4_crash.mp4)"), std::string::npos) << md;
-  EXPECT_NE(md.find("No depth evaluation in this folder."), std::string::npos);
+  EXPECT_NE(md.find("No depth evaluation in this folder.\n\nPoseNet (#9) <ATE>\n\n"), std::string::npos) << md;
   EXPECT_EQ(md.find("No evaluations in this folder."), std::string::npos);
   EXPECT_NE(md.find("| 3 | collect |"), std::string::npos);
 }
@@ -72,6 +73,7 @@ TEST(ReportRender, HtmlEscapesAndTakesCaptionNumbersFromTheModel) {
   EXPECT_EQ(html.rfind("<!DOCTYPE html>\n", 0), 0u);
   EXPECT_NE(html.find("<h2>Results on w&lt;1&gt;</h2>"), std::string::npos);
   EXPECT_NE(html.find("<td>a &amp; b</td>"), std::string::npos);
+  EXPECT_NE(html.find("<p>PoseNet (#9) &lt;ATE&gt;</p>"), std::string::npos);
   EXPECT_EQ(html.find("w<1>"), std::string::npos) << "unescaped text in the HTML";
   EXPECT_NE(html.find("periodic deterministic evaluation (2 or 5 fixed seeds)."), std::string::npos);
   EXPECT_NE(html.find("a path of at least " + format_number("%g", kMovingSuccessPathM) + " m"), std::string::npos);
