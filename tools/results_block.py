@@ -6,7 +6,9 @@
   results_block.py check        every such block of README.md equals what `write` would put there
 
 A block holds, per world, the report's "Over training seeds" table (or, while the kept parts give one seed a
-world, its "Results on" table), then the line that names its source.
+world, its "Results on" table), then the line that names its source. Where docs/results/NAME/ holds a
+table.md instead of a report (tools/bench/compare_reference.sh --out), the block is that file's table and
+notes, then the line naming it.
 """
 import os
 import re
@@ -17,7 +19,21 @@ readme = os.path.join(root, "README.md")
 BLOCK = re.compile(r"(<!-- results (\S+) -->\n)(.*?)(<!-- /results \2 -->)", re.S)
 
 
+def table_file_block(path):
+    lines = open(path, encoding="utf-8").read().splitlines()
+    table = [line for line in lines if line.startswith("|")]
+    notes = [line for line in lines if line.startswith("¹")]
+    body = table + ([""] + notes if notes else [])
+    written = next((line for line in lines if line.startswith("Written ")), "")
+    when = re.match(r"Written (\S+)", written)
+    rel = os.path.relpath(path, root)
+    return "\n".join(body) + f"\n\nFrom [{rel}]({rel}) (written {when.group(1) if when else '?'}; revision, machine and command there).\n"
+
+
 def block_text(name):
+    table_file = os.path.join(root, "docs", "results", name, "table.md")
+    if os.path.exists(table_file):
+        return table_file_block(table_file)
     path = os.path.join(root, "docs", "results", name, "report", "summary.md")
     text = open(path, encoding="utf-8").read()
     written = re.search(r"^Written (\S+) from", text, re.M)

@@ -7,9 +7,13 @@ Nothing of theirs is copied here; this file only builds inputs and a clock aroun
   reference_bench.py curl-update --curl DIR [--batch 128 --channels 3 --obs 100 --crop 84 --hidden 1024]
   reference_bench.py scsfm-step --scsfm DIR [--batch 4 --width 160 --height 128]
   reference_bench.py scsfm-inference --scsfm DIR [--batch 32 --width 160 --height 128]
+  every one also takes --precision fp32|bf16: bf16 runs the calls under torch.autocast("cpu", bfloat16),
+  the one line a PyTorch user adds
 
-Prints one JSON line: {"work": ..., "rate": per second, "unit": ..., "iterations": n, "seconds": s}.
+Prints one JSON line: {"work": ..., "precision": ..., "rate": per second, "unit": ..., "iterations": n,
+"seconds": s}; where the reference's code fails under autocast, "rate" is null and "error" says why.
 """
+import contextlib
 import argparse
 import json
 import sys
@@ -21,6 +25,7 @@ import torch
 
 
 def timed(run_once, min_seconds, warmup):
+    run_once = autocast_wrapped(run_once)
     for _ in range(warmup):
         run_once()
     n, start = 0, time.perf_counter()
@@ -30,6 +35,20 @@ def timed(run_once, min_seconds, warmup):
         elapsed = time.perf_counter() - start
         if elapsed >= min_seconds:
             return n, elapsed
+
+
+PRECISION = "fp32"
+
+
+def autocast_wrapped(run_once):
+    if PRECISION == "fp32":
+        return run_once
+
+    def wrapped():
+        with torch.autocast("cpu", dtype=torch.bfloat16):
+            run_once()
+
+    return wrapped
 
 
 class _StubModule(types.ModuleType):
@@ -111,8 +130,7 @@ def curl_update(a):
         step[0] += 1
 
     n, s = timed(once, a.min_seconds, 3)
-    return {"work": f"CURL CurlSacAgent.update, batch {a.batch}, {a.channels} x {a.crop} x {a.crop}", "rate": n / s,
-            "unit": "updates/s", "iterations": n, "seconds": s}
+    return {"work": work_name(a), "rate": n / s, "unit": "updates/s", "iterations": n, "seconds": s}
 
 
 def scsfm_networks(a, training):
@@ -154,8 +172,7 @@ def scsfm_step(a):
         adam.step()
 
     n, s = timed(once, a.min_seconds, 2)
-    return {"work": f"SC-SfMLearner train step, batch {B}, {W} x {H}", "rate": n / s, "unit": "it/s",
-            "iterations": n, "seconds": s}
+    return {"work": work_name(a), "rate": n / s, "unit": "it/s", "iterations": n, "seconds": s}
 
 
 def scsfm_inference(a):
@@ -168,8 +185,15 @@ def scsfm_inference(a):
             disp(x)
 
     n, s = timed(once, a.min_seconds, 2)
-    return {"work": f"SC-SfMLearner DispResNet inference, batch {a.batch}, {a.width} x {a.height}",
-            "rate": n * a.batch / s, "unit": "frames/s", "iterations": n, "seconds": s}
+    return {"work": work_name(a), "rate": n * a.batch / s, "unit": "frames/s", "iterations": n, "seconds": s}
+
+
+def work_name(a):
+    if a.work == "curl-update":
+        return f"CURL CurlSacAgent.update, batch {a.batch}, {a.channels} x {a.crop} x {a.crop}"
+    if a.work == "scsfm-step":
+        return f"SC-SfMLearner train step, batch {a.batch}, {a.width} x {a.height}"
+    return f"SC-SfMLearner DispResNet inference, batch {a.batch}, {a.width} x {a.height}"
 
 
 def main():
@@ -186,18 +210,29 @@ def main():
     p.add_argument("--width", type=int, default=160)
     p.add_argument("--height", type=int, default=128)
     p.add_argument("--min-seconds", type=float, default=10.0)
+    p.add_argument("--precision", choices=["fp32", "bf16"], default="fp32")
     a = p.parse_args()
+    global PRECISION
+    PRECISION = a.precision
     torch.set_num_threads(a.threads)
     if a.work == "curl-update":
         if not a.curl:
             p.error("curl-update needs --curl")
         a.batch = a.batch or 128
-        out = curl_update(a)
+        run = curl_update
     else:
         if not a.scsfm:
             p.error(a.work + " needs --scsfm")
         a.batch = a.batch or (4 if a.work == "scsfm-step" else 32)
-        out = scsfm_step(a) if a.work == "scsfm-step" else scsfm_inference(a)
+        run = scsfm_step if a.work == "scsfm-step" else scsfm_inference
+    try:
+        out = run(a)
+    except RuntimeError as e:  # the reference's code does not run this way (CURL's LayerNorm under autocast)
+        if PRECISION == "fp32":
+            raise
+        first = str(e).strip().splitlines()[0]
+        out = {"work": work_name(a), "rate": None, "error": first}
+    out["precision"] = a.precision
     out["threads"] = a.threads
     out["torch"] = torch.__version__
     print(json.dumps(out))
