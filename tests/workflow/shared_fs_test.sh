@@ -10,33 +10,23 @@ set -euo pipefail
 bin=$(cd "$1" && pwd)
 root=$(cd "$(dirname "$0")/../.." && pwd)
 skip() { echo "SKIPPED: $*"; exit 77; }
-[ -c /dev/fuse ] || skip "no /dev/fuse (FUSE) on this machine"
-sftp_server=/usr/lib/openssh/sftp-server
-for tool in sshfs "$sftp_server"; do command -v "$tool" > /dev/null || skip "$tool missing (tools/setup.sh installs it)"; done
-unmount=$(command -v fusermount3 || command -v fusermount || true)
-[ -n "$unmount" ] || skip "fusermount missing"
+. "$root/tests/workflow/sshfs_mount.sh"
+if why=$(sshfs_missing); then skip "$why"; fi
 
 mkdir -p "${TMPDIR:-/tmp}"
 scratch=$(mktemp -d "${TMPDIR:-/tmp}/dcuprl_shared_fs.XXXXXX")
 failures=0
 cleanup() {
-  for m in "$scratch/node1" "$scratch/node2"; do mountpoint -q "$m" 2> /dev/null && "$unmount" -u "$m" || true; done
+  for m in "$scratch/node1" "$scratch/node2"; do sshfs_unmount "$m"; done
   if [ "$failures" -eq 0 ]; then rm -rf "$scratch"; else echo "shared_fs_test.sh: outputs kept in $scratch" >&2; fi
 }
 trap cleanup EXIT
 fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
 
-# The server: OpenSSH's SFTP server, which sshfs starts as its "ssh" command (the transport is a pipe,
-# not TCP; what is tested is the client side: FUSE's caching, locking and renames, as on a cluster node).
-printf '#!/bin/sh\nexec %s\n' "$sftp_server" > "$scratch/sftp_transport.sh"
-chmod +x "$scratch/sftp_transport.sh"
+# One export, two mounts: two nodes (tests/workflow/sshfs_mount.sh).
 export_dir="$scratch/export"
-mkdir -p "$export_dir" "$scratch/node1" "$scratch/node2"
-# dir_cache=no: sshfs's own 20 s listing cache is more than a network file system's close-to-open
-# consistency allows (NFS revalidates a folder when it is opened); the kernel's attribute cache stays.
 for node in node1 node2; do
-  sshfs -o ssh_command="$scratch/sftp_transport.sh",dir_cache=no "server:$export_dir" "$scratch/$node" 2>> "$scratch/sshfs.log" ||
-    skip "sshfs cannot mount here: $(tail -n 3 "$scratch/sshfs.log")"
+  sshfs_mount "$export_dir" "$scratch/$node" "$scratch" || skip "sshfs cannot mount here: $(tail -n 3 "$scratch/sshfs.log")"
 done
 fs_type=$(stat -f -c %T "$scratch/node1")
 case "$fs_type" in fuse*) ;; *) fail "the mount is $fs_type, not FUSE" ;; esac

@@ -5,8 +5,11 @@
 #                                               shards, against a serial run whose rl_train job is killed
 #                                               (SIGKILL) midway and rerun: same outputs, the rerun resumed;
 #                                               then, as root, the same workflow through a single-node Slurm
-#                                               cluster (tools/slurm_local.sh): every job a finished Slurm job
-#                                               in sacct, the outputs equal the local runs'
+#                                               cluster (tools/slurm_local.sh) with runs/ on a network file
+#                                               system (sshfs, tests/workflow/sshfs_mount.sh; a local folder
+#                                               where FUSE is missing): every job a finished Slurm job in
+#                                               sacct, the outputs equal the local runs', the registry
+#                                               folded from record files and whole
 #   workflow_test.sh BIN_DIR parts              the run in its two parts (DCUPRL_PART): each part runs its own
 #                                               world's jobs only and keeps its result files; the parts' report
 #                                               names the missing part until both are there
@@ -152,12 +155,28 @@ case "$case_name" in
     else
       export DCUPRL_SLURM_DIR=$scratch/slurm
       export USER=${USER:-$(id -un)}
-      trap '"$root/tools/slurm_local.sh" stop; cleanup' EXIT
+      . "$root/tests/workflow/sshfs_mount.sh"
+      slurm_runs=$scratch/slurm_runs
+      if why=$(sshfs_missing); then
+        echo "workflow_test.sh: the Slurm run's runs/ on a local folder: $why"
+      elif sshfs_mount "$scratch/export" "$scratch/shared" "$scratch"; then
+        slurm_runs=$scratch/shared/slurm_runs
+      else
+        echo "workflow_test.sh: the Slurm run's runs/ on a local folder: sshfs cannot mount here: $(tail -n 3 "$scratch/sshfs.log")"
+      fi
+      trap '"$root/tools/slurm_local.sh" stop; sshfs_unmount "$scratch/shared"; cleanup' EXIT
       eval "$("$root/tools/slurm_local.sh" start)"
       # Polled every second (Snakemake's default for Slurm is every 33 s, kind to a real cluster's sacct).
-      pipeline "$scratch/slurm_runs" "$scratch/slurm.log" DCUPRL_JOB_THREADS=1 -- --slurm --jobs 4 \
+      pipeline "$slurm_runs" "$scratch/slurm.log" DCUPRL_JOB_THREADS=1 -- --slurm --jobs 4 \
         --max-status-checks-per-second 1 || fail "the workflow on Slurm failed:"$'\n'"$(tail -n 40 "$scratch/slurm.log")"
-      expect_complete "$scratch/slurm_runs/smoke" "$scratch/slurm.log"
+      expect_complete "$slurm_runs/smoke" "$scratch/slurm.log"
+      if [ "$slurm_runs" != "$scratch/slurm_runs" ]; then
+        # Every job recorded into a file of its own; the report's fold wrote them into the registry, whole.
+        expect_in "$slurm_runs/smoke/logs/rl_train_stage1_depth_cuprl.log" "records mode" "the registry mode on the mount"
+        "$bin/registry" check --registry "$slurm_runs/registry.sqlite" > "$scratch/registry_check.txt" 2>&1 ||
+          fail "registry check on the mount:"$'\n'"$(cat "$scratch/registry_check.txt")"
+        expect_in "$scratch/registry_check.txt" "0 record lines not yet in the file" "the fold of the Slurm run's records"
+      fi
       # Every job but the local rule `all` went through sbatch and finished there.
       submitted=$(grep -oE 'submitted with SLURM jobid [0-9]+' "$scratch/slurm.log" | awk '{print $NF}' | sort -u)
       jobs=$(echo "$submitted" | grep -c . || true)
@@ -166,7 +185,7 @@ case "$case_name" in
         state=$(sacct -X -n -P -j "$id" --format=State | head -n 1)
         [ "$state" = COMPLETED ] || fail "Slurm job $id is '$state' in sacct, not COMPLETED"
       done
-      expect_same_outputs "$scratch/parallel/smoke" "$scratch/slurm_runs/smoke" "Slurm vs local"
+      expect_same_outputs "$scratch/parallel/smoke" "$slurm_runs/smoke" "Slurm (runs/ on sshfs) vs local"
     fi
     ;;
 
