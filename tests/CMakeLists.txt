@@ -82,8 +82,9 @@ dcuprl_add_tests(eval_unit_tests DIRS evaluate UNIT LIBS dcuprl_eval opencv_core
 dcuprl_add_tests(evaluate_tests DIRS evaluate CLI LIBS dcuprl_eval opencv_core opencv_imgcodecs opencv_videoio
   TOOLS collect dataset_inspect depth_train rl_train evaluate TORCH ONE_PROCESS TIMEOUT ${DCUPRL_PIPELINE_TEST_TIMEOUT})
 
-# The workflow engine: bad configuration; parallel vs serial with a killed job, and (as root) a local Slurm cluster.
-foreach(workflow_case bad-config parallel-resume parts)
+# The workflow engine: bad configuration; parallel vs serial in parts with a killed job, and (as root) a local
+# Slurm cluster with runs/ on sshfs.
+foreach(workflow_case bad-config parallel-resume)
   add_test(NAME workflow_${workflow_case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/workflow/workflow_test.sh ${CMAKE_BINARY_DIR}/bin ${workflow_case})
   set_tests_properties(workflow_${workflow_case} PROPERTIES TIMEOUT ${DCUPRL_PIPELINE_TEST_TIMEOUT}

@@ -2,17 +2,17 @@
 # The Snakemake workflow (workflow/Snakefile through tools/pipeline.sh) on the smoke profile.
 #   workflow_test.sh BIN_DIR bad-config         a bad profile or config entry fails before any job, naming it
 #   workflow_test.sh BIN_DIR parallel-resume    2 cores, two jobs at a time (each --threads 1), evaluations in 2
-#                                               shards, against a serial run whose rl_train job is killed
-#                                               (SIGKILL) midway and rerun: same outputs, the rerun resumed;
+#                                               shards, against a serial run in the profile's two parts
+#                                               (DCUPRL_PART: each part runs its own world's jobs and keeps
+#                                               its result files, the parts' report names a missing part
+#                                               until both are there) whose rl_train job is killed (SIGKILL)
+#                                               midway and rerun: same outputs, the rerun resumed;
 #                                               then, as root, the same workflow through a single-node Slurm
 #                                               cluster (tools/slurm_local.sh) with runs/ on a network file
 #                                               system (sshfs, tests/workflow/sshfs_mount.sh; a local folder
 #                                               where FUSE is missing): every job a finished Slurm job in
 #                                               sacct, the outputs equal the local runs', the registry
 #                                               folded from record files and whole
-#   workflow_test.sh BIN_DIR parts              the run in its two parts (DCUPRL_PART): each part runs its own
-#                                               world's jobs only and keeps its result files; the parts' report
-#                                               names the missing part until both are there
 set -euo pipefail
 bin=$(cd "$1" && pwd)
 case_name=$2
@@ -42,12 +42,13 @@ pipeline() {  # pipeline RUNS_DIR LOG [env assignments...] -- [snakemake options
 # The outputs that are bit-identical whatever the parallelism: data, depth models, agents' networks and replay,
 # learning curves, every episode (HDF5 files by their arrays). Not: wall times (eval.csv's last column,
 # summary.json's seconds and rates, the report's timings), registry rows, logs, the HDF5 attributes that name
-# paths and the build (the runs folders differ; `created_by` says -dirty once the checkout is edited), and the
-# evaluation shards (their merge is compared). The optimizer files (*_opt.pt) are compared too: they keep
-# Adam's state by parameter position (depth_train/adam_file.h), not by memory address as LibTorch's own do.
+# paths and the build (the runs folders differ; `created_by` says -dirty once the checkout is edited), the
+# evaluation shards (their merge is compared) and the parts' copies of results (parts/). The optimizer files
+# (*_opt.pt) are compared too: they keep Adam's state by parameter position (depth_train/adam_file.h), not by
+# memory address as LibTorch's own do.
 fingerprint() {  # fingerprint OUT: one line per deterministic output
   (cd "$1" && find . -type f \( -name '*.pt' -o -name 'episodes.csv' -o -name 'state.json' -o -name 'eval.txt' \
-      -o -name 'samples.png' \) -not -path './report/*' -not -path './eval/*' | sort | xargs sha256sum)
+      -o -name 'samples.png' \) -not -path './report/*' -not -path './eval/*' -not -path './parts/*' | sort | xargs sha256sum)
   (cd "$1" && for f in $(find . -name '*.h5' -not -path '*.shards/*' | sort); do
     echo "$f $(h5dump -A 0 -m '%.17g' "$f" | tail -n +2 | sha256sum)"
   done)
@@ -81,6 +82,36 @@ expect_complete() {  # expect_complete OUT LOG: every stage ran, the report list
   [ "$evaluations" -eq 22 ] || fail "$out: $evaluations evaluations, expected 22 (8 agent, 3 baseline on each world)"
   expect_in "$out/logs/report.log" "(22 evaluations," "the report"  # shards merged count once
   expect_in "$log" "pipeline (smoke) produced" "the pipeline's last words"
+}
+
+expect_part_one() {  # expect_part_one OUT LOG: part 1 ran its world's jobs only and kept its result files
+  local out=$1 log=$2 part1=$1/parts/part1
+  [ -s "$part1/manifest.json" ] || fail "part 1 left no manifest.json"
+  [ ! -e "$out/rl/stage2" ] || fail "part 1 trained agents on stage2 (part 2's world)"
+  [ ! -e "$out/report" ] || fail "part 1 wrote the whole run's report"
+  local summaries curves
+  summaries=$(find "$part1/eval" -name summary.json | wc -l)
+  [ "$summaries" -eq 11 ] || fail "part 1 kept $summaries evaluation summaries, expected 11 (8 agent, 3 baseline on stage1)"
+  curves=$(find "$part1/rl" -name eval.csv | wc -l)
+  [ "$curves" -eq 5 ] || fail "part 1 kept $curves learning curves, expected 5 (the stage1 agents)"
+  python3 - "$part1/manifest.json" <<'PY' || fail "part 1's manifest"
+import json, sys
+m = json.load(open(sys.argv[1]))
+assert m["format"] == "dcuprl.results_part" and m["part"] == 1 and len(m["plan"]) == 2, m
+assert m["wall_s"] > 0 and m["job_s"] > 0 and len(m["depth_model_sha256"]) == 64, m
+assert sorted(m["evaluations"]) == sorted(set(m["evaluations"])) and len(m["evaluations"]) == 11, m["evaluations"]
+PY
+  expect_in "$out/parts/report/summary.md" "part 2 of 2 (stage2 seed 1) is missing" "the report of part 1 alone"
+  expect_in "$log" "pipeline (smoke, part 1) produced" "part 1's last words"
+}
+
+expect_part_two() {  # expect_part_two OUT LOG: part 2 ran none of part 1's jobs; the parts' report is whole
+  local out=$1 log=$2
+  [ -s "$out/parts/part2/manifest.json" ] || fail "part 2 left no manifest.json"
+  if grep -qE "output: .*/(rl|eval)/stage1/|output: .*/depth/finetune.pt" "$log"; then
+    fail "part 2 ran jobs of part 1 again"
+  fi
+  if grep -q "is missing" "$out/parts/report/summary.md"; then fail "both parts there, the report still names one missing"; fi
 }
 
 max_concurrent_jobs() {  # max_concurrent_jobs LOG: most jobs snakemake had running at once
@@ -123,9 +154,11 @@ case "$case_name" in
     concurrent=$(max_concurrent_jobs "$scratch/parallel.log")
     [ "$concurrent" -ge 2 ] || fail "on 2 cores with 1 thread a job, at most $concurrent job ran at a time"
 
-    # Serially, with the first agent that has written a checkpoint killed outright while it trains.
+    # Serially and in the profile's two parts (DCUPRL_PART), with the first agent that has written a
+    # checkpoint killed outright while it trains; then the whole run, which finds only the report to do.
     serial=$scratch/serial
-    pipeline "$serial" "$scratch/serial1.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 &
+    out=$serial/smoke
+    pipeline "$serial" "$scratch/serial1.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 DCUPRL_PART=1 &
     workflow=$!
     killed=""
     while kill -0 "$workflow" 2>/dev/null && [ -z "$killed" ]; do
@@ -141,14 +174,28 @@ case "$case_name" in
     [ -n "$killed" ] || fail "no rl_train job was caught between its first checkpoint and its end"
     [ "$first_status" -ne 0 ] || fail "the workflow succeeded although its rl_train job was killed"
     [ ! -e "$killed.txt" ] || fail "$killed.txt (the job's output) exists after its job was killed"
-    pipeline "$serial" "$scratch/serial2.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 ||
-      fail "the rerun after the kill failed:"$'\n'"$(tail -n 40 "$scratch/serial2.log")"
+    pipeline "$serial" "$scratch/serial2.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 DCUPRL_PART=1 ||
+      fail "part 1's rerun after the kill failed:"$'\n'"$(tail -n 40 "$scratch/serial2.log")"
     expect_in "$scratch/serial2.log" "resuming $killed at step" "the rerun of the killed job"
-    expect_complete "$serial/smoke" "$scratch/serial2.log"
-    expect_same_outputs "$scratch/parallel/smoke" "$serial/smoke" "2 jobs at a time vs serial with a kill and a resume"
+    expect_part_one "$out" "$scratch/serial2.log"
+    pipeline "$serial" "$scratch/serial3.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 DCUPRL_PART=2 ||
+      fail "part 2 failed:"$'\n'"$(tail -n 40 "$scratch/serial3.log")"
+    expect_part_two "$out" "$scratch/serial3.log"
+    pipeline "$serial" "$scratch/serial4.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 ||
+      fail "the whole run after its parts failed:"$'\n'"$(tail -n 40 "$scratch/serial4.log")"
+    if grep -qE '^(local)?rule (collect|depth|rl_train|evaluate)[a-z_0-9]*:$' "$scratch/serial4.log"; then
+      fail "the whole run after both parts ran a part's job again"
+    fi
+    expect_complete "$out" "$scratch/serial4.log"
+    expect_same_outputs "$scratch/parallel/smoke" "$out" "2 jobs at a time vs serial in two parts with a kill and a resume"
+    # The kept parts alone, elsewhere: their report.
+    cp -r "$out/parts/part1" "$out/parts/part2" "$scratch/"
+    "$bin/evaluate" aggregate "$scratch/part1" "$scratch/part2" --out "$scratch/kept_report" > "$scratch/aggregate.log" 2>&1 ||
+      fail "evaluate aggregate of the kept parts failed:"$'\n'"$(cat "$scratch/aggregate.log")"
+    expect_in "$scratch/kept_report/summary.md" "Parts present: 2 of 2" "the kept parts' report"
     # A finished workflow rerun runs the report only.
-    pipeline "$serial" "$scratch/serial3.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 || fail "the third run failed"
-    ran=$(grep -cE '^(local)?rule [a-z_0-9]+:$' "$scratch/serial3.log" || true)
+    pipeline "$serial" "$scratch/serial5.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 || fail "the rerun of the finished run failed"
+    ran=$(grep -cE '^(local)?rule [a-z_0-9]+:$' "$scratch/serial5.log" || true)
     [ "$ran" -eq 2 ] || fail "a rerun of a finished workflow ran $ran rules, expected 2 (report, all)"
     if [ "$(id -u)" -ne 0 ]; then
       echo "workflow_test.sh: the Slurm part skipped: the single-node cluster needs root"
@@ -187,41 +234,6 @@ case "$case_name" in
       done
       expect_same_outputs "$scratch/parallel/smoke" "$slurm_runs/smoke" "Slurm (runs/ on sshfs) vs local"
     fi
-    ;;
-
-  parts)
-    runs=$scratch/runs
-    out=$runs/smoke
-    pipeline "$runs" "$scratch/part1.log" DCUPRL_PART=1 || fail "part 1 failed:"$'\n'"$(tail -n 40 "$scratch/part1.log")"
-    part1=$out/parts/part1
-    [ -s "$part1/manifest.json" ] || fail "part 1 left no manifest.json"
-    [ ! -e "$out/rl/stage2" ] || fail "part 1 trained agents on stage2 (part 2's world)"
-    [ ! -e "$out/report" ] || fail "part 1 wrote the whole run's report"
-    summaries=$(find "$part1/eval" -name summary.json | wc -l)
-    [ "$summaries" -eq 11 ] || fail "part 1 kept $summaries evaluation summaries, expected 11 (8 agent, 3 baseline on stage1)"
-    curves=$(find "$part1/rl" -name eval.csv | wc -l)
-    [ "$curves" -eq 5 ] || fail "part 1 kept $curves learning curves, expected 5 (the stage1 agents)"
-    python3 - "$part1/manifest.json" <<'PY' || fail "part 1's manifest"
-import json, sys
-m = json.load(open(sys.argv[1]))
-assert m["format"] == "dcuprl.results_part" and m["part"] == 1 and len(m["plan"]) == 2, m
-assert m["wall_s"] > 0 and m["job_s"] > 0 and len(m["depth_model_sha256"]) == 64, m
-assert sorted(m["evaluations"]) == sorted(set(m["evaluations"])) and len(m["evaluations"]) == 11, m["evaluations"]
-PY
-    expect_in "$out/parts/report/summary.md" "part 2 of 2 (stage2 seed 1) is missing" "the report of part 1 alone"
-    expect_in "$scratch/part1.log" "pipeline (smoke, part 1) produced" "part 1's last words"
-    pipeline "$runs" "$scratch/part2.log" DCUPRL_PART=2 || fail "part 2 failed:"$'\n'"$(tail -n 40 "$scratch/part2.log")"
-    [ -s "$out/parts/part2/manifest.json" ] || fail "part 2 left no manifest.json"
-    if grep -qE "output: .*/(rl|eval)/stage1/|output: .*/depth/finetune.pt" "$scratch/part2.log"; then
-      fail "part 2 ran jobs of part 1 again"
-    fi
-    if grep -q "is missing" "$out/parts/report/summary.md"; then fail "both parts there, the report still names one missing"; fi
-    # The kept parts alone, elsewhere (the runs folder gone): the same report.
-    cp -r "$out/parts/part1" "$out/parts/part2" "$scratch/"
-    rm -rf "$runs"
-    "$bin/evaluate" aggregate "$scratch/part1" "$scratch/part2" --out "$scratch/kept_report" > "$scratch/aggregate.log" 2>&1 ||
-      fail "evaluate aggregate of the kept parts failed:"$'\n'"$(cat "$scratch/aggregate.log")"
-    expect_in "$scratch/kept_report/summary.md" "Parts present: 2 of 2" "the kept parts' report"
     ;;
 
   *) echo "workflow_test.sh: unknown case $case_name" >&2; exit 2 ;;
