@@ -108,17 +108,22 @@ for page in pages():
                 problems.append(f"{os.path.relpath(page, root)}:{n}: link {target}: no heading #{anchor} in {os.path.relpath(full, root)}")
 
 # The results kept in docs/results/: each report's tables parse (every row as wide as its header) and the
-# report says what it was written from and lists the runs or parts behind it.
+# report says what it was written from and lists the runs or parts behind it; a benchmark table (table.md,
+# tools/bench/compare_reference.sh --out) says when, by which command, at which revision, on which machine.
+kept = []
 for dirpath, _, files in os.walk(os.path.join(root, "docs", "results")):
-    if "summary.md" not in files:
-        continue
-    path = os.path.join(dirpath, "summary.md")
+    kept += [os.path.join(dirpath, name) for name in ("summary.md", "table.md") if name in files]
+for path in sorted(kept):
     where = os.path.relpath(path, root)
     text = open(path, encoding="utf-8").read()
-    if not re.search(r"^Written \S+ from .+", text, re.M):
-        problems.append(f"{where}: no 'Written <time> from <source>' line")
-    if "## Runs" not in text:
-        problems.append(f"{where}: no Runs section (the revisions, machines and dates behind the numbers)")
+    if path.endswith("table.md"):
+        if not re.search(r"^Written \S+ by `[^`]+` at revision \S+; .+", text, re.M):
+            problems.append(f"{where}: no 'Written <time> by `<command>` at revision <rev>; <machine>' line")
+    else:
+        if not re.search(r"^Written \S+ from .+", text, re.M):
+            problems.append(f"{where}: no 'Written <time> from <source>' line")
+        if "## Runs" not in text:
+            problems.append(f"{where}: no Runs section (the revisions, machines and dates behind the numbers)")
     width = None
     for n, line in enumerate(text.splitlines(), 1):
         if not line.startswith("|"):
