@@ -120,9 +120,8 @@ rows = [
 med = lambda v: statistics.median(v) if v else float("nan")
 fmt = lambda x: "n/a" if x != x else f"{x:.3g}"
 ratio = lambda a, b: "n/a" if a != a or b != b else f"{a / b:.2f}x"
-lines = ["| work (2 threads) | reference fp32 | project fp32 | fp32 / fp32 | reference bf16 | project bf16 | bf16 / bf16 |",
+lines = [f"| work ({os.environ['THREADS']} threads) | reference fp32 | project fp32 | fp32 / fp32 | reference bf16 | project bf16 | bf16 / bf16 |",
          "|---|---|---|---|---|---|---|"]
-lines[0] = lines[0].replace("2 threads", os.environ.get("THREADS", "2") + " threads")
 table, notes = [], []
 for label, ref_key, our_key, unit in rows:
     r32, r16 = med(ref.get((ref_key, "fp32"), [])), med(ref.get((ref_key, "bf16"), []))
