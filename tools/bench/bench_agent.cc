@@ -7,49 +7,19 @@
 #include <ATen/Parallel.h>
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
-#include <filesystem>
-
 #include "collect/vector_env.h"
 #include "collect/world.h"
-#include "core/threads.h"
-#include "depth_train/depth_networks.h"
-#include "depth_train/model_file.h"
 #include "rl_train/agent.h"
 #include "rl_train/observation_source.h"
 #include "rl_train/replay_buffer.h"
+#include "tools/bench/bench_inputs.h"
 
 using namespace dcuprl;
 
 namespace {
 
-int threads() {
-  const char* env = std::getenv("DCUPRL_THREADS");
-  return env ? std::atoi(env) : thread_budget();
-}
-
-// A replay of 10,000 random 100 x 100 depth frames in 10 episodes.
-ReplayBuffer filled_replay(bool prioritized) {
-  ReplayOptions o;
-  o.capacity = 10000;
-  o.prioritized = prioritized;
-  ReplayBuffer r(o);
-  Rng rng(1);
-  std::vector<uint8_t> frame(r.frame_bytes());
-  const float a[2] = {0.1f, 0.2f};
-  for (int e = 0; e < 10; ++e) {
-    for (auto& v : frame) v = static_cast<uint8_t>(rng.uniform_int(256));
-    r.start_episode(frame.data());
-    for (int t = 0; t < 999; ++t) {
-      frame[static_cast<size_t>(t)] = static_cast<uint8_t>(t);
-      r.add_step(a, 0.01f, false, frame.data());
-    }
-  }
-  return r;
-}
-
 void BM_AgentUpdate(benchmark::State& state) {
-  at::set_num_threads(threads());
+  at::set_num_threads(bench_threads());
   const bool curl = state.range(0) != 0;
   const Precision precision = state.range(1) ? Precision::bf16 : Precision::fp32;
   if (precision == Precision::bf16 && !cpu_has_bf16()) {
@@ -87,14 +57,9 @@ void BM_ReplayBookkeeping(benchmark::State& state) {
 BENCHMARK(BM_ReplayBookkeeping)->Unit(benchmark::kMicrosecond)->UseRealTime()->MinTime(2);
 
 void BM_ActingStep(benchmark::State& state) {
-  const int n = threads();
+  const int n = bench_threads();
   at::set_num_threads(n);
-  const std::string path = (std::filesystem::temp_directory_path() / "bench_agent_depth_model.pt").string();
-  {
-    DispResNet disp(18, 1);
-    PoseResNet pose;
-    save_depth_model(path, disp, pose, DepthModelMeta());
-  }
+  const std::string path = untrained_depth_model("bench_agent_depth_model.pt");
   auto world = World::load("stage1");
   VectorEnv env(world, 1, n);
   ObservationSource source(FrameKind::predicted_depth, path, 100, 1, "cpu");

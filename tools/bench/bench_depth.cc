@@ -7,45 +7,18 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
-#include <cstdlib>
-#include <filesystem>
 
 #include "core/rng.h"
-#include "core/threads.h"
 #include "depth_train/depth_model.h"
 #include "depth_train/losses.h"
 #include "depth_train/snippet_objective.h"
-#include "depth_train/model_file.h"
+#include "tools/bench/bench_inputs.h"
 
 using namespace dcuprl;
 
 namespace {
 
-void set_threads() {
-  const char* env = std::getenv("DCUPRL_THREADS");
-  at::set_num_threads(env ? std::atoi(env) : thread_budget());
-}
-
-// One training step's inputs at 160 x 128 from seed 0: the two networks, Adam over both, a random
-// snippet batch and the intrinsics.
-struct TrainStepInputs {
-  explicit TrainStepInputs(int64_t B) {
-    torch::manual_seed(0);
-    disp = DispResNet(18, 1);
-    pose = PoseResNet();
-    std::vector<torch::Tensor> params = disp->parameters();
-    for (const auto& p : pose->parameters()) params.push_back(p);
-    adam = std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(1e-4));
-    tgt = normalize_images(torch::rand({B, 3, 128, 160}));
-    refs = {normalize_images(torch::rand({B, 3, 128, 160})), normalize_images(torch::rand({B, 3, 128, 160}))};
-    K = torch::tensor({80.0f, 0.0f, 80.0f, 0.0f, 80.0f, 64.0f, 0.0f, 0.0f, 1.0f}).view({1, 3, 3}).repeat({B, 1, 1});
-  }
-  DispResNet disp{nullptr};
-  PoseResNet pose{nullptr};
-  std::unique_ptr<torch::optim::Adam> adam;
-  torch::Tensor tgt, K;
-  std::vector<torch::Tensor> refs;
-};
+void set_threads() { at::set_num_threads(bench_threads()); }
 
 // bf16 where asked and the CPU has it; false (the benchmark skipped with a message) where it does not.
 bool precision_available(benchmark::State& state, Precision precision) {
@@ -128,12 +101,7 @@ BENCHMARK(BM_TrainStepPhases)->ArgNames({"bf16"})->Arg(0)->Arg(1)->Unit(benchmar
 void BM_Inference(benchmark::State& state) {
   set_threads();
   const int64_t B = state.range(0);
-  const std::string path = (std::filesystem::temp_directory_path() / "bench_depth_model.pt").string();
-  {
-    DispResNet disp(18, 1);
-    PoseResNet pose;
-    save_depth_model(path, disp, pose, DepthModelMeta());
-  }
+  const std::string path = untrained_depth_model("bench_depth_model.pt");
   const Precision precision = state.range(1) ? Precision::bf16 : Precision::fp32;
   if (!precision_available(state, precision)) return;
   auto model = DepthModel::load(path, "cpu", static_cast<int>(B), precision);
