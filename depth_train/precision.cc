@@ -8,7 +8,6 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "core/config.h"
 #include "core/error.h"
 
 namespace dcuprl {
@@ -17,10 +16,6 @@ Precision parse_precision(const std::string& name, const std::string& where) {
   if (name == "fp32") return Precision::fp32;
   if (name == "bf16") return Precision::bf16;
   throw InputError(where + ": '" + name + "': expected fp32 or bf16");
-}
-
-Precision read_precision(const Config& config, const std::string& key) {
-  return parse_precision(config.get<std::string>(key, "fp32"), config.origin_of(key) + ": " + key);
 }
 
 const char* precision_name(Precision p) { return p == Precision::bf16 ? "bf16" : "fp32"; }
@@ -64,14 +59,6 @@ Precision resolve_precision(Precision requested, const std::string& device) {
   if (cpu_has_bf16()) return requested;
   spdlog::warn("precision bf16: this CPU has no native bfloat16 (AVX512_BF16 or AMX-BF16); running fp32");
   return Precision::fp32;
-}
-
-Precision configured_precision(Config& config, const std::string& key, const std::string& flag, const std::string& device) {
-  if (!flag.empty()) config.set_override(key + "=" + flag);
-  const Precision requested = read_precision(config, key);
-  const Precision resolved = resolve_precision(requested, device);
-  if (resolved != requested) config.set_override(key + "=" + precision_name(resolved));
-  return resolved;
 }
 
 AutocastGuard::AutocastGuard(Precision p, bool cuda) : active_(p == Precision::bf16), cuda_(cuda) {

@@ -18,6 +18,26 @@ using namespace dcuprl;
 
 namespace {
 
+// A replay of 10,000 random 100 x 100 depth frames in 10 episodes.
+ReplayBuffer filled_replay(bool prioritized) {
+  ReplayOptions o;
+  o.capacity = 10000;
+  o.prioritized = prioritized;
+  ReplayBuffer r(o);
+  Rng rng(1);
+  std::vector<uint8_t> frame(r.frame_bytes());
+  const float a[2] = {0.1f, 0.2f};
+  for (int e = 0; e < 10; ++e) {
+    for (auto& v : frame) v = static_cast<uint8_t>(rng.uniform_int(256));
+    r.start_episode(frame.data());
+    for (int t = 0; t < 999; ++t) {
+      frame[static_cast<size_t>(t)] = static_cast<uint8_t>(t);
+      r.add_step(a, 0.01f, false, frame.data());
+    }
+  }
+  return r;
+}
+
 void BM_AgentUpdate(benchmark::State& state) {
   at::set_num_threads(bench_threads());
   const bool curl = state.range(0) != 0;

@@ -4,7 +4,9 @@
 // work_counter.h), times the path, and prints achieved GFLOP/s (2 x MACs / time) against those rates:
 // DepthModel inference at batch 1 and 32, the depth training step at batch 4, each at 160 x 128 (the
 // project's) and 96 x 64 (quick's network input); the agent update at batch 128 at the paper's sizes (100 /
-// 84 px, hidden 1024) and quick's (32 / 28 px, hidden 256). bf16 rows only where the CPU has native bf16.
+// 84 px, hidden 1024) and quick's (32 / 28 px, hidden 256). bf16 rows only where the device has bf16.
+// --device cuda runs all of it on the GPU (tools/gpu/run.sh builds it there with LibTorch and header-only
+// libraries alone: no core/cli, no replay buffer).
 #include <ATen/Parallel.h>
 #include <torch/torch.h>
 
@@ -18,14 +20,16 @@
 #include <thread>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "core/atomic_file.h"
 #include "core/build_info.h"
-#include "core/cli.h"
 #include "core/rng.h"
 #include "core/threads.h"
 #include "depth_train/depth_model.h"
 #include "depth_train/precision.h"
 #include "depth_train/snippet_objective.h"
+#include "depth_train/torch_device.h"
 #include "depth_train/work_counter.h"
 #include "rl_train/agent.h"
 #include "tools/bench/bench_inputs.h"
@@ -36,16 +40,25 @@ namespace {
 
 using Call = std::function<void()>;
 
-// Milliseconds a call, after two warm-up calls, over at least `seconds` and 3 calls.
+torch::Device device = torch::kCPU;
+
+void synchronize() {
+  if (device.is_cuda()) torch::cuda::synchronize();
+}
+
+// Milliseconds a call, after two warm-up calls, over at least `seconds` and 3 calls; a GPU's queue drained
+// before the clock starts and after each call.
 double time_ms(const Call& call, double seconds) {
   using clock = std::chrono::steady_clock;
   call();
   call();
+  synchronize();
   const clock::time_point start = clock::now();
   int64_t calls = 0;
   double elapsed = 0;
   do {
     call();
+    synchronize();
     ++calls;
     elapsed = std::chrono::duration<double>(clock::now() - start).count();
   } while (calls < 3 || elapsed < seconds);
@@ -64,11 +77,11 @@ struct Limits {
 
 Limits measure_limits(Precision p, double seconds) {
   torch::manual_seed(0);
-  const torch::ScalarType type = p == Precision::bf16 ? torch::kBFloat16 : torch::kFloat;
+  const torch::TensorOptions type = torch::TensorOptions().device(device).dtype(p == Precision::bf16 ? torch::kBFloat16 : torch::kFloat);
   Limits l;
-  const torch::Tensor a = torch::rand({2048, 2048}).to(type), b = torch::rand({2048, 2048}).to(type);
+  const torch::Tensor a = torch::rand({2048, 2048}, type), b = torch::rand({2048, 2048}, type);
   l.matmul = 2.0 * 2048.0 * 2048.0 * 2048.0 / (1e6 * time_ms([&] { torch::mm(a, b); }, seconds));
-  const torch::Tensor x = torch::rand({32, 64, 64, 80}).to(type), w = torch::rand({64, 64, 3, 3}).to(type);
+  const torch::Tensor x = torch::rand({32, 64, 64, 80}, type), w = torch::rand({64, 64, 3, 3}, type);
   const double conv_flops = 2.0 * 32 * 64 * 64 * 80 * 64 * 9;
   l.conv_nchw = conv_flops / (1e6 * time_ms([&] { torch::conv2d(x, w, {}, 1, 1); }, seconds));
   const torch::Tensor xl = x.contiguous(torch::MemoryFormat::ChannelsLast), wl = w.contiguous(torch::MemoryFormat::ChannelsLast);
@@ -96,7 +109,7 @@ PathResult measure(const std::string& path, const std::string& size, Precision p
 void depth_inference(std::vector<PathResult>& out, Precision p, int width, int height, const std::string& size, double seconds) {
   const std::string file = untrained_depth_model("roofline_depth_model.pt", width, height);
   for (int64_t batch : {1, 32}) {
-    auto model = DepthModel::load(file, "cpu", static_cast<int>(batch), p);
+    auto model = DepthModel::load(file, device.str(), static_cast<int>(batch), p);
     std::vector<uint8_t> rgb(static_cast<size_t>(batch) * 160 * 128 * 3);  // camera frames, resized inside
     Rng rng(1);
     for (auto& v : rgb) v = static_cast<uint8_t>(rng.uniform_int(256));
@@ -107,7 +120,7 @@ void depth_inference(std::vector<PathResult>& out, Precision p, int width, int h
 }
 
 void depth_step(std::vector<PathResult>& out, Precision p, int width, int height, const std::string& size, double seconds) {
-  TrainStepInputs in(4, width, height);
+  TrainStepInputs in(4, width, height, device);
   out.push_back(measure("depth training step, batch 4", size, p, [&] {
     SnippetLoss loss = snippet_objective(in.disp, in.pose, in.tgt, in.refs, in.K, LossWeights(), {}, 100.0, {}, {},
                                          NetworkPasses{p, false});
@@ -119,20 +132,17 @@ void depth_step(std::vector<PathResult>& out, Precision p, int width, int height
 
 void agent_update(std::vector<PathResult>& out, Precision p, int obs, int crop, int hidden, const std::string& size,
                   double seconds) {
-  ReplayBuffer replay = filled_replay(true, obs);
+  const ReplayBatch batch = random_replay_batch(128, obs);
   AgentOptions o;
   o.obs_size = obs;
   o.crop = crop;
   o.hidden = hidden;
   o.precision = p;
+  o.device = device.str();
   Agent agent(o, 1);
   Rng rng(2);
   int64_t step = 0;
-  out.push_back(measure("agent update (CURL + PER), batch 128", size, p, [&] {
-    const ReplayBatch batch = replay.sample(128, rng);
-    const UpdateStats s = agent.update(batch, step++, rng);
-    replay.update_priorities(batch.slot, s.mean_abs_td);
-  }, seconds));
+  out.push_back(measure("agent update (CURL), batch 128", size, p, [&] { agent.update(batch, step++, rng); }, seconds));
 }
 
 std::string fixed(double v, int decimals) {
@@ -160,16 +170,20 @@ int main(int argc, char** argv) {
                "shapes, achieved GFLOP/s against the measured limits"};
   double seconds = 3;
   int threads = 0, layers = 0;
-  std::string out_dir;
+  std::string out_dir, device_name = "cpu", machine_label;
   app.add_option("--seconds", seconds, "time each measurement at least this long")->check(CLI::PositiveNumber);
   app.add_option("--threads", threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
   app.add_option("--layers", layers, "also list each path's N layers with the most MACs")->check(CLI::NonNegativeNumber);
+  app.add_option("--device", device_name, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}));
+  app.add_option("--machine", machine_label, "the machine as the table's header names it (default: the CPU's model)");
   app.add_option("--out", out_dir, "also write DIR/table.md (with revision, machine, date, command) and DIR/results.json");
-  return run_cli(app, argc, argv, [&] {
+  CLI11_PARSE(app, argc, argv);
+  try {
     set_thread_budget(threads);
     at::set_num_threads(thread_budget());
+    device = torch_device(device_name);
     std::vector<Precision> precisions = {Precision::fp32};
-    if (cpu_has_bf16()) precisions.push_back(Precision::bf16);
+    if (resolve_precision(Precision::bf16, device_name) == Precision::bf16) precisions.push_back(Precision::bf16);
 
     std::vector<Limits> limits;
     std::vector<PathResult> results;
@@ -187,7 +201,8 @@ int main(int argc, char** argv) {
 
     std::ostringstream table;
     const int n = at::get_num_threads();
-    table << "| this CPU, " << n << (n == 1 ? " thread" : " threads") << " | matrix product 2048² | 3x3 conv 64→64, 32 x 64 x 80 NCHW | channels-last |\n"
+    const std::string here = device.is_cuda() ? "this GPU" : "this CPU";
+    table << "| " << here << ", " << n << (n == 1 ? " thread" : " threads") << " | matrix product 2048² | 3x3 conv 64→64, 32 x 64 x 80 NCHW | channels-last |\n"
           << "|---|---:|---:|---:|\n";
     for (size_t i = 0; i < precisions.size(); ++i) {
       table << "| " << precision_name(precisions[i]) << " GFLOP/s | " << fixed(limits[i].matmul, 0) << " | "
@@ -226,11 +241,11 @@ int main(int argc, char** argv) {
     }
     std::printf("%s%s", table.str().c_str(), layer_tables.c_str());
     if (!out_dir.empty()) {
-      const std::string command = "bench_roofline --seconds " + fixed(seconds, seconds == static_cast<int>(seconds) ? 0 : 1) +
+      const std::string command = "bench_roofline" + std::string(device.is_cuda() ? " --device cuda" : "") + " --seconds " + fixed(seconds, seconds == static_cast<int>(seconds) ? 0 : 1) +
                                   " --threads " + std::to_string(threads) + (layers ? " --layers " + std::to_string(layers) : "");
-      const std::string written = utc_timestamp(), machine = cpu_model() + ", " +
+      const std::string written = utc_timestamp(), machine = (machine_label.empty() ? cpu_model() : machine_label) + ", " +
                                   std::to_string(std::thread::hardware_concurrency()) + " cores; libtorch " + TORCH_VERSION;
-      const std::string header = "# Each hot path against this CPU's own limits\n\nWritten " + written + " by `" + command +
+      const std::string header = "# Each hot path against " + here + "'s own limits\n\nWritten " + written + " by `" + command +
                                  "` at revision " + git_revision() + "; " + machine + ". GFLOP/s = 2 x the MACs of the " +
                                  "convolutions and matrix products (counted from the shapes they ran with) / the time of " +
                                  "the whole call.\n\n";
@@ -240,5 +255,9 @@ int main(int argc, char** argv) {
       write_file_atomically(out_dir + "/results.json", json.dump(2) + "\n");
       std::fprintf(stderr, "roofline: wrote %s/table.md and results.json\n", out_dir.c_str());
     }
-  });
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_roofline: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
 }

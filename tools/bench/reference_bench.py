@@ -7,8 +7,9 @@ Nothing of theirs is copied here; this file only builds inputs and a clock aroun
   reference_bench.py curl-update --curl DIR [--batch 128 --channels 3 --obs 100 --crop 84 --hidden 1024]
   reference_bench.py scsfm-step --scsfm DIR [--batch 4 --width 160 --height 128]
   reference_bench.py scsfm-inference --scsfm DIR [--batch 32 --width 160 --height 128]
-  every one also takes --precision fp32|bf16: bf16 runs the calls under torch.autocast("cpu", bfloat16),
-  the one line a PyTorch user adds
+  every one also takes --precision fp32|bf16: bf16 runs the calls under torch.autocast(device, bfloat16),
+  the one line a PyTorch user adds; and --device cpu|cuda (tensors and networks there, the clock read after
+  the GPU's queue is drained)
 
 Prints one JSON line: {"work": ..., "precision": ..., "rate": per second, "unit": ..., "iterations": n,
 "seconds": s}; where the reference's code fails under autocast, "rate" is null and "error" says why.
@@ -24,13 +25,20 @@ import numpy as np
 import torch
 
 
+def synchronize():
+    if DEVICE.type == "cuda":
+        torch.cuda.synchronize()
+
+
 def timed(run_once, min_seconds, warmup):
     run_once = autocast_wrapped(run_once)
     for _ in range(warmup):
         run_once()
+    synchronize()
     n, start = 0, time.perf_counter()
     while True:
         run_once()
+        synchronize()
         n += 1
         elapsed = time.perf_counter() - start
         if elapsed >= min_seconds:
@@ -38,6 +46,7 @@ def timed(run_once, min_seconds, warmup):
 
 
 PRECISION = "fp32"
+DEVICE = torch.device("cpu")
 
 
 def autocast_wrapped(run_once):
@@ -45,7 +54,7 @@ def autocast_wrapped(run_once):
         return run_once
 
     def wrapped():
-        with torch.autocast("cpu", dtype=torch.bfloat16):
+        with torch.autocast(DEVICE.type, dtype=torch.bfloat16):
             run_once()
 
     return wrapped
@@ -96,10 +105,11 @@ class CropSampler:
         i = self.rng.integers(0, self.store.shape[0] - 1, self.batch)
         obs, next_obs = self.store[i], self.store[i + 1]
         anchor, pos, nxt = self._crops(obs), self._crops(obs), self._crops(next_obs)
-        t = lambda a: torch.as_tensor(a, dtype=torch.float32)  # CURL's buffer hands floats to the encoder (/255 inside)
-        action = torch.as_tensor(self.rng.uniform(-1, 1, (self.batch, 2)), dtype=torch.float32)
-        reward = torch.full((self.batch, 1), 0.01)
-        not_done = torch.ones(self.batch, 1)
+        # CURL's buffer hands floats on its device to the encoder (/255 inside)
+        t = lambda a: torch.as_tensor(a, dtype=torch.float32, device=DEVICE)
+        action = torch.as_tensor(self.rng.uniform(-1, 1, (self.batch, 2)), dtype=torch.float32, device=DEVICE)
+        reward = torch.full((self.batch, 1), 0.01, device=DEVICE)
+        not_done = torch.ones(self.batch, 1, device=DEVICE)
         cpc = dict(obs_anchor=t(anchor), obs_pos=t(pos), time_anchor=None, time_pos=None)
         return t(anchor), action, reward, t(nxt), not_done, cpc
 
@@ -118,7 +128,7 @@ def curl_update(a):
     from curl_sac import CurlSacAgent  # the reference's own agent
 
     torch.manual_seed(0)
-    agent = CurlSacAgent(obs_shape=(a.channels, a.crop, a.crop), action_shape=(2,), device=torch.device("cpu"),
+    agent = CurlSacAgent(obs_shape=(a.channels, a.crop, a.crop), action_shape=(2,), device=DEVICE,
                          hidden_dim=a.hidden, encoder_feature_dim=50, critic_tau=0.01, encoder_tau=0.05,
                          actor_update_freq=2, critic_target_update_freq=2, init_temperature=0.1,
                          log_interval=10**9)
@@ -140,11 +150,11 @@ def scsfm_networks(a, training):
     torch.manual_seed(0)
     disp = models.DispResNet(18, False)
     pose = models.PoseResNet(18, False) if training else None
-    return disp, pose
+    return disp.to(DEVICE), pose.to(DEVICE) if pose is not None else None
 
 
 def normalized(batch, height, width):
-    return (torch.rand(batch, 3, height, width) - 0.45) / 0.225  # SC-SfMLearner's Normalize(0.45, 0.225)
+    return ((torch.rand(batch, 3, height, width) - 0.45) / 0.225).to(DEVICE)  # SC-SfMLearner's Normalize(0.45, 0.225)
 
 
 def scsfm_step(a):
@@ -156,7 +166,7 @@ def scsfm_step(a):
     adam = torch.optim.Adam([{"params": disp.parameters()}, {"params": pose.parameters()}], lr=1e-4, betas=(0.9, 0.999))
     B, H, W = a.batch, a.height, a.width
     tgt, refs = normalized(B, H, W), [normalized(B, H, W), normalized(B, H, W)]
-    K = torch.tensor([[W / 2, 0, W / 2], [0, W / 2, H / 2], [0, 0, 1.0]]).expand(B, 3, 3).contiguous()
+    K = torch.tensor([[W / 2, 0, W / 2], [0, W / 2, H / 2], [0, 0, 1.0]]).expand(B, 3, 3).contiguous().to(DEVICE)
 
     def once():  # the loop body of SC-SfMLearner's train(): depth of all three images, poses both ways, losses, Adam
         tgt_depth = [1 / d for d in disp(tgt)]
@@ -211,9 +221,11 @@ def main():
     p.add_argument("--height", type=int, default=128)
     p.add_argument("--min-seconds", type=float, default=10.0)
     p.add_argument("--precision", choices=["fp32", "bf16"], default="fp32")
+    p.add_argument("--device", choices=["cpu", "cuda"], default="cpu")
     a = p.parse_args()
-    global PRECISION
+    global PRECISION, DEVICE
     PRECISION = a.precision
+    DEVICE = torch.device(a.device)
     torch.set_num_threads(a.threads)
     if a.work == "curl-update":
         if not a.curl:
@@ -234,6 +246,7 @@ def main():
         out = {"work": work_name(a), "rate": None, "error": first}
     out["precision"] = a.precision
     out["threads"] = a.threads
+    out["device"] = a.device if a.device == "cpu" else torch.cuda.get_device_name()
     out["torch"] = torch.__version__
     print(json.dumps(out))
 
