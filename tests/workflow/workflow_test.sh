@@ -2,11 +2,12 @@
 # The Snakemake workflow (workflow/Snakefile through tools/pipeline.sh) on the smoke profile.
 #   workflow_test.sh BIN_DIR bad-config         a bad profile or config entry fails before any job, naming it
 #   workflow_test.sh BIN_DIR parallel-resume    2 cores, two jobs at a time (each --threads 1), evaluations in 2
-#                                               shards, against a serial run in the profile's two parts
-#                                               (DCUPRL_PART: each part runs its own world's jobs and keeps
-#                                               its result files, the parts' report names a missing part
-#                                               until both are there) whose rl_train job is killed (SIGKILL)
-#                                               midway and rerun: same outputs, the rerun resumed;
+#                                               shards, against a run in the profile's two parts (DCUPRL_PART:
+#                                               each part runs its own world's jobs and keeps its result files,
+#                                               the parts' report names a missing part until both are there):
+#                                               part 1 two jobs at a time, one evaluation a job, with an
+#                                               rl_train job killed (SIGKILL) midway and rerun, part 2 serial:
+#                                               same outputs, the rerun resumed;
 #                                               then, as root, the same workflow through a single-node Slurm
 #                                               cluster (tools/slurm_local.sh) with runs/ on a network file
 #                                               system (sshfs, tests/workflow/sshfs_mount.sh; a local folder
@@ -154,11 +155,13 @@ case "$case_name" in
     concurrent=$(max_concurrent_jobs "$scratch/parallel.log")
     [ "$concurrent" -ge 2 ] || fail "on 2 cores with 1 thread a job, at most $concurrent job ran at a time"
 
-    # Serially and in the profile's two parts (DCUPRL_PART), with the first agent that has written a
-    # checkpoint killed outright while it trains; then the whole run, which finds only the report to do.
+    # In the profile's two parts (DCUPRL_PART): part 1 (the data, depth and stage1) two jobs at a time with
+    # the first agent that has written a checkpoint killed outright while it trains, part 2 (stage2) one job
+    # at a time, so that its jobs meet the parallel run's in another order; then the whole run, which finds
+    # only the report to do.
     serial=$scratch/serial
     out=$serial/smoke
-    pipeline "$serial" "$scratch/serial1.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 DCUPRL_PART=1 &
+    pipeline "$serial" "$scratch/serial1.log" DCUPRL_CORES=2 DCUPRL_JOB_THREADS=1 DCUPRL_PART=1 &
     workflow=$!
     killed=""
     while kill -0 "$workflow" 2>/dev/null && [ -z "$killed" ]; do
@@ -174,7 +177,7 @@ case "$case_name" in
     [ -n "$killed" ] || fail "no rl_train job was caught between its first checkpoint and its end"
     [ "$first_status" -ne 0 ] || fail "the workflow succeeded although its rl_train job was killed"
     [ ! -e "$killed.txt" ] || fail "$killed.txt (the job's output) exists after its job was killed"
-    pipeline "$serial" "$scratch/serial2.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 DCUPRL_PART=1 ||
+    pipeline "$serial" "$scratch/serial2.log" DCUPRL_CORES=2 DCUPRL_JOB_THREADS=1 DCUPRL_PART=1 ||
       fail "part 1's rerun after the kill failed:"$'\n'"$(tail -n 40 "$scratch/serial2.log")"
     expect_in "$scratch/serial2.log" "resuming $killed at step" "the rerun of the killed job"
     expect_part_one "$out" "$scratch/serial2.log"
@@ -187,7 +190,7 @@ case "$case_name" in
       fail "the whole run after both parts ran a part's job again"
     fi
     expect_complete "$out" "$scratch/serial4.log"
-    expect_same_outputs "$scratch/parallel/smoke" "$out" "2 jobs at a time vs serial in two parts with a kill and a resume"
+    expect_same_outputs "$scratch/parallel/smoke" "$out" "2 jobs at a time vs in two parts with a kill and a resume"
     # The kept parts alone, elsewhere: their report.
     cp -r "$out/parts/part1" "$out/parts/part2" "$scratch/"
     "$bin/evaluate" aggregate "$scratch/part1" "$scratch/part2" --out "$scratch/kept_report" > "$scratch/aggregate.log" 2>&1 ||
