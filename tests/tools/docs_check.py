@@ -16,7 +16,8 @@ import sys
 
 root, bin_dir = sys.argv[1], sys.argv[2]
 EXECUTABLES = {"collect", "depth_train", "rl_train", "evaluate", "dataset_inspect", "dataset_export", "dataset_merge",
-               "world_check", "make_world_assets", "bench_world", "bench_depth", "bench_agent", "bench_evaluate"}
+               "world_check", "make_world_assets", "bench_world", "bench_depth", "bench_agent", "bench_evaluate",
+               "bench_roofline"}
 problems = []
 help_cache = {}
 
