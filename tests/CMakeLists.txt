@@ -84,12 +84,14 @@ dcuprl_add_tests(evaluate_tests DIRS evaluate CLI LIBS dcuprl_eval opencv_core o
 
 # The workflow engine: bad configuration; parallel vs serial in parts with a killed job, and (as root) a local
 # Slurm cluster with runs/ on sshfs.
+# The bad-config case runs no job, so it takes no lock and runs beside the LibTorch tests.
 foreach(workflow_case bad-config parallel-resume)
   add_test(NAME workflow_${workflow_case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/workflow/workflow_test.sh ${CMAKE_BINARY_DIR}/bin ${workflow_case})
   set_tests_properties(workflow_${workflow_case} PROPERTIES TIMEOUT ${DCUPRL_PIPELINE_TEST_TIMEOUT}
-                       RESOURCE_LOCK torch_cores ENVIRONMENT "TMPDIR=${CMAKE_BINARY_DIR}/test_tmp")
+                       ENVIRONMENT "TMPDIR=${CMAKE_BINARY_DIR}/test_tmp")
 endforeach()
+set_tests_properties(workflow_parallel-resume PROPERTIES RESOURCE_LOCK torch_cores)
 
 # The run registry on a network file system the test mounts itself (sshfs, twice: two nodes), eight jobs of
 # every stage at once through both; skipped where FUSE is missing.
