@@ -59,6 +59,7 @@ Agent::Agent(const AgentOptions& o, uint64_t seed) : opt_(o), impl_(std::make_un
   shape.crop = o.crop;
   shape.feature_dim = o.feature_dim;
   shape.hidden = o.hidden;
+  shape.critic_layernorm = o.critic_layernorm;
   // The actor's conv trunk is the critic's (CURL ties them); the target critic has its own copy.
   ConvTrunk trunk(o.in_channels, o.crop);
   trunk->precision = o.precision;

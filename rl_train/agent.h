@@ -23,6 +23,7 @@ struct AgentOptions {
   int obs_size = 100;   // stored observation side
   int crop = 84;        // network input side
   int feature_dim = 50, hidden = 1024;
+  bool critic_layernorm = false;  // rl.critic_layernorm: LayerNorm in the Q MLPs (NetworkShape)
   bool curl = true;
   double discount = 0.99, init_temperature = 0.1;
   double actor_lr = 1e-3, critic_lr = 1e-3, encoder_lr = 1e-3, alpha_lr = 1e-4;

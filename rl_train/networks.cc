@@ -38,8 +38,13 @@ torch::Tensor EncoderImpl::head(const torch::Tensor& conv_features) { return ln(
 torch::Tensor EncoderImpl::forward(const torch::Tensor& obs_uint8) { return head(trunk(obs_uint8)); }
 
 namespace {
-nn::Sequential mlp(int64_t in, int64_t hidden, int64_t out) {
-  return nn::Sequential(nn::Linear(in, hidden), nn::ReLU(), nn::Linear(hidden, hidden), nn::ReLU(), nn::Linear(hidden, out));
+nn::Sequential mlp(int64_t in, int64_t hidden, int64_t out, bool layernorm = false) {
+  if (!layernorm) {
+    return nn::Sequential(nn::Linear(in, hidden), nn::ReLU(), nn::Linear(hidden, hidden), nn::ReLU(), nn::Linear(hidden, out));
+  }
+  const auto norm = [&] { return nn::LayerNorm(nn::LayerNormOptions({hidden})); };
+  return nn::Sequential(nn::Linear(in, hidden), norm(), nn::ReLU(), nn::Linear(hidden, hidden), norm(), nn::ReLU(),
+                        nn::Linear(hidden, out));
 }
 }  // namespace
 
@@ -77,8 +82,8 @@ std::vector<torch::Tensor> ActorImpl::own_parameters() {
 
 CriticImpl::CriticImpl(ConvTrunk trunk, const NetworkShape& s) {
   encoder = register_module("encoder", Encoder(std::move(trunk), s.feature_dim));
-  q1 = register_module("q1", mlp(s.feature_dim + s.action_dim, s.hidden, 1));
-  q2 = register_module("q2", mlp(s.feature_dim + s.action_dim, s.hidden, 1));
+  q1 = register_module("q1", mlp(s.feature_dim + s.action_dim, s.hidden, 1, s.critic_layernorm));
+  q2 = register_module("q2", mlp(s.feature_dim + s.action_dim, s.hidden, 1, s.critic_layernorm));
 }
 
 std::pair<torch::Tensor, torch::Tensor> CriticImpl::q_of(const torch::Tensor& features, const torch::Tensor& action) {

@@ -15,6 +15,8 @@ struct NetworkShape {
   int feature_dim = 50;
   int hidden = 1024;
   int action_dim = 2;
+  // LayerNorm after each hidden layer of the twin Q MLPs (RLPD, Ball et al. 2023); CURL's critic has none.
+  bool critic_layernorm = false;
 };
 
 struct ConvTrunkImpl : torch::nn::Module {

@@ -70,6 +70,7 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   a.crop = c.get_in_range<int>("rl.crop", a.crop, 15, 1024);
   a.feature_dim = c.get_in_range<int>("rl.feature_dim", a.feature_dim, 1, 1e5);
   a.hidden = c.get_in_range<int>("rl.hidden", a.hidden, 1, 1e5);
+  a.critic_layernorm = c.get<bool>("rl.critic_layernorm", a.critic_layernorm);  // paper (CURL): none
   // rl.discount is per control period (the paper's 0.99 a 0.2 s step); a decision held for k periods is
   // discounted by discount^k, so the horizon in seconds, and the balance of a crash against the alive
   // reward it ends, stay the paper's whatever the action repeat.

@@ -85,6 +85,18 @@ TEST(Agent, UpdatesChangeTheNetworksAndActionsStayInRange) {
   EXPECT_NE(before, after);
 }
 
+TEST(Agent, WithLayerNormInTheCriticUpdatesToFiniteLosses) {
+  AgentOptions o = tiny_options();
+  o.critic_layernorm = true;
+  Agent agent(o, 1);
+  Rng rng(2);
+  const ReplayBatch b = tiny_batch(rng);
+  for (int step = 0; step < 3; ++step) {
+    const UpdateStats s = agent.update(b, step, rng);
+    EXPECT_TRUE(std::isfinite(s.critic_loss) && std::isfinite(s.actor_loss) && std::isfinite(s.curl_loss));
+  }
+}
+
 // rl.lr_final_fraction: past lr_decay_updates every rate is the fraction of its base, so the updates are
 // bit for bit those of an agent configured with the scaled rates (halving a double is exact); at fraction 0
 // nothing learns any more.
