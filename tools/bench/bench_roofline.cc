@@ -177,7 +177,12 @@ int main(int argc, char** argv) {
   app.add_option("--device", device_name, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}));
   app.add_option("--machine", machine_label, "the machine as the table's header names it (default: the CPU's model)");
   app.add_option("--out", out_dir, "also write DIR/table.md (with revision, machine, date, command) and DIR/results.json");
-  CLI11_PARSE(app, argc, argv);
+  try {  // core/cli.h's run_cli would pull in HDF5, which the GPU build has not: the same exit statuses here
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int status = app.exit(e);
+    return status == 0 ? 0 : 2;
+  }
   try {
     set_thread_budget(threads);
     at::set_num_threads(thread_budget());
