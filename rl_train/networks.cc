@@ -38,13 +38,17 @@ torch::Tensor EncoderImpl::head(const torch::Tensor& conv_features) { return ln(
 torch::Tensor EncoderImpl::forward(const torch::Tensor& obs_uint8) { return head(trunk(obs_uint8)); }
 
 namespace {
+// Two hidden layers, each Linear [+ LayerNorm] + ReLU, then the output Linear. Without LayerNorm the modules
+// are numbered 0-4 as before, so earlier checkpoints load.
 nn::Sequential mlp(int64_t in, int64_t hidden, int64_t out, bool layernorm = false) {
-  if (!layernorm) {
-    return nn::Sequential(nn::Linear(in, hidden), nn::ReLU(), nn::Linear(hidden, hidden), nn::ReLU(), nn::Linear(hidden, out));
+  nn::Sequential net;
+  for (const int64_t width : {in, hidden}) {
+    net->push_back(nn::Linear(width, hidden));
+    if (layernorm) net->push_back(nn::LayerNorm(nn::LayerNormOptions({hidden})));
+    net->push_back(nn::ReLU());
   }
-  const auto norm = [&] { return nn::LayerNorm(nn::LayerNormOptions({hidden})); };
-  return nn::Sequential(nn::Linear(in, hidden), norm(), nn::ReLU(), nn::Linear(hidden, hidden), norm(), nn::ReLU(),
-                        nn::Linear(hidden, out));
+  net->push_back(nn::Linear(hidden, out));
+  return net;
 }
 }  // namespace
 

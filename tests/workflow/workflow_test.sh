@@ -159,13 +159,13 @@ case "$case_name" in
     # the first agent that has written a checkpoint killed outright while it trains, part 2 (stage2) one job
     # at a time, so that its jobs meet the parallel run's in another order; then the whole run, which finds
     # only the report to do.
-    serial=$scratch/serial
-    out=$serial/smoke
-    pipeline "$serial" "$scratch/serial1.log" DCUPRL_CORES=2 DCUPRL_JOB_THREADS=1 DCUPRL_PART=1 &
+    in_parts=$scratch/in_parts
+    out=$in_parts/smoke
+    pipeline "$in_parts" "$scratch/in_parts1.log" DCUPRL_CORES=2 DCUPRL_JOB_THREADS=1 DCUPRL_PART=1 &
     workflow=$!
     killed=""
     while kill -0 "$workflow" 2>/dev/null && [ -z "$killed" ]; do
-      for pid in $(pgrep -f "/rl_train .*--out $serial/smoke/rl/" || true); do
+      for pid in $(pgrep -f "/rl_train .*--out $in_parts/smoke/rl/" || true); do
         agent=$(tr '\0' '\n' < "/proc/$pid/cmdline" 2>/dev/null | grep -A1 -x -- --out | tail -n 1 || true)
         if [ -n "$agent" ] && [ -f "$agent/checkpoint/state.json" ]; then
           kill -KILL "$pid" 2>/dev/null && killed=$agent && break
@@ -177,19 +177,19 @@ case "$case_name" in
     [ -n "$killed" ] || fail "no rl_train job was caught between its first checkpoint and its end"
     [ "$first_status" -ne 0 ] || fail "the workflow succeeded although its rl_train job was killed"
     [ ! -e "$killed.txt" ] || fail "$killed.txt (the job's output) exists after its job was killed"
-    pipeline "$serial" "$scratch/serial2.log" DCUPRL_CORES=2 DCUPRL_JOB_THREADS=1 DCUPRL_PART=1 ||
-      fail "part 1's rerun after the kill failed:"$'\n'"$(tail -n 40 "$scratch/serial2.log")"
-    expect_in "$scratch/serial2.log" "resuming $killed at step" "the rerun of the killed job"
-    expect_part_one "$out" "$scratch/serial2.log"
-    pipeline "$serial" "$scratch/serial3.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 DCUPRL_PART=2 ||
-      fail "part 2 failed:"$'\n'"$(tail -n 40 "$scratch/serial3.log")"
-    expect_part_two "$out" "$scratch/serial3.log"
-    pipeline "$serial" "$scratch/serial4.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 ||
-      fail "the whole run after its parts failed:"$'\n'"$(tail -n 40 "$scratch/serial4.log")"
-    if grep -qE '^(local)?rule (collect|depth|rl_train|evaluate)[a-z_0-9]*:$' "$scratch/serial4.log"; then
+    pipeline "$in_parts" "$scratch/in_parts2.log" DCUPRL_CORES=2 DCUPRL_JOB_THREADS=1 DCUPRL_PART=1 ||
+      fail "part 1's rerun after the kill failed:"$'\n'"$(tail -n 40 "$scratch/in_parts2.log")"
+    expect_in "$scratch/in_parts2.log" "resuming $killed at step" "the rerun of the killed job"
+    expect_part_one "$out" "$scratch/in_parts2.log"
+    pipeline "$in_parts" "$scratch/in_parts3.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 DCUPRL_PART=2 ||
+      fail "part 2 failed:"$'\n'"$(tail -n 40 "$scratch/in_parts3.log")"
+    expect_part_two "$out" "$scratch/in_parts3.log"
+    pipeline "$in_parts" "$scratch/in_parts4.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 ||
+      fail "the whole run after its parts failed:"$'\n'"$(tail -n 40 "$scratch/in_parts4.log")"
+    if grep -qE '^(local)?rule (collect|depth|rl_train|evaluate)[a-z_0-9]*:$' "$scratch/in_parts4.log"; then
       fail "the whole run after both parts ran a part's job again"
     fi
-    expect_complete "$out" "$scratch/serial4.log"
+    expect_complete "$out" "$scratch/in_parts4.log"
     expect_same_outputs "$scratch/parallel/smoke" "$out" "2 jobs at a time vs in two parts with a kill and a resume"
     # The kept parts alone, elsewhere: their report.
     cp -r "$out/parts/part1" "$out/parts/part2" "$scratch/"
@@ -197,8 +197,8 @@ case "$case_name" in
       fail "evaluate aggregate of the kept parts failed:"$'\n'"$(cat "$scratch/aggregate.log")"
     expect_in "$scratch/kept_report/summary.md" "Parts present: 2 of 2" "the kept parts' report"
     # A finished workflow rerun runs the report only.
-    pipeline "$serial" "$scratch/serial5.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 || fail "the rerun of the finished run failed"
-    ran=$(grep -cE '^(local)?rule [a-z_0-9]+:$' "$scratch/serial5.log" || true)
+    pipeline "$in_parts" "$scratch/in_parts5.log" DCUPRL_CORES=1 DCUPRL_JOB_THREADS=1 || fail "the rerun of the finished run failed"
+    ran=$(grep -cE '^(local)?rule [a-z_0-9]+:$' "$scratch/in_parts5.log" || true)
     [ "$ran" -eq 2 ] || fail "a rerun of a finished workflow ran $ran rules, expected 2 (report, all)"
     if [ "$(id -u)" -ne 0 ]; then
       echo "workflow_test.sh: the Slurm part skipped: the single-node cluster needs root"

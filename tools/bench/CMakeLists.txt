@@ -18,6 +18,6 @@ endfunction()
 dcuprl_bench(bench_world LIBS dcuprl_world benchmark::benchmark)
 dcuprl_bench(bench_depth LIBS dcuprl_bench_inputs benchmark::benchmark TORCH)
 dcuprl_bench(bench_agent LIBS dcuprl_bench_inputs benchmark::benchmark TORCH)
-dcuprl_bench(bench_evaluate LIBS dcuprl_eval benchmark::benchmark TORCH)
+dcuprl_bench(bench_evaluate LIBS dcuprl_eval dcuprl_bench_inputs benchmark::benchmark TORCH)
 # Not Google Benchmark: a table of each hot path against this CPU's measured limits.
 dcuprl_bench(bench_roofline LIBS dcuprl_bench_inputs TORCH)

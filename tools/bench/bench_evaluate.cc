@@ -14,7 +14,6 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -25,33 +24,21 @@
 #include "collect/world.h"
 #include "core/rng.h"
 #include "core/sha256.h"
-#include "core/threads.h"
 #include "depth_train/depth_model.h"
-#include "depth_train/depth_networks.h"
-#include "depth_train/model_file.h"
 #include "evaluate/eval_policy.h"
 #include "rl_train/agent.h"
 #include "rl_train/observation_source.h"
+#include "tools/bench/bench_inputs.h"
 
 namespace fs = std::filesystem;
 using namespace dcuprl;
 
 namespace {
 
-int threads() {
-  const char* env = std::getenv("DCUPRL_THREADS");
-  return env ? std::atoi(env) : thread_budget();
-}
-
 // An untrained agent folder as rl_train leaves it (checkpoint/ + state.json), and its depth model.
 std::string make_agent(const std::string& method) {
   const fs::path dir = fs::temp_directory_path() / ("bench_evaluate_" + method);
-  const fs::path model = fs::temp_directory_path() / "bench_evaluate_depth.pt";
-  if (!fs::exists(model)) {
-    DispResNet disp(18, 1);
-    PoseResNet pose;
-    save_depth_model(model.string(), disp, pose, DepthModelMeta());
-  }
+  const fs::path model = untrained_depth_model("bench_evaluate_depth.pt");
   fs::remove_all(dir);
   AgentOptions opt;
   opt.in_channels = method == "curl_rgb" ? 9 : 3;
@@ -74,7 +61,7 @@ std::string make_agent(const std::string& method) {
 // Arg 0: batch; Arg 1: 0 predicted depth, 1 ground-truth depth, 2 RGB, 3 random baseline; Arg 2: 1 = bf16;
 // Arg 3: waves (2 = evaluate.overlap).
 void BM_EvaluationSteps(benchmark::State& state) {
-  at::set_num_threads(threads());
+  at::set_num_threads(bench_threads());
   const int batch = static_cast<int>(state.range(0)), input = static_cast<int>(state.range(1));
   const Precision precision = state.range(2) ? Precision::bf16 : Precision::fp32;
   const int waves = static_cast<int>(state.range(3));  // 2: evaluate.overlap (2 x batch instances)
@@ -92,7 +79,7 @@ void BM_EvaluationSteps(benchmark::State& state) {
     depth_model = c.depth_model;
   }
   auto world = World::load("stage1");
-  VectorEnv env(world, waves * batch, threads());
+  VectorEnv env(world, waves * batch, bench_threads());
   std::unique_ptr<ObservationSource> source;
   if (policy->observes()) source = std::make_unique<ObservationSource>(policy->frame_kind(), depth_model, 100, batch, "cpu", precision);
   EpisodeRunOptions opt;

@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -153,6 +154,64 @@ std::string fixed(double v, int decimals) {
 
 std::string percent(double part, double whole) { return fixed(100.0 * part / whole, 0) + " %"; }
 
+using LimitsByPrecision = std::map<Precision, Limits>;
+
+std::string limits_table(const LimitsByPrecision& limits, const std::string& here) {
+  const int n = at::get_num_threads();
+  std::string t = "| " + here + ", " + std::to_string(n) + (n == 1 ? " thread" : " threads") +
+                  " | matrix product 2048² | 3x3 conv 64→64, 32 x 64 x 80 NCHW | channels-last |\n|---|---:|---:|---:|\n";
+  for (const auto& [p, l] : limits) {
+    t += "| " + std::string(precision_name(p)) + " GFLOP/s | " + fixed(l.matmul, 0) + " | " + fixed(l.conv_nchw, 0) + " | " +
+         fixed(l.conv_channels_last, 0) + " |\n";
+  }
+  return t;
+}
+
+std::string paths_table(const std::vector<PathResult>& results, const LimitsByPrecision& limits) {
+  std::string t = "| hot path | size | precision | GMAC a call (conv + matmul) | ms a call | GFLOP/s | of the matrix product | "
+                  "of the convolution |\n|---|---|---|---:|---:|---:|---:|---:|\n";
+  for (const PathResult& r : results) {
+    const Limits& l = limits.at(r.precision);
+    t += "| " + r.path + " | " + r.size + " | " + precision_name(r.precision) + " | " + fixed(r.work.macs() / 1e9, 2) + " (" +
+         fixed(r.work.convolution_macs / 1e9, 2) + " + " + fixed(r.work.matmul_macs / 1e9, 2) + ") | " + fixed(r.ms, 1) +
+         " | " + fixed(r.gflops(), 0) + " | " + percent(r.gflops(), l.matmul) + " | " + percent(r.gflops(), l.conv) + " |\n";
+  }
+  return t;
+}
+
+// The fp32 paths' `count` layers with the most MACs (bf16 runs the same layers).
+std::string layer_tables(const std::vector<PathResult>& results, int count) {
+  std::string t;
+  for (const PathResult& r : results) {
+    if (count == 0 || r.precision != Precision::fp32) continue;
+    t += "\n" + r.path + ", " + r.size + ": the " + std::to_string(count) + " layers with the most MACs\n\n"
+         "| layer | calls | GMAC | share |\n|---|---:|---:|---:|\n";
+    for (size_t k = 0; k < r.work.layers.size() && static_cast<int>(k) < count; ++k) {
+      const LayerWork& w = r.work.layers[k];
+      t += "| " + w.layer + " | " + std::to_string(w.calls) + " | " + fixed(w.macs / 1e9, 3) + " | " +
+           percent(w.macs, r.work.macs()) + " |\n";
+    }
+  }
+  return t;
+}
+
+nlohmann::json results_json(const std::vector<PathResult>& results, const LimitsByPrecision& limits) {
+  nlohmann::json json = {{"format", "dcuprl.roofline"}, {"version", 1}, {"threads", at::get_num_threads()},
+                         {"limits", nlohmann::json::array()}, {"paths", nlohmann::json::array()}};
+  for (const auto& [p, l] : limits) {
+    json["limits"].push_back({{"precision", precision_name(p)}, {"matmul_gflops", l.matmul}, {"conv_nchw_gflops", l.conv_nchw},
+                              {"conv_channels_last_gflops", l.conv_channels_last}});
+  }
+  for (const PathResult& r : results) {
+    nlohmann::json layer_list = nlohmann::json::array();
+    for (const LayerWork& w : r.work.layers) layer_list.push_back({{"layer", w.layer}, {"calls", w.calls}, {"macs", w.macs}});
+    json["paths"].push_back({{"path", r.path}, {"size", r.size}, {"precision", precision_name(r.precision)},
+                             {"convolution_macs", r.work.convolution_macs}, {"matmul_macs", r.work.matmul_macs},
+                             {"ms", r.ms}, {"gflops", r.gflops()}, {"layers", layer_list}});
+  }
+  return json;
+}
+
 std::string cpu_model() {
   std::ifstream in("/proc/cpuinfo");
   std::string line;
@@ -190,12 +249,12 @@ int main(int argc, char** argv) {
     std::vector<Precision> precisions = {Precision::fp32};
     if (resolve_precision(Precision::bf16, device_name) == Precision::bf16) precisions.push_back(Precision::bf16);
 
-    std::vector<Limits> limits;
+    std::map<Precision, Limits> limits;
     std::vector<PathResult> results;
     for (Precision p : precisions) {
-      limits.push_back(measure_limits(p, seconds));
+      const Limits& l = limits[p] = measure_limits(p, seconds);
       std::fprintf(stderr, "roofline: %s limits: matrix product %.0f, convolution %.0f GFLOP/s\n", precision_name(p),
-                   limits.back().matmul, limits.back().conv);
+                   l.matmul, l.conv);
       depth_inference(results, p, 160, 128, "160 x 128", seconds);
       depth_inference(results, p, 96, 64, "96 x 64 (quick)", seconds);
       depth_step(results, p, 160, 128, "160 x 128", seconds);
@@ -204,59 +263,23 @@ int main(int argc, char** argv) {
       agent_update(results, p, 32, 28, 256, "32 / 28 px, hidden 256 (quick)", seconds);
     }
 
-    std::ostringstream table;
-    const int n = at::get_num_threads();
     const std::string here = device.is_cuda() ? "this GPU" : "this CPU";
-    table << "| " << here << ", " << n << (n == 1 ? " thread" : " threads") << " | matrix product 2048² | 3x3 conv 64→64, 32 x 64 x 80 NCHW | channels-last |\n"
-          << "|---|---:|---:|---:|\n";
-    for (size_t i = 0; i < precisions.size(); ++i) {
-      table << "| " << precision_name(precisions[i]) << " GFLOP/s | " << fixed(limits[i].matmul, 0) << " | "
-            << fixed(limits[i].conv_nchw, 0) << " | " << fixed(limits[i].conv_channels_last, 0) << " |\n";
-    }
-    table << "\n| hot path | size | precision | GMAC a call (conv + matmul) | ms a call | GFLOP/s | of the matrix product | "
-             "of the convolution |\n|---|---|---|---:|---:|---:|---:|---:|\n";
-    nlohmann::json json = {{"format", "dcuprl.roofline"}, {"version", 1}, {"threads", n}, {"limits", nlohmann::json::array()},
-                           {"paths", nlohmann::json::array()}};
-    for (size_t i = 0; i < precisions.size(); ++i) {
-      json["limits"].push_back({{"precision", precision_name(precisions[i])}, {"matmul_gflops", limits[i].matmul},
-                                {"conv_nchw_gflops", limits[i].conv_nchw}, {"conv_channels_last_gflops", limits[i].conv_channels_last}});
-    }
-    for (const PathResult& r : results) {
-      const Limits& l = limits[r.precision == Precision::fp32 ? 0 : 1];
-      table << "| " << r.path << " | " << r.size << " | " << precision_name(r.precision) << " | "
-            << fixed(r.work.macs() / 1e9, 2) << " (" << fixed(r.work.convolution_macs / 1e9, 2) << " + "
-            << fixed(r.work.matmul_macs / 1e9, 2) << ") | " << fixed(r.ms, 1) << " | " << fixed(r.gflops(), 0) << " | "
-            << percent(r.gflops(), l.matmul) << " | " << percent(r.gflops(), l.conv) << " |\n";
-      nlohmann::json layer_list = nlohmann::json::array();
-      for (const LayerWork& w : r.work.layers) layer_list.push_back({{"layer", w.layer}, {"calls", w.calls}, {"macs", w.macs}});
-      json["paths"].push_back({{"path", r.path}, {"size", r.size}, {"precision", precision_name(r.precision)},
-                               {"convolution_macs", r.work.convolution_macs}, {"matmul_macs", r.work.matmul_macs},
-                               {"ms", r.ms}, {"gflops", r.gflops()}, {"layers", layer_list}});
-    }
-    std::string layer_tables;
-    for (const PathResult& r : results) {
-      if (layers == 0 || r.precision != Precision::fp32) continue;
-      layer_tables += "\n" + r.path + ", " + r.size + ": the " + std::to_string(layers) + " layers with the most MACs\n\n"
-                      "| layer | calls | GMAC | share |\n|---|---:|---:|---:|\n";
-      for (size_t k = 0; k < r.work.layers.size() && static_cast<int>(k) < layers; ++k) {
-        const LayerWork& w = r.work.layers[k];
-        layer_tables += "| " + w.layer + " | " + std::to_string(w.calls) + " | " + fixed(w.macs / 1e9, 3) + " | " +
-                        percent(w.macs, r.work.macs()) + " |\n";
-      }
-    }
-    std::printf("%s%s", table.str().c_str(), layer_tables.c_str());
+    const std::string tables = limits_table(limits, here) + "\n" + paths_table(results, limits) + layer_tables(results, layers);
+    std::printf("%s", tables.c_str());
     if (!out_dir.empty()) {
-      const std::string command = "bench_roofline" + std::string(device.is_cuda() ? " --device cuda" : "") + " --seconds " + fixed(seconds, seconds == static_cast<int>(seconds) ? 0 : 1) +
-                                  " --threads " + std::to_string(threads) + (layers ? " --layers " + std::to_string(layers) : "");
+      std::ostringstream command;
+      command << "bench_roofline" << (device.is_cuda() ? " --device cuda" : "") << " --seconds " << seconds << " --threads "
+              << threads << (layers ? " --layers " + std::to_string(layers) : "");
       const std::string written = utc_timestamp(), machine = (machine_label.empty() ? cpu_model() : machine_label) + ", " +
                                   std::to_string(std::thread::hardware_concurrency()) + " cores; libtorch " + TORCH_VERSION;
-      const std::string header = "# Each hot path against " + here + "'s own limits\n\nWritten " + written + " by `" + command +
-                                 "` at revision " + git_revision() + "; " + machine + ". GFLOP/s = 2 x the MACs of the " +
-                                 "convolutions and matrix products (counted from the shapes they ran with) / the time of " +
-                                 "the whole call.\n\n";
-      json["written"] = {{"time", written}, {"command", command}, {"revision", git_revision()}, {"machine", machine}};
+      const std::string header = "# Each hot path against " + here + "'s own limits\n\nWritten " + written + " by `" +
+                                 command.str() + "` at revision " + git_revision() + "; " + machine + ". GFLOP/s = 2 x " +
+                                 "the MACs of the convolutions and matrix products (counted from the shapes they ran " +
+                                 "with) / the time of the whole call.\n\n";
+      nlohmann::json json = results_json(results, limits);
+      json["written"] = {{"time", written}, {"command", command.str()}, {"revision", git_revision()}, {"machine", machine}};
       make_parent_dirs(out_dir + "/table.md");
-      write_file_atomically(out_dir + "/table.md", header + table.str() + layer_tables);
+      write_file_atomically(out_dir + "/table.md", header + tables);
       write_file_atomically(out_dir + "/results.json", json.dump(2) + "\n");
       std::fprintf(stderr, "roofline: wrote %s/table.md and results.json\n", out_dir.c_str());
     }

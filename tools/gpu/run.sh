@@ -51,17 +51,13 @@ cmake -S tools/gpu -B "$build" -DCMAKE_BUILD_TYPE=Release -DTorch_DIR="$TORCH_DI
   { tail -n 40 "$RESULTS/build.log" >&2; echo "run.sh: the build failed ($(elapsed)); $RESULTS/build.log" >&2; exit 1; }
 echo "run.sh: built ($(elapsed))" >&2
 
-if [ "$DEVICE" = cuda ]; then
-  MACHINE=$($PY -c "import torch; print(torch.cuda.get_device_name())")
-  THREADS=$(nproc)
-else
-  MACHINE=$(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -n 1)
-  THREADS=$(nproc)
-fi
+machine=()  # the table names the GPU; on the CPU bench_roofline names the CPU itself
+[ "$DEVICE" = cuda ] && machine=(--machine "$($PY -c "import torch; print(torch.cuda.get_device_name())")")
+THREADS=$(nproc)
 # tcmalloc where this machine has it (Debian's): LibTorch's CPU paths are several times slower without it.
 TCMALLOC=/usr/lib/x86_64-linux-gnu/libtcmalloc_minimal.so.4
 PRELOAD=""; [ -f "$TCMALLOC" ] && PRELOAD=$TCMALLOC
-LD_PRELOAD=$PRELOAD "$build/bench_roofline" --device "$DEVICE" --seconds "$SECONDS_EACH" --machine "$MACHINE" --out "$RESULTS/roofline" \
+LD_PRELOAD=$PRELOAD "$build/bench_roofline" --device "$DEVICE" --seconds "$SECONDS_EACH" "${machine[@]}" --out "$RESULTS/roofline" \
   > "$RESULTS/roofline.txt" 2> "$RESULTS/roofline.log" ||
   { tail -n 20 "$RESULTS/roofline.log" >&2; echo "run.sh: bench_roofline failed ($(elapsed))" >&2; exit 1; }
 echo "run.sh: bench_roofline done ($(elapsed))" >&2
@@ -80,10 +76,11 @@ for p in fp32 bf16; do
 done
 echo "run.sh: references done ($(elapsed))" >&2
 
-$PY - "$RESULTS" "$MACHINE" "$(elapsed)" "tools/gpu/run.sh --device $DEVICE --seconds $SECONDS_EACH" <<'PY'
+$PY - "$RESULTS" "$(elapsed)" "tools/gpu/run.sh --device $DEVICE --seconds $SECONDS_EACH" <<'PY'
 import json, os, sys
-out, machine, took, command = sys.argv[1:5]
+out, took, command = sys.argv[1:4]
 roof = json.load(open(os.path.join(out, "roofline", "results.json")))
+written = roof["written"]
 refs = [json.loads(l) for l in open(os.path.join(out, "reference.jsonl")) if l.strip()]
 def ours(path, size, precision):
     for p in roof["paths"]:
@@ -100,9 +97,9 @@ rows = [  # (work, our path, our size, per-call units, reference work prefix, un
     ("depth inference, batch 1, 160 x 128", "depth inference, batch 1", "160 x 128", 1, "SC-SfMLearner DispResNet inference, batch 1,", "frames/s"),
     ("depth inference, batch 32, 160 x 128", "depth inference, batch 32", "160 x 128", 32, "SC-SfMLearner DispResNet inference, batch 32,", "frames/s"),
 ]
-lines = ["# The project beside the reference implementations on " + machine, "",
-         f"Written {roof['written']['time']} by `{command}` at revision {roof['written']['revision']}; {machine}; "
-         f"libtorch {roof['written']['machine'].split('libtorch ')[-1]}; the whole command took {took}.", "",
+lines = ["# The project beside the reference implementations on " + written["machine"].split(",")[0], "",
+         f"Written {written['time']} by `{command}` at revision {written['revision']}; {written['machine']}; "
+         f"the whole command took {took}.", "",
          "| work | unit | reference fp32 | project fp32 | fp32 / fp32 | reference bf16 | project bf16 | bf16 / bf16 |",
          "|---|---|---:|---:|---:|---:|---:|---:|"]
 for work, path, size, per_call, prefix, unit in rows:
