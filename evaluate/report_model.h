@@ -127,6 +127,7 @@ struct ReportModel {
   std::vector<std::string> depth_pose;        // PoseNet's accuracy, a line per depth_eval run that measured it
   std::vector<DepthSamples> depth_samples;
   ReportTable runs;
+  ReportTable job_times;               // seconds by kind of job over the runs (result parts only)
   std::vector<std::string> revisions;  // distinct, sorted
   std::vector<RunConfiguration> configurations;
 };

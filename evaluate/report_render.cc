@@ -156,6 +156,11 @@ void html_maps(const ReportModel& m, std::ostringstream& h) {
   }
 }
 
+constexpr const char* kJobTimesCaption =
+    "Each kind of job (a job's name without its training seed) over the parts' manifests (jobs_s): the wall "
+    "seconds the workflow recorded, as the jobs shared the machine's cores; a job shared by the parts (collection, "
+    "depth) counted once; a job resumed after an interrupt counts its last invocation only.";
+
 void html_depth_and_runs(const ReportModel& m, std::ostringstream& h) {
   h << "<h2>Depth quality</h2>\n";
   for (const std::string& note : m.depth_training) h << "<p>" << xml_escape(note) << "</p>\n";
@@ -170,7 +175,9 @@ void html_depth_and_runs(const ReportModel& m, std::ostringstream& h) {
   }
   h << "<h2>Runs</h2>\n" << table_html(m.runs) << "<p>Revisions: ";
   for (const auto& r : m.revisions) h << xml_escape(r) << " ";
-  h << "</p>\n<h3>Configurations</h3>\n";
+  h << "</p>\n";
+  if (!m.job_times.rows.empty()) h << "<h3>Time per job</h3>\n<p>" << kJobTimesCaption << "</p>\n" << table_html(m.job_times);
+  h << "<h3>Configurations</h3>\n";
   for (const RunConfiguration& c : m.configurations) {
     h << "<details><summary>#" << c.id << " " << xml_escape(c.stage_and_name) << "</summary><pre>" << xml_escape(c.config_text)
       << "</pre></details>\n";
@@ -209,6 +216,7 @@ void markdown_sections(const ReportModel& m, std::ostringstream& md) {
     md << "Sample frames (RGB | ground truth | prediction): ![depth samples](" << s.name << ")\n\n";
   }
   md << "## Runs\n\n" << table_markdown(m.runs) << "\nConfigurations of every run: index.html.\n";
+  if (!m.job_times.rows.empty()) md << "\n### Time per job\n\n" << kJobTimesCaption << "\n\n" << table_markdown(m.job_times);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -92,6 +93,53 @@ AgentCurve read_curve(const fs::path& agent_dir, const json& agent) {
 
 std::string hours(double seconds) { return format_number("%.2f h", seconds / 3600); }
 
+// The kind of a job: its name without the training seed ("rl_train_stage1_curl_rgb_seed2" ->
+// "rl_train_stage1_curl_rgb"), so that a kind's row spans the seeds.
+std::string job_kind(const std::string& job) {
+  static const std::regex seed("_seed[0-9]+");
+  return std::regex_replace(job, seed, "");
+}
+
+int stage_rank(const std::string& kind) {
+  static const std::vector<std::string> stages = {"collect_", "depth_", "rl_train_", "evaluate_"};
+  for (size_t i = 0; i < stages.size(); ++i) {
+    if (kind.rfind(stages[i], 0) == 0) return static_cast<int>(i);
+  }
+  return static_cast<int>(stages.size());
+}
+
+// Seconds by kind of job over the parts' jobs_s. A job's name is unique to its run within the plan, so a
+// name in several parts (the collection and depth jobs every part depends on) is counted once.
+ReportTable job_times_table(const std::vector<Part>& parts) {
+  std::map<std::string, double> seconds_of_job;
+  for (const Part& p : parts) {
+    const json jobs = p.manifest.value("jobs_s", json::object());
+    if (!jobs.is_object()) throw InputError((p.dir / "manifest.json").string() + ": jobs_s: expected an object of seconds");
+    for (const auto& [job, seconds] : jobs.items()) {
+      if (!seconds.is_number()) throw InputError((p.dir / "manifest.json").string() + ": jobs_s: " + job + ": expected seconds");
+      seconds_of_job.emplace(job, seconds.get<double>());
+    }
+  }
+  std::map<std::string, std::vector<double>> by_kind;
+  for (const auto& [job, seconds] : seconds_of_job) by_kind[job_kind(job)].push_back(seconds);
+  std::vector<std::string> kinds;
+  for (const auto& [kind, _] : by_kind) kinds.push_back(kind);
+  std::stable_sort(kinds.begin(), kinds.end(), [](const std::string& a, const std::string& b) { return stage_rank(a) < stage_rank(b); });
+  ReportTable t;
+  t.header = {"job", "runs", "median s", "min s", "max s", "total s"};
+  for (const std::string& kind : kinds) {
+    std::vector<double> s = by_kind[kind];
+    std::sort(s.begin(), s.end());
+    const size_t n = s.size();
+    const double median = n % 2 ? s[n / 2] : (s[n / 2 - 1] + s[n / 2]) / 2;
+    double total = 0;
+    for (double x : s) total += x;
+    t.rows.push_back({kind, std::to_string(n), format_number("%.0f", median), format_number("%.0f", s.front()),
+                      format_number("%.0f", s.back()), format_number("%.0f", total)});
+  }
+  return t;
+}
+
 }  // namespace
 
 ReportModel gather_parts(const std::vector<std::string>& part_dirs) {
@@ -171,6 +219,7 @@ ReportModel gather_parts(const std::vector<std::string>& part_dirs) {
     model.curves.push_back(std::move(c));
   }
   model.over_seeds = gather_seed_statistics(model.evaluations, model.curves);
+  model.job_times = job_times_table(parts);
   model.revisions.assign(revisions.begin(), revisions.end());
   std::ostringstream scale;
   scale << "Profile: " << profile << " (reduced from the paper's scale: see assets/configs/" << profile << ".yaml). Parts present: "

@@ -39,8 +39,10 @@ json summary(const std::string& policy, const std::string& input, int moving, co
 // moving successes and its learning curve, and a random baseline with the first seed.
 void write_part(const fs::path& dir, int part, const std::vector<std::pair<int, int>>& seeds_moving) {
   json agents = json::object(), evaluations = json::array();
+  json jobs_s = {{"depth_finetune", 50.0}};  // shared by the parts: in every manifest
   for (const auto& [seed, moving] : seeds_moving) {
     const std::string name = seed == 1 ? "depth_cuprl" : "depth_cuprl_seed" + std::to_string(seed);
+    jobs_s["rl_train_stage1_" + name] = 100.0 * seed;
     const json training{{"method", "depth_cuprl"}, {"depth_source", "model"}, {"world", "stage1"}, {"seed", seed}, {"step", 3000}};
     write(dir / "eval/stage1" / name / "summary.json", summary("depth_cuprl", "predicted depth", moving, training).dump());
     write(dir / "rl/stage1" / name / "eval.csv", "step,eval_mean_return,eval_best_return,eval_successes,eval_episodes,"
@@ -56,7 +58,7 @@ void write_part(const fs::path& dir, int part, const std::vector<std::pair<int, 
   const json manifest{{"format", kResultsPartFormat}, {"version", 1}, {"profile", "compare"}, {"part", part},
                       {"plan", json::array({{{"stage1", {1, 2}}}, {{"stage1", {3}}}})}, {"revision", "abc123"},
                       {"machine", "a CPU, 2 cores, 24 GiB"}, {"started", "2026-12-23T00:00:00Z"},
-                      {"finished", "2026-12-23T02:00:00Z"}, {"wall_s", 7200.0}, {"job_s", 7000.0}, {"depth_model_sha256", "d1"},
+                      {"finished", "2026-12-23T02:00:00Z"}, {"wall_s", 7200.0}, {"job_s", 7000.0}, {"jobs_s", jobs_s}, {"depth_model_sha256", "d1"},
                       {"agents", agents}, {"evaluations", evaluations}};
   write(dir / "manifest.json", manifest.dump());
 }
@@ -107,6 +109,19 @@ TEST(ResultsParts, SeedsOfAllPartsMeetInOneGroup) {
   ASSERT_FALSE(m.over_seeds[0].curves.empty());
   EXPECT_EQ(m.over_seeds[0].curves[0].band.steps, (std::vector<int64_t>{1000, 2000}));
   EXPECT_NE(render_markdown(m).find("The paper's Table I"), std::string::npos);
+}
+
+TEST(ResultsParts, JobTimesSpanTheSeedsAndCountASharedJobOnce) {
+  const fs::path dir = dcuprl::testing::fresh_dir("parts_job_times");
+  write_part(dir / "part1", 1, {{1, 9}, {2, 5}});
+  write_part(dir / "part2", 2, {{3, 7}});
+  const ReportModel m = gather_parts({(dir / "part1").string(), (dir / "part2").string()});
+  ASSERT_EQ(m.job_times.rows.size(), 2u);
+  // The depth job first (stage order), once although both manifests list it.
+  EXPECT_EQ(m.job_times.rows[0], (std::vector<std::string>{"depth_finetune", "1", "50", "50", "50", "50"}));
+  // Seeds 1, 2 and 3 at 100, 200 and 300 s in one row.
+  EXPECT_EQ(m.job_times.rows[1], (std::vector<std::string>{"rl_train_stage1_depth_cuprl", "3", "200", "100", "300", "600"}));
+  EXPECT_NE(render_markdown(m).find("### Time per job"), std::string::npos);
 }
 
 TEST(ResultsParts, BadPartFilesAreNamed) {
