@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "depth_train/depth_metrics.h"
+#include "depth_train/eval_table.h"
 #include "depth_train/pose_evaluation.h"
 #include "depth_train/precision.h"
 
@@ -24,11 +25,6 @@ struct EvalRequest {
   Precision precision = Precision::fp32;  // of the network's forward pass (resolved)
 };
 
-struct EvalRow {
-  std::string predictor, split, scaling;
-  DepthErrors errors;
-};
-
 struct EvalSummary {
   std::vector<EvalRow> rows;
   double observation_mae = 0;  // uint8 units of the 100 x 100 observation, metric scale
@@ -39,7 +35,7 @@ struct EvalSummary {
 };
 
 EvalSummary run_eval(const EvalRequest& request);
-std::string format_eval_table(const EvalSummary& summary);
+std::string format_eval_table(const EvalSummary& summary);  // read back by parse_eval_table (eval_table.h)
 
 struct PredictRequest {
   std::string model, data, out, registry_path = "runs/registry.sqlite", device = "cpu";

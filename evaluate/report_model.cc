@@ -227,7 +227,7 @@ std::vector<WorldCurves> gather_curves(const Registry& registry, const NewestRun
 
 // The depth quality table and sample sheets of the newest depth_eval runs.
 void gather_depth_evaluations(const Registry& registry, const NewestRuns& newest, ReportModel& model) {
-  model.depth.header = {"run", "data", "predictor", "split", "scaling", "AbsRel", "SqRel", "RMSE", "RMSE log", "d<1.25", "d<1.25^2", "d<1.25^3"};
+  model.depth.header = depth_metrics_header();
   for (const auto& [key, run] : newest) {
     if (key.first != "depth_eval") continue;
     const std::string id = std::to_string(run->rec.id);
@@ -241,7 +241,7 @@ void gather_depth_evaluations(const Registry& registry, const NewestRuns& newest
       return series.empty() ? std::nan("") : series.back().value;
     };
     if (metric("pose_snippets") > 0) {
-      model.depth_pose.push_back(
+      model.depth_notes.push_back(
           "PoseNet (#" + id + ") against the stored poses over " + format_number("%.0f", metric("pose_snippets")) +
           " 5-frame snippets, frames " + format_number("%.0f", metric("pose_stride")) +
           " apart (SC-SfMLearner's test_pose.py: scale-aligned ATE, rotation error): ATE " +
@@ -346,6 +346,10 @@ void gather_runs_section(const std::vector<Run>& runs, ReportModel& model) {
 }
 
 }  // namespace
+
+std::vector<std::string> depth_metrics_header() {
+  return {"run", "data", "predictor", "split", "scaling", "AbsRel", "SqRel", "RMSE", "RMSE log", "d<1.25", "d<1.25^2", "d<1.25^3"};
+}
 
 std::vector<std::string> results_header() {
   return {"method", "input", "training seed", "checkpoint", "episodes", "success", "crash", "success rate % [Wilson 95%]", "moving success",

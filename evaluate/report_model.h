@@ -124,7 +124,7 @@ struct ReportModel {
   std::vector<WorldSeeds> over_seeds;         // by world: the worlds with a trained agent's evaluation or curve
   std::vector<std::string> depth_training;    // what trained the depth network, a note a run
   ReportTable depth;                          // depth_eval's metrics, every row of every run
-  std::vector<std::string> depth_pose;        // PoseNet's accuracy, a line per depth_eval run that measured it
+  std::vector<std::string> depth_notes;       // lines after the depth table: PoseNet's accuracy, a kept eval.txt's notes
   std::vector<DepthSamples> depth_samples;
   ReportTable runs;
   ReportTable job_times;               // seconds by kind of job over the runs (result parts only)
@@ -138,6 +138,8 @@ ReportModel gather_report(const Registry& registry, const ReportRequest& request
 // The results table of a world: its header, and the row of one evaluation (notes: what else to say of it,
 // after the baseline and hovering marks).
 std::vector<std::string> results_header();
+// The depth quality table's header: the run, its data, then depth_train eval's columns.
+std::vector<std::string> depth_metrics_header();
 std::vector<std::string> results_row(const ReportEvaluation& e, const std::string& checkpoint, std::vector<std::string> notes);
 
 // The methods' order in tables and figures (depth_cuprl first, the baselines last; unknown ones after them).

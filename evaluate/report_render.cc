@@ -169,7 +169,7 @@ void html_depth_and_runs(const ReportModel& m, std::ostringstream& h) {
   } else {
     h << table_html(m.depth);
   }
-  for (const std::string& line : m.depth_pose) h << "<p>" << xml_escape(line) << "</p>\n";
+  for (const std::string& line : m.depth_notes) h << "<p>" << xml_escape(line) << "</p>\n";
   for (const DepthSamples& s : m.depth_samples) {
     h << "<p>Sample frames, each row RGB | ground truth | prediction:<br/><img src=\"" << s.name << "\" alt=\"depth samples\"/></p>\n";
   }
@@ -211,7 +211,7 @@ void markdown_sections(const ReportModel& m, std::ostringstream& md) {
   } else {
     md << table_markdown(m.depth) << "\n";
   }
-  for (const std::string& line : m.depth_pose) md << line << "\n\n";
+  for (const std::string& line : m.depth_notes) md << line << "\n\n";
   for (const DepthSamples& s : m.depth_samples) {
     md << "Sample frames (RGB | ground truth | prediction): ![depth samples](" << s.name << ")\n\n";
   }

@@ -12,6 +12,7 @@
 
 #include "core/build_info.h"
 #include "core/error.h"
+#include "depth_train/eval_table.h"
 #include "evaluate/eval_summary.h"
 #include "evaluate/report_seeds.h"
 #include "rl_train/rl_trainer.h"
@@ -140,6 +141,28 @@ ReportTable job_times_table(const std::vector<Part>& parts) {
   return t;
 }
 
+// The held-out depth metrics of each depth model the parts were trained on (a part's depth/eval.txt, the
+// first part of each model's sha256): the report's depth table without the registry.
+void gather_depth_tables(const std::vector<Part>& parts, ReportModel& model) {
+  model.depth.header = depth_metrics_header();
+  std::set<std::string> models;
+  for (const Part& p : parts) {
+    const fs::path file = p.dir / "depth" / "eval.txt";
+    if (!fs::exists(file) || !models.insert(p.manifest.value("depth_model_sha256", "")).second) continue;
+    std::ifstream in(file);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const EvalTable table = parse_eval_table(text, file.string());
+    const std::string run = "part " + std::to_string(p.number);
+    for (const EvalRow& r : table.rows) {
+      std::vector<std::string> row{run, "held-out", r.predictor, r.split, r.scaling};
+      const DepthErrors& e = r.errors;
+      for (double v : {e.abs_rel, e.sq_rel, e.rmse, e.rmse_log, e.a1, e.a2, e.a3}) row.push_back(format_number("%.3f", v));
+      model.depth.rows.push_back(row);
+    }
+    for (const std::string& note : table.notes) model.depth_notes.push_back(run + ": " + note + ".");
+  }
+}
+
 }  // namespace
 
 ReportModel gather_parts(const std::vector<std::string>& part_dirs) {
@@ -220,6 +243,7 @@ ReportModel gather_parts(const std::vector<std::string>& part_dirs) {
   }
   model.over_seeds = gather_seed_statistics(model.evaluations, model.curves);
   model.job_times = job_times_table(parts);
+  gather_depth_tables(parts, model);
   model.revisions.assign(revisions.begin(), revisions.end());
   std::ostringstream scale;
   scale << "Profile: " << profile << " (reduced from the paper's scale: see assets/configs/" << profile << ".yaml). Parts present: "

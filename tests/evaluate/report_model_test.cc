@@ -259,9 +259,9 @@ TEST(ReportModel, CurvesDepthAndRunsComeFromTheRegistry) {
   EXPECT_EQ(d[2], "model");
   EXPECT_EQ(d[5], "0.123");
   EXPECT_EQ(d.back(), "0.750");
-  ASSERT_EQ(m.depth_pose.size(), 1u);
-  EXPECT_NE(m.depth_pose[0].find("over 18 5-frame snippets, frames 4 apart"), std::string::npos) << m.depth_pose[0];
-  EXPECT_NE(m.depth_pose[0].find("ATE 0.0123 ± 0.0050 m, rotation error 0.568 ± 0.250°"), std::string::npos) << m.depth_pose[0];
+  ASSERT_EQ(m.depth_notes.size(), 1u);
+  EXPECT_NE(m.depth_notes[0].find("over 18 5-frame snippets, frames 4 apart"), std::string::npos) << m.depth_notes[0];
+  EXPECT_NE(m.depth_notes[0].find("ATE 0.0123 ± 0.0050 m, rotation error 0.568 ± 0.250°"), std::string::npos) << m.depth_notes[0];
 
   EXPECT_EQ(m.runs.rows.size(), 6u) << "every run of the folder, not the one elsewhere";
   EXPECT_EQ(m.configurations.size(), m.runs.rows.size());

@@ -45,7 +45,7 @@ ReportModel hand_made_model() {
   v.camera = true;
   e.videos.push_back(v);
   m.evaluations.push_back(e);
-  m.depth_pose = {"PoseNet (#9) <ATE>"};
+  m.depth_notes = {"PoseNet (#9) <ATE>"};
   m.runs = {{"id", "stage"}, {{"3", "collect"}}};
   m.configurations.push_back({3, "collect x", "{}"});
   return m;

@@ -61,6 +61,9 @@ void write_part(const fs::path& dir, int part, const std::vector<std::pair<int, 
                       {"finished", "2026-12-23T02:00:00Z"}, {"wall_s", 7200.0}, {"job_s", 7000.0}, {"jobs_s", jobs_s}, {"depth_model_sha256", "d1"},
                       {"agents", agents}, {"evaluations", evaluations}};
   write(dir / "manifest.json", manifest.dump());
+  write(dir / "depth/eval.txt", "predictor pixels     scaling   AbsRel    SqRel     RMSE  RMSE log  d<1.25 d<1.25^2 d<1.25^3\n"
+        "model     all_valid  metric    0.0982   0.0638   0.3244    0.1293   0.946    0.980    0.991\n"
+        "800 frames; agent observation (100 x 100 uint8, metric scale) mean abs error 8.51\n");
 }
 
 const std::vector<std::string>* row_of(const ReportTable& t, const std::string& first) {
@@ -122,6 +125,18 @@ TEST(ResultsParts, JobTimesSpanTheSeedsAndCountASharedJobOnce) {
   // Seeds 1, 2 and 3 at 100, 200 and 300 s in one row.
   EXPECT_EQ(m.job_times.rows[1], (std::vector<std::string>{"rl_train_stage1_depth_cuprl", "3", "200", "100", "300", "600"}));
   EXPECT_NE(render_markdown(m).find("### Time per job"), std::string::npos);
+}
+
+TEST(ResultsParts, TheDepthModelsHeldOutMetricsOnceAModel) {
+  const fs::path dir = dcuprl::testing::fresh_dir("parts_depth");
+  write_part(dir / "part1", 1, {{1, 9}, {2, 5}});
+  write_part(dir / "part2", 2, {{3, 7}});  // the same depth model (sha256 d1)
+  const ReportModel m = gather_parts({(dir / "part1").string(), (dir / "part2").string()});
+  ASSERT_EQ(m.depth.rows.size(), 1u);
+  EXPECT_EQ(m.depth.rows[0], (std::vector<std::string>{"part 1", "held-out", "model", "all_valid", "metric", "0.098", "0.064", "0.324",
+                                                        "0.129", "0.946", "0.980", "0.991"}));
+  ASSERT_EQ(m.depth_notes.size(), 1u);
+  EXPECT_EQ(m.depth_notes[0].rfind("part 1: 800 frames;", 0), 0u) << m.depth_notes[0];
 }
 
 TEST(ResultsParts, BadPartFilesAreNamed) {
