@@ -103,5 +103,7 @@ set_tests_properties(registry_shared_fs PROPERTIES TIMEOUT ${DCUPRL_PIPELINE_TES
 # names a script or executable that exists, and every --flag it gives one of ours is in that one's --help.
 # The benchmarks are among the executables the docs show, so it needs the build that has them.
 if(DCUPRL_BUILD_BENCHMARKS)
+  # tools/bench/keep_bench.py keeps a real benchmark run: its table names the revision, machine and command.
+  add_test(NAME keep_bench COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/keep_bench_check.py ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
   add_test(NAME docs_check COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/docs_check.py ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
 endif()

@@ -23,5 +23,5 @@ for part in "$src"/parts/part*/; do
   echo "kept $part -> docs/results/$name/$(basename "$part")"
 done
 "$bin/evaluate" aggregate "$dest"/part*/ --out "$dest/report"
-# The README's copy of the report's tables, where it has a block for this name.
-if grep -qF "<!-- results $name -->" "$root/README.md"; then python3 "$root/tools/results_block.py" write "$name"; fi
+# The README's and the docs pages' copies of the report's tables, where they have a block for this name.
+if grep -qF "<!-- results $name -->" "$root/README.md" "$root"/docs/*.md; then python3 "$root/tools/results_block.py" write "$name"; fi

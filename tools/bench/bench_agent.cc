@@ -110,5 +110,3 @@ void BM_ActingStep(benchmark::State& state) {
 BENCHMARK(BM_ActingStep)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
 
 }  // namespace
-
-BENCHMARK_MAIN();

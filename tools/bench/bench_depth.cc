@@ -143,5 +143,3 @@ void BM_InferenceOptions(benchmark::State& state) {
 BENCHMARK(BM_InferenceOptions)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
 
 }  // namespace
-
-BENCHMARK_MAIN();

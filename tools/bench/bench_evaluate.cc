@@ -154,5 +154,3 @@ BENCHMARK(BM_EvaluationSteps)
     ->MinTime(5);
 
 }  // namespace
-
-BENCHMARK_MAIN();

@@ -25,6 +25,7 @@
 
 #include "core/atomic_file.h"
 #include "core/build_info.h"
+#include "core/machine_info.h"
 #include "core/rng.h"
 #include "core/threads.h"
 #include "depth_train/depth_model.h"
@@ -210,15 +211,6 @@ nlohmann::json results_json(const std::vector<PathResult>& results, const Limits
                              {"ms", r.ms}, {"gflops", r.gflops()}, {"layers", layer_list}});
   }
   return json;
-}
-
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  }
-  return "an unknown CPU";
 }
 
 }  // namespace

@@ -97,5 +97,3 @@ void BM_VectorEnv(benchmark::State& state) {
 BENCHMARK(BM_VectorEnv)->Args({16, 1})->Args({16, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
-
-BENCHMARK_MAIN();

@@ -19,7 +19,7 @@ find_package(Torch REQUIRED)
 set(root ${CMAKE_CURRENT_SOURCE_DIR}/../..)
 file(WRITE ${CMAKE_BINARY_DIR}/generated/dcuprl_git_rev.h "#define DCUPRL_GIT_REV \"${DCUPRL_REVISION}\"\n")
 set(sources
-  core/atomic_file.cc core/build_info.cc core/fault_injection.cc core/rng.cc core/sha256.cc core/signals.cc core/threads.cc
+  core/atomic_file.cc core/build_info.cc core/machine_info.cc core/fault_injection.cc core/rng.cc core/sha256.cc core/signals.cc core/threads.cc
   depth_train/adam_file.cc depth_train/depth_model.cc depth_train/depth_networks.cc depth_train/inverse_warp.cc
   depth_train/losses.cc depth_train/model_file.cc depth_train/network_input.cc depth_train/precision.cc
   depth_train/resnet.cc depth_train/snippet_objective.cc depth_train/torch_device.cc depth_train/work_counter.cc
