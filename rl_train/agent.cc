@@ -191,6 +191,22 @@ void Agent::update_curl(const torch::Tensor& anchor_features, const torch::Tenso
   stats.curl_updated = true;
 }
 
+// The trainer seeds torch's generator before each update, so the fresh draws are the same in a resumed run.
+void Agent::reset_heads() {
+  Impl& m = *impl_;
+  orthogonal_init(*m.actor->mlp);
+  orthogonal_init(*m.critic->q1);
+  orthogonal_init(*m.critic->q2);
+  copy_parameters(*m.critic->q1, *m.critic_target->q1);
+  copy_parameters(*m.critic->q2, *m.critic_target->q2);
+  // LibTorch keys an optimizer's per-parameter state by the tensor's address (adam_file.h).
+  for (const torch::Tensor& p : cat_params(params_of(*m.actor->mlp), m.q_params)) {
+    const std::string key = c10::guts::to_string(p.unsafeGetTensorImpl());
+    m.actor_opt->state().erase(key);
+    m.critic_opt->state().erase(key);
+  }
+}
+
 void Agent::update_policy_average() {
   Impl& m = *impl_;
   polyak_update(m.actor_params, m.average_params, opt_.policy_average_tau);
@@ -245,6 +261,7 @@ UpdateStats Agent::update(const ReplayBatch& batch, int64_t step, Rng& rng) {
   if (step % opt_.target_update_every == 0) soft_update_targets();
   if (do_curl) update_curl(anchor_features, b.positive, stats);
   if (m.actor_average) update_policy_average();
+  if (opt_.reset_every > 0 && step > 0 && step % opt_.reset_every == 0) reset_heads();
   stats.alpha = m.log_alpha.exp().item<double>();
   return stats;
 }

@@ -39,6 +39,11 @@ struct AgentOptions {
   // this fraction after every update, acts whenever act() is deterministic (evaluations); sampling for
   // training stays the live actor's. 0 (CURL's, the paper's): the live actor acts everywhere.
   double policy_average_tau = 0;
+  // > 0: after every update whose index is a multiple of it, the actor's MLP and the twin Q MLPs (the
+  // target's copied from the fresh ones) are drawn anew and their Adam state cleared, while the conv trunk,
+  // the encoder heads, the temperature and CURL stay (the primacy bias, Nikishin et al. 2022: resets of the
+  // last layers). 0 (CURL's, the paper's): never.
+  int64_t reset_every = 0;
   std::string device = "cpu";
   Precision precision = Precision::fp32;  // of the conv trunks (rl.precision; evaluate.precision in evaluations)
 };
@@ -76,6 +81,7 @@ class Agent {
   void set_learning_rates(int64_t update);
   void update_curl(const at::Tensor& anchor_features, const at::Tensor& positive, UpdateStats& stats);
   void update_policy_average();
+  void reset_heads();
 
   AgentOptions opt_;
   std::unique_ptr<Impl> impl_;

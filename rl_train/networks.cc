@@ -105,6 +105,9 @@ void orthogonal_init(nn::Module& module) {
     if (auto* linear = m->as<nn::Linear>()) {
       nn::init::orthogonal_(linear->weight);
       linear->bias.zero_();
+    } else if (auto* norm = m->as<nn::LayerNorm>()) {  // as constructed; what a reset of the heads draws anew
+      norm->weight.fill_(1);
+      norm->bias.zero_();
     } else if (auto* conv = m->as<nn::Conv2d>()) {
       // Delta-orthogonal: an orthogonal matrix at the kernel centre, zeros elsewhere (ReLU gain).
       conv->weight.zero_();

@@ -88,6 +88,8 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   a.target_update_every = c.get_in_range<int>("rl.target_update_every", a.target_update_every, 1, 1e6);
   a.curl_update_every = c.get_in_range<int>("rl.curl_update_every", a.curl_update_every, 1, 1e6);
   a.policy_average_tau = c.get_in_range<double>("rl.policy_average_tau", a.policy_average_tau, 0, 1);
+  a.reset_every = c.get_in_range<int64_t>("rl.reset_every", a.reset_every, 0, 1e12);  // paper (CURL): 0, never
+  a.target_entropy = c.get_in_range<double>("rl.target_entropy", a.target_entropy, -100, 100);  // paper (CURL): -|A| = -2
   a.curl = s.method.curl;
   a.precision = read_precision(c, "rl.precision");
   s.reward_edit = profile_reward_edit(c);

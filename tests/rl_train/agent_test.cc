@@ -8,7 +8,9 @@
 
 #include "core/rng.h"
 #include "depth_train/precision.h"
+#include "../cli_runner.h"
 #include "rl_train/agent.h"
+#include "rl_train/networks.h"
 
 using namespace dcuprl;
 
@@ -95,6 +97,50 @@ TEST(Agent, WithLayerNormInTheCriticUpdatesToFiniteLosses) {
     const UpdateStats s = agent.update(b, step, rng);
     EXPECT_TRUE(std::isfinite(s.critic_loss) && std::isfinite(s.actor_loss) && std::isfinite(s.curl_loss));
   }
+}
+
+// rl.reset_every: the update at a reset step is the same as without resets, then the actor's MLP and the
+// twin Q MLPs are drawn anew (the target's the same fresh values) while the trunk and the encoder heads
+// keep what they learned; the same seed resets the same way.
+TEST(Agent, AResetDrawsTheHeadsAnewAndKeepsTheTrunk) {
+  AgentOptions with_resets = tiny_options();
+  with_resets.reset_every = 3;
+  const auto trained = [](const AgentOptions& o, const std::string& name) {
+    Agent agent(o, 1);
+    Rng rng(2);
+    const ReplayBatch b = tiny_batch(rng);
+    for (int step = 1; step <= 3; ++step) {
+      torch::manual_seed(step);  // as the trainer seeds each update
+      agent.update(b, step, rng);
+    }
+    const std::string dir = dcuprl::testing::fresh_dir(name);
+    agent.save(dir);
+    NetworkShape shape;
+    shape.in_channels = o.in_channels, shape.crop = o.crop, shape.feature_dim = o.feature_dim, shape.hidden = o.hidden;
+    Critic critic(ConvTrunk(o.in_channels, o.crop), shape), target(ConvTrunk(o.in_channels, o.crop), shape);
+    Actor actor(ConvTrunk(o.in_channels, o.crop), shape);
+    torch::load(critic, dir + "/critic.pt");
+    torch::load(target, dir + "/critic_target.pt");
+    torch::load(actor, dir + "/actor.pt");
+    return std::make_tuple(critic, target, actor);
+  };
+  const auto [critic, target, actor] = trained(with_resets, "agent_reset");
+  const auto [critic_kept, target_kept, actor_kept] = trained(tiny_options(), "agent_no_reset");
+  const auto [critic_again, target_again, actor_again] = trained(with_resets, "agent_reset_again");
+  const auto same = [](const torch::nn::Module& a, const torch::nn::Module& b) {
+    const auto pa = a.parameters(), pb = b.parameters();
+    for (size_t i = 0; i < pa.size(); ++i) {
+      if (!torch::equal(pa[i], pb[i])) return false;
+    }
+    return true;
+  };
+  EXPECT_TRUE(same(*critic->encoder, *critic_kept->encoder)) << "the trunk or the critic's encoder head was reset";
+  EXPECT_TRUE(same(*actor->encoder->fc, *actor_kept->encoder->fc)) << "the actor's encoder head was reset";
+  EXPECT_FALSE(same(*critic->q1, *critic_kept->q1)) << "Q1 not reset";
+  EXPECT_FALSE(same(*critic->q2, *critic_kept->q2)) << "Q2 not reset";
+  EXPECT_FALSE(same(*actor->mlp, *actor_kept->mlp)) << "the actor's MLP not reset";
+  EXPECT_TRUE(same(*critic->q1, *target->q1) && same(*critic->q2, *target->q2)) << "the target Q not the fresh Q";
+  EXPECT_TRUE(same(*critic->q1, *critic_again->q1) && same(*actor->mlp, *actor_again->mlp)) << "not deterministic";
 }
 
 // rl.lr_final_fraction: past lr_decay_updates every rate is the fraction of its base, so the updates are

@@ -99,7 +99,9 @@ TEST(RlTrainCli, BadInputIsNamed) {
 
 TEST(RlTrainCli, ResumeContinuesExactly) {
   const std::string dir = fresh_dir("rl_resume");
-  const std::string reg = " --registry " + dir + "/registry.sqlite";
+  // With resets of the heads at updates 8, 16 and 24 (rl.reset_every): one before the resume's update 10,
+  // two after it, drawn the same in the resumed run; the other resume tests run without them.
+  const std::string reg = " --registry " + dir + "/registry.sqlite --set rl.reset_every=8";
   CommandResult straight = run_tool("rl_train", "--out " + dir + "/a --steps 40" + kTiny + reg);
   ASSERT_EQ(straight.exit_code, 0) << straight.output;
   CommandResult half = run_tool("rl_train", "--out " + dir + "/b --steps 20" + kTiny + reg);
