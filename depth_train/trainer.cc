@@ -43,6 +43,7 @@ TrainSettings read_train_settings(const Config& c, const std::string& stage) {
   const std::string p = "depth." + stage + ".";
   s.iterations = c.get_in_range<int64_t>(p + "iterations", s.iterations, 1, 1e9);
   s.learning_rate = c.get_in_range<double>(p + "learning_rate", s.learning_rate, 0, 1, true);
+  s.pose_learning_rate_factor = c.get_in_range<double>("depth.pose_learning_rate_factor", s.pose_learning_rate_factor, 0, 1e4);
   s.batch_size = c.get_in_range<int>("depth.batch_size", s.batch_size, 1, 4096);
   s.stride = c.get_in_range<int>("depth.stride", s.stride, 1, 1000);
   s.scales = c.get_in_range<int>("depth.scales", s.scales, 1, 4);
@@ -378,9 +379,19 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   const torch::Device device = torch_device(req.device);
   nets.disp->to(device);
   nets.pose->to(device);
-  std::vector<torch::Tensor> params = nets.disp->parameters();
-  for (const auto& p : nets.pose->parameters()) params.push_back(p);
-  torch::optim::Adam adam(params, torch::optim::AdamOptions(s.learning_rate).betas({0.9, 0.999}));
+  const torch::optim::AdamOptions adam_options = torch::optim::AdamOptions(s.learning_rate).betas({0.9, 0.999});
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  if (s.pose_learning_rate_factor == 1.0) {  // one group, the reference's (and the checkpoints' layout before the factor)
+    std::vector<torch::Tensor> params = nets.disp->parameters();
+    for (const auto& p : nets.pose->parameters()) params.push_back(p);
+    groups.emplace_back(params);
+  } else {
+    auto pose_options = std::make_unique<torch::optim::AdamOptions>(adam_options);
+    pose_options->lr(s.learning_rate * s.pose_learning_rate_factor);
+    groups.emplace_back(nets.disp->parameters());
+    groups.emplace_back(nets.pose->parameters(), std::move(pose_options));
+  }
+  torch::optim::Adam adam(groups, adam_options);
   const int64_t start = req.resume ? load_checkpoint(ckpt, nets, adam, device) : 0;
   if (start > 0) spdlog::info("resuming {} at iteration {}", req.out, start);
 

@@ -19,6 +19,9 @@ struct TrainSettings {
   int64_t iterations = 1000;
   int batch_size = 4;
   double learning_rate = 1e-4;
+  // depth.pose_learning_rate_factor: PoseNet's learning rate is learning_rate x this (SC-SfMLearner: 1, one
+  // rate for both). Its outputs are scaled by 0.01, so at 1 a pose moves about 1e-4 an iteration.
+  double pose_learning_rate_factor = 1.0;
   int stride = 4;        // snippet (t - s, t, t + s)
   int scales = 1;        // loss scales (the released scripts use 1)
   int layers = 18;

@@ -16,6 +16,8 @@
 #include "core/tensorboard_events.h"
 #include "core/h5.h"
 #include "core/registry.h"
+#include "depth_train/depth_networks.h"
+#include "depth_train/model_file.h"
 
 namespace fs = std::filesystem;
 using namespace dcuprl;
@@ -224,4 +226,37 @@ TEST(DepthTrainCli, PrecisionIsRecordedAsRunAndFallsBackWithAMessage) {
   };
   EXPECT_EQ(recorded(runs[0]), "fp32");
   EXPECT_EQ(recorded(runs[1]), native ? "bf16" : "fp32");
+}
+
+// depth.pose_learning_rate_factor scales PoseNet's rate alone: at 0 two iterations from a model leave its
+// PoseNet exactly as it was while DispResNet learns; at the default both learn.
+TEST(DepthTrainCli, PoseLearningRateFactorScalesPoseNetAlone) {
+  const std::string dir = fresh_dir("depth_pose_lr");
+  const std::string reg = " --registry " + dir + "/registry.sqlite";
+  ASSERT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 12 --seed 4 --out " + dir + "/seq.h5" + reg).exit_code, 0);
+  const std::string common = " --data " + dir + "/seq.h5 --iterations 2 --batch-size 1 --threads 1 --set depth.calibration_frames=2" + reg;
+  ASSERT_EQ(run_tool("depth_train", "pretrain --out " + dir + "/start.pt" + common).exit_code, 0);
+  const CommandResult frozen = run_tool("depth_train", "pretrain --init " + dir + "/start.pt --out " + dir + "/frozen.pt" + common +
+                                                           " --set depth.pose_learning_rate_factor=0");
+  ASSERT_EQ(frozen.exit_code, 0) << frozen.output;
+  ASSERT_EQ(run_tool("depth_train", "pretrain --init " + dir + "/start.pt --out " + dir + "/both.pt" + common).exit_code, 0);
+  const auto networks = [&](const std::string& name) {
+    DispResNet disp(18, 1);
+    PoseResNet pose;
+    load_depth_model(dir + "/" + name, disp, &pose);
+    return std::make_pair(disp, pose);
+  };
+  const auto same = [](const torch::nn::Module& a, const torch::nn::Module& b) {
+    const auto pa = a.parameters(), pb = b.parameters();
+    for (size_t i = 0; i < pa.size(); ++i) {
+      if (!torch::equal(pa[i], pb[i])) return false;
+    }
+    return true;
+  };
+  const auto [disp0, pose0] = networks("start.pt");
+  const auto [disp_frozen, pose_frozen] = networks("frozen.pt");
+  const auto [disp_both, pose_both] = networks("both.pt");
+  EXPECT_TRUE(same(*pose_frozen, *pose0)) << "PoseNet moved at a factor of 0";
+  EXPECT_FALSE(same(*disp_frozen, *disp0)) << "DispResNet did not learn";
+  EXPECT_FALSE(same(*pose_both, *pose0)) << "PoseNet did not learn at the default factor";
 }
