@@ -178,7 +178,12 @@ ReportModel gather_parts(const std::vector<std::string>& part_dirs) {
       throw InputError((p.dir / "manifest.json").string() + ": plan: not the plan of " + (parts.front().dir / "manifest.json").string());
     }
     if (!present.insert(p.number).second) throw InputError((p.dir / "manifest.json").string() + ": part " + std::to_string(p.number) + " given twice");
+    if (p.manifest.value("rl_set", json::array()) != parts.front().manifest.value("rl_set", json::array())) {
+      throw InputError((p.dir / "manifest.json").string() + ": rl_set: not the settings of " + (parts.front().dir / "manifest.json").string());
+    }
   }
+  std::string rl_set;
+  for (const auto& v : parts.front().manifest.value("rl_set", json::array())) rl_set += (rl_set.empty() ? "" : ", ") + v.get<std::string>();
 
   ReportModel model;
   model.title = "Depth-CUPRL results: " + profile + ", " + std::to_string(parts.size()) + " of " + std::to_string(plan.size()) + " parts";
@@ -249,6 +254,7 @@ ReportModel gather_parts(const std::vector<std::string>& part_dirs) {
   scale << "Profile: " << profile << " (reduced from the paper's scale: see assets/configs/" << profile << ".yaml). Parts present: "
         << parts.size() << " of " << plan.size() << "; their wall time " << hours(wall) << ", the jobs' time " << hours(jobs)
         << ". Test episodes per evaluation: " << episodes << " (paper 1,000).";
+  if (!rl_set.empty()) scale << " On top of the profile, every agent's rl_train: " << rl_set << ".";
   if (depth_models.size() > 1) scale << " The parts' depth models differ (" << depth_models.size() << " sha256s): see Runs.";
   model.scale = scale.str();
   return model;

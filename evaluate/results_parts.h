@@ -4,7 +4,8 @@
 //   manifest.json                   the profile, this part's number, the whole plan (every part's worlds
 //                                   and training seeds), the revision, machine, start, end and wall time,
 //                                   each job's seconds, the depth model's sha256, the agents (method, depth
-//                                   source, seed) and the evaluations it holds
+//                                   source, seed), the evaluations it holds and rl_set (the --set
+//                                   KEY=VALUE every rl_train job got on top of the profile; optional)
 //   eval/<world>/<name>/summary.json   each evaluation's summary (eval_summary.h)
 //   rl/<world>/<agent>/eval.csv, episodes.csv   each agent's learning curve and training episodes
 //   depth/eval.txt                  the depth network's held-out metrics

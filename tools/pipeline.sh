@@ -13,7 +13,8 @@
 # are bit-identical for a given value whatever the cores and the order of jobs), DCUPRL_EVAL_SHARDS (default 1),
 # DCUPRL_DEVICE (cpu|cuda), DCUPRL_PART (N: only part N of the profile's pipeline.parts, its result files
 # kept in <runs>/<profile>/parts/partN/ and the report of the parts there in parts/report/),
-# DCUPRL_BIN_DIR (use these binaries: no setup, no build; the tests use it).
+# DCUPRL_SET ("rl.KEY=VALUE ...": on top of the profile for every rl_train job, a lever to measure over seeds;
+# give it a DCUPRL_RUNS_DIR of its own), DCUPRL_BIN_DIR (use these binaries: no setup, no build; the tests use it).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -33,6 +34,7 @@ config=(profile="$profile" runs="$runs" bin="$bin" threads="${DCUPRL_JOB_THREADS
         started="$(date -u +%Y-%m-%dT%H:%M:%SZ)")
 [ -n "${DCUPRL_SEEDS:-}" ] && config+=(seeds="$DCUPRL_SEEDS")
 [ -n "${DCUPRL_PART:-}" ] && config+=(part="$DCUPRL_PART")
+[ -n "${DCUPRL_SET:-}" ] && config+=(set="$DCUPRL_SET")
 # A workflow killed outright (not with Ctrl-C) leaves its lock; with no workflow of this folder running, it is stale.
 if ! pgrep -f "snakemake.*--directory $root( |$)" >/dev/null; then
   snakemake -s workflow/Snakefile --directory "$root" --unlock --config "${config[@]}" >/dev/null 2>&1 || true

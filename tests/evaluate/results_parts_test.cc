@@ -139,6 +139,27 @@ TEST(ResultsParts, TheDepthModelsHeldOutMetricsOnceAModel) {
   EXPECT_EQ(m.depth_notes[0].rfind("part 1: 800 frames;", 0), 0u) << m.depth_notes[0];
 }
 
+// A lever's run (the workflow's `set`): its settings in the report's header, and parts with other settings
+// are not its parts.
+TEST(ResultsParts, TheSettingsOnTopOfTheProfileAreNamedAndMustAgree) {
+  const fs::path dir = dcuprl::testing::fresh_dir("parts_rl_set");
+  write_part(dir / "part1", 1, {{1, 9}, {2, 5}});
+  write_part(dir / "part2", 2, {{3, 7}});
+  const auto set_rl_set = [&](const std::string& part, const json& rl_set) {
+    json m = json::parse(std::ifstream(dir / part / "manifest.json"));
+    m["rl_set"] = rl_set;
+    write(dir / part / "manifest.json", m.dump());
+  };
+  set_rl_set("part1", {"rl.critic_layernorm=true", "rl.reset_every=4000"});
+  set_rl_set("part2", {"rl.critic_layernorm=true", "rl.reset_every=4000"});
+  const ReportModel m = gather_parts({(dir / "part1").string(), (dir / "part2").string()});
+  EXPECT_NE(m.scale.find("On top of the profile, every agent's rl_train: rl.critic_layernorm=true, rl.reset_every=4000."),
+            std::string::npos) << m.scale;
+  set_rl_set("part2", json::array());
+  const std::string message = dcuprl::testing::input_error_of([&] { gather_parts({(dir / "part1").string(), (dir / "part2").string()}); });
+  EXPECT_NE(message.find("part2/manifest.json: rl_set: not the settings of"), std::string::npos) << message;
+}
+
 TEST(ResultsParts, BadPartFilesAreNamed) {
   const fs::path dir = dcuprl::testing::fresh_dir("parts_bad");
   write_part(dir / "part1", 1, {{1, 9}, {2, 5}});

@@ -132,6 +132,7 @@ case "$case_name" in
                "DCUPRL_JOB_THREADS=two|'threads': 'two' is not an integer" \
                "DCUPRL_DEVICE=tpu|'device': 'tpu' is neither cpu nor cuda" \
                "DCUPRL_PART=3|'part': '3': profile smoke has 2 parts" "DCUPRL_PART=x|'part': 'x' is not an integer" \
+               "DCUPRL_SET=depth.stride=2|'set': 'depth.stride=2': expected rl.KEY=VALUE" \
                "DCUPRL_BIN_DIR=$scratch|'bin': $scratch/collect is not an executable"; do
       setting=${bad%%|*} message=${bad#*|}
       if env DCUPRL_BIN_DIR="$bin" DCUPRL_RUNS_DIR="$runs" "$setting" "$root/tools/pipeline.sh" smoke > "$scratch/log" 2>&1; then
@@ -145,6 +146,13 @@ case "$case_name" in
     fi
     expect_in "$scratch/log" "workflow config entry 'sed': unknown" "unknown entry"
     [ ! -e "$runs" ] || fail "a failed configuration left $runs behind (a job started)"
+    # A lever's settings (DCUPRL_SET) reach every rl_train command (a dry run prints them) and nothing else.
+    env DCUPRL_BIN_DIR="$bin" DCUPRL_RUNS_DIR="$runs" DCUPRL_SET="rl.reset_every=5 rl.critic_layernorm=true" \
+      "$root/tools/pipeline.sh" smoke -n -p > "$scratch/log" 2>&1 || fail "a dry run with DCUPRL_SET failed"
+    [ "$(grep -c '/rl_train .*--resume --set rl.reset_every=5 --set rl.critic_layernorm=true' "$scratch/log")" -ge 2 ] ||
+      fail "DCUPRL_SET not in the rl_train commands:"$'\n'"$(grep rl_train "$scratch/log" | head -n 3)"
+    if grep -v '/rl_train ' "$scratch/log" | grep -q 'rl.reset_every'; then fail "DCUPRL_SET reached a job other than rl_train"; fi
+    [ ! -e "$runs" ] || fail "a dry run left $runs behind"
     ;;
 
   parallel-resume)
