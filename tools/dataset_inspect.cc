@@ -1,13 +1,19 @@
 // dataset_inspect: a readable summary of a sequences file (header, sequences, lengths, how they ended,
-// depth and clearance ranges), and with --sequence one sequence in detail.
+// depth and clearance ranges), with --sequence one sequence in detail, and with --motion the camera motion
+// between frames (with --out also kept as DIR/table.md, a results table the docs copy).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <map>
+#include <sstream>
 
+#include "core/atomic_file.h"
+#include "core/build_info.h"
 #include "core/cli.h"
 #include "core/error.h"
+#include "core/machine_info.h"
 #include "core/motion.h"
 #include "core/sequences_io.h"
 
@@ -22,8 +28,9 @@ double median_valid_depth(std::vector<float> depth, double far_m) {
   return depth[depth.size() / 2];
 }
 
-// Translation, rotation and rotation flow / parallax between frames t and t + stride of every sequence.
-void print_motion(const SequencesReader& reader, int stride) {
+// Translation, rotation and rotation flow / parallax between frames t and t + stride of every sequence,
+// printed; with out_dir also written as out_dir/table.md under a line naming the command, revision and machine.
+void print_motion(const SequencesReader& reader, int stride, const std::string& out_dir, const std::string& command) {
   const SequencesHeader& h = reader.header();
   std::vector<double> translation, rotation, ratio, flow_px, parallax_px;
   for (const std::string& name : reader.names()) {
@@ -46,15 +53,31 @@ void print_motion(const SequencesReader& reader, int stride) {
   }
   std::printf("  motion between frames t and t + %d (%.2f s), %zu pairs:      p10    median       p90\n", stride,
               stride * h.dt_s, translation.size());
-  auto row = [](const char* what, const std::vector<double>& v) {
+  std::ostringstream md;
+  char line[256];
+  std::snprintf(line, sizeof(line), "%zu pairs of frames t and t + %d (%.2f s) of every sequence", translation.size(), stride,
+                stride * h.dt_s);
+  md << "# Camera motion of " << std::filesystem::path(reader.path()).filename().string() << "\n\nWritten " << utc_timestamp()
+     << " by `" << command << "` at revision " << git_revision() << "; " << machine_description() << ". " << line
+     << "; the parallax at each frame's median depth.\n\n| between the frames | p10 | median | p90 |\n|---|---|---|---|\n";
+  auto row = [&](const char* what, const std::vector<double>& v) {
     const Percentiles p = percentiles(v);
     std::printf("    %-44s %9.4f %9.4f %9.4f\n", what, p.p10, p.median, p.p90);
+    std::string cell = what;  // a | inside a Markdown cell is escaped
+    for (size_t at = cell.find('|'); at != std::string::npos; at = cell.find('|', at + 2)) cell.insert(at, "\\");
+    std::snprintf(line, sizeof(line), "| %s | %.4f | %.4f | %.4f |\n", cell.c_str(), p.p10, p.median, p.p90);
+    md << line;
   };
   row("translation m", translation);
   row("rotation rad", rotation);
   row("rotation flow px (fx x angle)", flow_px);
   row("parallax px (fx x |t| / median depth)", parallax_px);
   row("rotation flow / parallax (KITTI ~0.3-1.4)", ratio);
+  if (!out_dir.empty()) {
+    std::filesystem::create_directories(out_dir);
+    write_file_atomically((std::filesystem::path(out_dir) / "table.md").string(), md.str());
+    std::printf("  written to %s/table.md\n", out_dir.c_str());
+  }
 }
 
 }  // namespace
@@ -72,6 +95,8 @@ int main(int argc, char** argv) {
   app.add_option("--stride", motion_stride, "frames between the pair --motion measures (depth.stride)")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--sequence", only, "show one sequence frame by frame (every 10th frame)");
   app.add_flag("--full", full, "read every array (checks the whole file; slower)");
+  std::string out_dir;
+  app.add_option("--out", out_dir, "with --motion: also write DIR/table.md (the table, with the command, revision and machine)");
   return run_cli(app, argc, argv, [&] {
     SequencesReader reader(path);
     const SequencesHeader& h = reader.header();
@@ -80,9 +105,11 @@ int main(int argc, char** argv) {
     std::printf("  image %lld x %lld, dt %.3f s, far %.1f m, K = [%.2f 0 %.2f; 0 %.2f %.2f; 0 0 1]\n",
                 static_cast<long long>(h.image_width), static_cast<long long>(h.image_height), h.dt_s, h.far_m,
                 h.camera_K[0], h.camera_K[2], h.camera_K[4], h.camera_K[5]);
+    if (!out_dir.empty() && !motion) throw InputError("--out: only with --motion");
     if (motion) {
       if (motion_stride < 1) throw InputError("--motion: the stride must be >= 1, found " + std::to_string(motion_stride));
-      print_motion(reader, motion_stride);
+      print_motion(reader, motion_stride, out_dir,
+                   "dataset_inspect " + path + " --motion --stride " + std::to_string(motion_stride) + (out_dir.empty() ? "" : " --out " + out_dir));
       return;
     }
     if (!only.empty()) {

@@ -54,6 +54,15 @@ TEST(DatasetTools, InspectMotionMeasuresAKnownTranslationAndRotation) {
   EXPECT_NE(row("parallax px").find("3.2000    3.2000    3.2000"), std::string::npos) << r.output;
   EXPECT_NE(row("rotation flow / parallax").find("0.4000    0.4000    0.4000"), std::string::npos) << r.output;
   EXPECT_EQ(run_tool("dataset_inspect", path + " --motion --stride 0").exit_code, 2);
+  // --out keeps the same numbers as a results table under the line that names the command and revision.
+  const std::string out = fresh_dir("inspect_motion_out");
+  r = run_tool("dataset_inspect", path + " --motion --stride 4 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string table = read_text(out + "/table.md");
+  EXPECT_NE(table.find("by `dataset_inspect " + path + " --motion --stride 4 --out " + out + "` at revision "), std::string::npos) << table;
+  EXPECT_NE(table.find("12 pairs of frames t and t + 4 (0.80 s)"), std::string::npos) << table;
+  EXPECT_NE(table.find("| parallax px (fx x \\|t\\| / median depth) | 3.2000 | 3.2000 | 3.2000 |"), std::string::npos) << table;
+  EXPECT_EQ(run_tool("dataset_inspect", path + " --out " + out).exit_code, 2);  // --out without --motion
 }
 
 TEST(DatasetTools, InspectRejectsOtherFormatsVersionsAndTruncatedFiles) {
