@@ -98,7 +98,8 @@ def main():
             return 1
     body, count = table(result.get("benchmarks", []))
     if count == 0:
-        print(f"keep_bench.py: {binary} ran no benchmark (check --benchmark_filter); nothing written", file=sys.stderr)
+        print(f"keep_bench.py: {binary} reported no benchmark run (check --benchmark_filter; "
+              "--benchmark_report_aggregates_only keeps no single runs); nothing written", file=sys.stderr)
         return 1
     context = result.get("context", {})
     shown = shlex.join([os.path.relpath(command[0], root) if os.path.isabs(command[0]) else command[0]] + command[1:])
