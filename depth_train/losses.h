@@ -31,6 +31,10 @@ struct LossWeights {
   // profile whose warm start covers every iteration never uses PoseNet's poses, and its four passes are
   // about a third of an iteration (README, depth_train).
   bool warmup_trains_pose = true;
+  // Whether the warp uses the true poses while PoseNet is regressed on them (the warm start) or PoseNet's
+  // own (depth.<stage>.pose_regression beyond the warm start: the regression keeps PoseNet near the truth
+  // while its poses already drive the depth).
+  bool true_pose_warp = true;
 };
 
 // (1 - SSIM) / 2, clamped to [0, 1], over 3x3 windows with reflection padding; [B,C,H,W].

@@ -49,8 +49,10 @@ SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::T
     }
   };
   // Pose warm start: the warp uses the true poses (the depth network learns from the photometric loss as
-  // if PoseNet were right) while PoseNet regresses them; afterwards PoseNet's own poses drive the warp.
-  const bool warm_start = weights.pose_supervision > 0 && ref_from_target.defined() && target_from_ref.defined();
+  // if PoseNet were right) while PoseNet regresses them; afterwards PoseNet's own poses drive the warp,
+  // still regressed on the true ones while weights.true_pose_warp is false.
+  const bool regress = weights.pose_supervision > 0 && ref_from_target.defined() && target_from_ref.defined();
+  const bool warm_start = regress && weights.true_pose_warp;
   const bool run_pose = !warm_start || weights.warmup_trains_pose;
   std::vector<torch::Tensor> images = {target};
   images.insert(images.end(), references.begin(), references.end());
@@ -68,7 +70,7 @@ SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::T
     loss.supervision = log_depth_l1(target_depths[0], target_gt, far_m);
     loss.total = loss.total + weights.supervision * loss.supervision;
   }
-  if (warm_start && run_pose) {
+  if (regress && run_pose) {
     torch::Tensor l1 = torch::zeros({}, target.options());
     for (size_t r = 0; r < poses.size(); ++r) {
       const int64_t k = static_cast<int64_t>(r);

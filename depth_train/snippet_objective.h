@@ -17,7 +17,8 @@ namespace dcuprl {
 // weights.pose_supervision > 0 (the pose warm start), the true poses [2,B,6] (SnippetBatch) drive the warp
 // instead of PoseNet's, and weights.pose_supervision * the mean L1 of PoseNet's outputs against them (both
 // directions of both pairs) is added, so PoseNet learns them meanwhile (unless weights.warmup_trains_pose is
-// false: then PoseNet is not run).
+// false: then PoseNet is not run). With weights.true_pose_warp false, PoseNet's own poses drive the warp and
+// the L1 is added all the same.
 
 // How the networks run. precision bf16: their forward passes under autocast, outputs cast back to fp32 (the
 // warp needs fp32 pixel coordinates; losses and gradients stay fp32). joint: one DispResNet pass over the

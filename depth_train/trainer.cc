@@ -3,7 +3,9 @@
 #include <ATen/Parallel.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -44,6 +46,8 @@ TrainSettings read_train_settings(const Config& c, const std::string& stage) {
   s.iterations = c.get_in_range<int64_t>(p + "iterations", s.iterations, 1, 1e9);
   s.learning_rate = c.get_in_range<double>(p + "learning_rate", s.learning_rate, 0, 1, true);
   s.pose_learning_rate_factor = c.get_in_range<double>("depth.pose_learning_rate_factor", s.pose_learning_rate_factor, 0, 1e4);
+  s.pose_head_learning_rate_factor =
+      c.get_in_range<double>("depth.pose_head_learning_rate_factor", s.pose_head_learning_rate_factor, 0, 1e4);
   s.batch_size = c.get_in_range<int>("depth.batch_size", s.batch_size, 1, 4096);
   s.stride = c.get_in_range<int>("depth.stride", s.stride, 1, 1000);
   s.scales = c.get_in_range<int>("depth.scales", s.scales, 1, 4);
@@ -60,6 +64,12 @@ TrainSettings read_train_settings(const Config& c, const std::string& stage) {
   s.best_reference = c.get<bool>("depth.best_reference", s.best_reference);
   s.supervision_weight = c.get_in_range<double>(p + "supervision", s.supervision_weight, 0, 1e3);
   s.pose_warmup = c.get_in_range<int64_t>(p + "pose_warmup", s.pose_warmup, 0, 1e9);  // iterations; 0 = off
+  s.pose_regression = c.get_in_range<int64_t>(p + "pose_regression", s.pose_warmup, 0, 1e9);
+  if (s.pose_regression < s.pose_warmup) {
+    throw InputError(c.origin_of(p + "pose_regression") + ": " + p + "pose_regression (" + std::to_string(s.pose_regression) +
+                     ") below " + p + "pose_warmup (" + std::to_string(s.pose_warmup) +
+                     "): the warm start regresses PoseNet throughout");
+  }
   s.pose_warmup_translation_scale =
       c.get_in_range<double>("depth.pose_warmup_translation_scale", s.pose_warmup_translation_scale, 0, 1e3, true);
   s.warmup_trains_pose_net = c.get<bool>("depth.warmup_trains_pose_net", s.warmup_trains_pose_net);
@@ -73,6 +83,7 @@ TrainSettings read_train_settings(const Config& c, const std::string& stage) {
   s.scale = c.get<std::string>("depth.scale", s.scale);
   s.fixed_scale = c.get_in_range<double>("depth.fixed_scale", s.fixed_scale, 0, 1e4, true);
   s.calibration_frames = c.get_in_range<int>("depth.calibration_frames", s.calibration_frames, 1, 1e7);
+  s.snapshot_every = c.get_in_range<int64_t>("depth.snapshot_every", s.snapshot_every, 0, 1e9);
   s.selection.min_translation_m = c.get_in_range<double>("depth.select.min_translation_m", s.selection.min_translation_m, 0, 1e3);
   s.selection.max_rotation_rad = c.get_in_range<double>("depth.select.max_rotation_rad", s.selection.max_rotation_rad, 0, 10);  // 0 = off
   if (s.layers != 18 && s.layers != 50) throw InputError(c.origin_of("depth.layers") + ": depth.layers: 18 or 50");
@@ -250,6 +261,11 @@ LossWeights loss_weights(const TrainSettings& s) {
                  "no depth labels)", s.pose_warmup,
                  s.warmup_trains_pose_net ? " and regress PoseNet on them" : "; PoseNet is not run (depth.warmup_trains_pose_net)");
   }
+  if (s.pose_regression > s.pose_warmup) {
+    spdlog::info("pose regression: PoseNet's own poses drive the warp from iteration {}, and PoseNet is regressed on the "
+                 "true poses until iteration {} (not in the paper's objective; no depth labels)",
+                 s.pose_warmup, s.pose_regression);
+  }
   return w;
 }
 
@@ -292,7 +308,7 @@ class TrainingMetrics {
     registry_.add_metric(run_id_, iteration, "loss_geometry", values[3]);
     registry_.add_metric(run_id_, iteration, "iterations_per_s", rate);
     if (weights.supervision > 0) registry_.add_metric(run_id_, iteration, "loss_supervision", values[5]);
-    if (weights.pose_supervision > 0 && weights.warmup_trains_pose) registry_.add_metric(run_id_, iteration, "loss_pose", values[6]);
+    if (weights.pose_supervision > 0 && (weights.warmup_trains_pose || !weights.true_pose_warp)) registry_.add_metric(run_id_, iteration, "loss_pose", values[6]);
   }
 
  private:
@@ -311,7 +327,8 @@ SnippetLoss train_step(const SnippetDataset& data, Networks& nets, torch::optim:
   Rng rng(derive_seed(req.seed, "depth.batch", static_cast<uint64_t>(it)));
   std::vector<SnippetRef> refs;
   for (int b = 0; b < s.batch_size; ++b) refs.push_back(data.train()[rng.uniform_int(data.train().size())]);
-  weights.pose_supervision = it < s.pose_warmup ? 1.0 : 0.0;
+  weights.pose_supervision = it < s.pose_regression ? 1.0 : 0.0;
+  weights.true_pose_warp = it < s.pose_warmup;
   const SnippetBatch batch = data.load(refs, s.augment, rng, weights.supervision > 0, weights.pose_supervision > 0,
                                        s.pose_warmup_translation_scale);
   const torch::Tensor tgt = normalize_images(batch.target.to(device));
@@ -332,26 +349,32 @@ SnippetLoss train_step(const SnippetDataset& data, Networks& nets, torch::optim:
   return loss;
 }
 
-// The model file: networks on the CPU, the metric scale (calibrated on ground truth for gt_median).
-double save_model(const SnippetDataset& data, Networks& nets, const TrainSettings& s, const TrainRequest& req,
-                  const std::string& config_json, const torch::Device& device) {
+// A model file after `iterations`: networks on the CPU, the metric scale (calibrated on ground truth for
+// gt_median). The networks go back to the device afterwards (a snapshot is taken mid-run).
+double save_model(const std::string& path, int64_t iterations, const SnippetDataset& data, Networks& nets,
+                  const TrainSettings& s, const std::string& config_json, const torch::Device& device) {
   DepthModelMeta meta;
   meta.layers = s.layers;
   meta.width = s.width;
   meta.height = s.height;
-  meta.iterations = s.iterations;
+  meta.iterations = iterations;
   meta.stage = s.stage;
   meta.config_json = config_json;
   meta.scale_kind = s.scale;
   meta.scale = s.scale == "fixed" ? s.fixed_scale : 1.0;
-  if (s.scale == "gt_median") {
-    meta.scale = calibrate(data, nets.disp, s.calibration_frames, s, device);
-    spdlog::info("metric scale (median of ground truth / prediction): {:.4f}", meta.scale);
-  }
+  if (s.scale == "gt_median") meta.scale = calibrate(data, nets.disp, s.calibration_frames, s, device);
   nets.disp->to(torch::kCPU);  // the model file holds CPU tensors whatever the training device
   nets.pose->to(torch::kCPU);
-  save_depth_model(req.out, nets.disp, nets.pose, meta);
+  save_depth_model(path, nets.disp, nets.pose, meta);
+  nets.disp->to(device);
+  nets.pose->to(device);
   return meta.scale;
+}
+
+std::string snapshot_path(const std::string& out, int64_t iteration) {
+  char name[32];
+  std::snprintf(name, sizeof name, "it_%06lld.pt", static_cast<long long>(iteration));
+  return (fs::path(out + ".snapshots") / name).string();
 }
 
 }  // namespace
@@ -381,15 +404,29 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   nets.pose->to(device);
   const torch::optim::AdamOptions adam_options = torch::optim::AdamOptions(s.learning_rate).betas({0.9, 0.999});
   std::vector<torch::optim::OptimizerParamGroup> groups;
-  if (s.pose_learning_rate_factor == 1.0) {  // one group, the reference's (and the checkpoints' layout before the factor)
+  if (s.pose_learning_rate_factor == 1.0 && s.pose_head_learning_rate_factor == 1.0) {
+    // one group, the reference's (and the checkpoints' layout before the factors)
     std::vector<torch::Tensor> params = nets.disp->parameters();
     for (const auto& p : nets.pose->parameters()) params.push_back(p);
     groups.emplace_back(params);
   } else {
-    auto pose_options = std::make_unique<torch::optim::AdamOptions>(adam_options);
-    pose_options->lr(s.learning_rate * s.pose_learning_rate_factor);
+    auto options_at = [&](double factor) {
+      auto o = std::make_unique<torch::optim::AdamOptions>(adam_options);
+      o->lr(s.learning_rate * factor);
+      return o;
+    };
+    const std::vector<torch::Tensor> head = nets.pose->decoder[3]->parameters();
+    std::vector<torch::Tensor> body;
+    for (const auto& p : nets.pose->parameters()) {
+      if (std::none_of(head.begin(), head.end(), [&](const torch::Tensor& h) { return h.is_same(p); })) body.push_back(p);
+    }
     groups.emplace_back(nets.disp->parameters());
-    groups.emplace_back(nets.pose->parameters(), std::move(pose_options));
+    groups.emplace_back(body, options_at(s.pose_learning_rate_factor));
+    if (s.pose_head_learning_rate_factor == 1.0) {
+      for (const auto& h : head) groups.back().params().push_back(h);
+    } else {
+      groups.emplace_back(head, options_at(s.pose_learning_rate_factor * s.pose_head_learning_rate_factor));
+    }
   }
   torch::optim::Adam adam(groups, adam_options);
   const int64_t start = req.resume ? load_checkpoint(ckpt, nets, adam, device) : 0;
@@ -432,6 +469,10 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
       if (done % s.checkpoint_every == 0 && !samples.empty()) {
         log_sample_image(metrics->events(), done, samples, nets.disp, s, device);
       }
+      if (s.snapshot_every > 0 && done % s.snapshot_every == 0) {
+        fs::create_directories(req.out + ".snapshots");
+        save_model(snapshot_path(req.out, done), done, data, nets, s, config_json, device);
+      }
       if (done % s.checkpoint_every == 0 || stop_requested()) save_checkpoint(ckpt, nets, adam, done);
       throw_if_stop_requested("depth training");
     }
@@ -439,7 +480,8 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     summary.iterations = s.iterations;
     summary.iterations_per_s = seconds > 0 ? static_cast<double>(s.iterations - start) / seconds : 0;
-    summary.scale = save_model(data, nets, s, req, config_json, device);
+    summary.scale = save_model(req.out, s.iterations, data, nets, s, config_json, device);
+    if (s.scale == "gt_median") spdlog::info("metric scale (median of ground truth / prediction): {:.4f}", summary.scale);
     registry.add_file_artifact(run_id, "depth_model", req.out);
     registry.set_metric(run_id, s.iterations, "metric_scale", summary.scale);
     fs::remove_all(ckpt);

@@ -22,6 +22,10 @@ struct TrainSettings {
   // depth.pose_learning_rate_factor: PoseNet's learning rate is learning_rate x this (SC-SfMLearner: 1, one
   // rate for both). Its outputs are scaled by 0.01, so at 1 a pose moves about 1e-4 an iteration.
   double pose_learning_rate_factor = 1.0;
+  // depth.pose_head_learning_rate_factor: PoseNet's last layer (pose_2) at PoseNet's rate x this. Adam's step
+  // is about the rate whatever the gradient's size, so the poses then move as if the reference's 0.01 output
+  // scale were 0.01 x this, while the network and its files stay the reference's (1: one rate).
+  double pose_head_learning_rate_factor = 1.0;
   int stride = 4;        // snippet (t - s, t, t + s)
   int scales = 1;        // loss scales (the released scripts use 1)
   int layers = 18;
@@ -36,6 +40,9 @@ struct TrainSettings {
   // depth.<stage>.pose_warmup: the first N iterations also regress PoseNet on the true relative poses
   // (not in the paper; no depth labels): a declared warm start that puts the pose in the loss's basin.
   int64_t pose_warmup = 0;
+  // depth.<stage>.pose_regression: PoseNet is regressed on the true poses for the first N iterations (at least
+  // pose_warmup, its default), the warp using PoseNet's own poses from pose_warmup on (not in the paper).
+  int64_t pose_regression = 0;
   // depth.pose_warmup_translation_scale: the warm start's translations in units of 1/scale metres, so the
   // depth it implies stays near the network's initial scale (disparity ~5: about 0.2; the scene is metres
   // away) and PoseNet's x 0.01 outputs can reach them. The metric scale is calibrated afterwards anyway,
@@ -48,6 +55,9 @@ struct TrainSettings {
   std::string scale = "gt_median";  // gt_median | none | fixed (finetune's metric scale)
   double fixed_scale = 1.0;
   int calibration_frames = 200;
+  // depth.snapshot_every: every N iterations a model file <out>.snapshots/it_<N>.pt (calibrated like the
+  // final one), kept after the run: the depth's quality against iterations. 0: none.
+  int64_t snapshot_every = 0;
   SnippetSelection selection;  // depth.select.*: drop static and fast-turning snippets (0 = off)
   // depth.precision: the networks' forward passes in fp32 or bf16 (autocast; the warp, losses, gradients
   // and Adam stay fp32). Resolved against the hardware when the run starts (precision.h).

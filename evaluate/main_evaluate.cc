@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/threads.h"
 #include "depth_train/precision.h"
+#include "evaluate/depth_curve.h"
 #include "evaluate/episode_video.h"
 #include "evaluate/evaluator.h"
 #include "evaluate/report.h"
@@ -81,6 +82,14 @@ int main(int argc, char** argv) {
   aggregate_cmd->add_option("parts", part_dirs, "part folders (manifest.json, eval/, rl/)")->required();
   aggregate_cmd->add_option("--out", parts_out, "report folder")->required();
 
+  std::vector<std::string> curve_series;
+  std::string curve_out, curve_title = "Held-out AbsRel against depth iterations";
+  CLI::App* curve_cmd = app.add_subcommand("depth-curve", "the depth network's held-out AbsRel against iterations: "
+                                           "depth_train eval tables of snapshots (it_<iteration>.txt), a series a folder");
+  curve_cmd->add_option("--series", curve_series, "LABEL=FOLDER of it_<iteration>.txt (repeatable)")->required();
+  curve_cmd->add_option("--out", curve_out, "folder for curve.svg and table.md")->required();
+  curve_cmd->add_option("--title", curve_title, "the figure's and the table's title")->capture_default_str();
+
   return run_cli(app, argc, argv, [&] {
     Config config = load_config(common);
     allow_other_sections(config, "evaluate");
@@ -116,6 +125,18 @@ int main(int argc, char** argv) {
     } else if (*merge) {
       const EvaluationSummary s = merge_evaluations(shards, merge_out, common.registry_path);
       std::printf("%s: %s", s.out.c_str(), format_evaluation_summary(s).c_str());
+    } else if (*curve_cmd) {
+      std::vector<DepthCurveSeries> series;
+      std::string command = "evaluate depth-curve";
+      for (const std::string& s : curve_series) {
+        const size_t eq = s.find('=');
+        if (eq == std::string::npos || eq == 0) throw InputError("--series '" + s + "': expected LABEL=FOLDER");
+        series.push_back({s.substr(0, eq), s.substr(eq + 1)});
+        command += " --series '" + s + "'";
+      }
+      command += " --out " + curve_out + " --title '" + curve_title + "'";
+      const DepthCurveFiles f = write_depth_curve(series, curve_out, curve_title, command);
+      std::printf("depth-curve: %s\n             %s\n", f.svg.c_str(), f.table.c_str());
     } else if (*aggregate_cmd) {
       const ReportResult r = write_parts_report(part_dirs, parts_out);
       std::printf("aggregate: %s (%d evaluations, %zu files)\n           %s\n", r.index_html.c_str(), r.evaluations, r.files.size(),

@@ -259,4 +259,84 @@ TEST(DepthTrainCli, PoseLearningRateFactorScalesPoseNetAlone) {
   EXPECT_TRUE(same(*pose_frozen, *pose0)) << "PoseNet moved at a factor of 0";
   EXPECT_FALSE(same(*disp_frozen, *disp0)) << "DispResNet did not learn";
   EXPECT_FALSE(same(*pose_both, *pose0)) << "PoseNet did not learn at the default factor";
+  // depth.pose_head_learning_rate_factor: 0 holds PoseNet's last layer alone.
+  const CommandResult head = run_tool("depth_train", "pretrain --init " + dir + "/start.pt --out " + dir + "/head.pt" + common +
+                                                         " --set depth.pose_head_learning_rate_factor=0");
+  ASSERT_EQ(head.exit_code, 0) << head.output;
+  const auto [disp_head, pose_head] = networks("head.pt");
+  const auto head_of = [](PoseResNet p) { return p->decoder[3]; };
+  EXPECT_TRUE(same(*head_of(pose_head), *head_of(pose0))) << "the head moved at a factor of 0";
+  EXPECT_FALSE(same(*pose_head->encoder, *pose0->encoder)) << "PoseNet's encoder did not learn";
+}
+
+// depth.snapshot_every writes a model file of each N-th iteration and leaves the training as it was.
+TEST(DepthTrainCli, SnapshotsAreTheModelsOfTheirIterationsAndChangeNothing) {
+  const std::string dir = fresh_dir("depth_snapshots");
+  const std::string reg = " --registry " + dir + "/registry.sqlite";
+  ASSERT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 12 --seed 4 --out " + dir + "/seq.h5" + reg).exit_code, 0);
+  const std::string common = " --data " + dir + "/seq.h5 --batch-size 1 --threads 1 --set depth.calibration_frames=2" + reg;
+  const CommandResult with = run_tool("depth_train", "pretrain --iterations 4 --out " + dir + "/with.pt" + common +
+                                                         " --set depth.snapshot_every=2");
+  ASSERT_EQ(with.exit_code, 0) << with.output;
+  ASSERT_EQ(run_tool("depth_train", "pretrain --iterations 4 --out " + dir + "/without.pt" + common).exit_code, 0);
+  ASSERT_EQ(run_tool("depth_train", "pretrain --iterations 2 --out " + dir + "/two.pt" + common).exit_code, 0);
+  EXPECT_EQ(read_depth_model_meta(dir + "/with.pt.snapshots/it_000002.pt").iterations, 2);
+  EXPECT_EQ(read_depth_model_meta(dir + "/with.pt.snapshots/it_000004.pt").iterations, 4);
+  EXPECT_FALSE(fs::exists(dir + "/with.pt.snapshots/it_000001.pt"));
+  const auto disp_of = [&](const std::string& name) {
+    DispResNet disp(18, 1);
+    load_depth_model(dir + "/" + name, disp, nullptr);
+    return disp;
+  };
+  const auto same = [](const torch::nn::Module& a, const torch::nn::Module& b) {
+    const auto pa = a.parameters(), pb = b.parameters();
+    for (size_t i = 0; i < pa.size(); ++i) {
+      if (!torch::equal(pa[i], pb[i])) return false;
+    }
+    return true;
+  };
+  EXPECT_TRUE(same(*disp_of("with.pt"), *disp_of("without.pt"))) << "snapshots changed the training";
+  EXPECT_TRUE(same(*disp_of("with.pt.snapshots/it_000004.pt"), *disp_of("with.pt")));
+  EXPECT_TRUE(same(*disp_of("with.pt.snapshots/it_000002.pt"), *disp_of("two.pt")));
+}
+
+// depth.<stage>.pose_regression beyond the warm start: PoseNet's poses drive the warp and PoseNet is still
+// regressed on the true ones (its L1 logged), so the depth learns otherwise than under the warm start.
+TEST(DepthTrainCli, PoseRegressionOutlastsTheWarmStart) {
+  const std::string dir = fresh_dir("depth_pose_regression");
+  const std::string reg = " --registry " + dir + "/registry.sqlite";
+  ASSERT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 12 --seed 4 --out " + dir + "/seq.h5" + reg).exit_code, 0);
+  const std::string common = " --data " + dir + "/seq.h5 --iterations 2 --batch-size 1 --threads 1 --set depth.calibration_frames=2" + reg;
+  const CommandResult regressed = run_tool("depth_train", "pretrain --out " + dir + "/regressed.pt" + common +
+                                                              " --set depth.pretrain.pose_regression=2");
+  ASSERT_EQ(regressed.exit_code, 0) << regressed.output;
+  EXPECT_NE(regressed.output.find("PoseNet's own poses drive the warp from iteration 0"), std::string::npos) << regressed.output;
+  ASSERT_EQ(run_tool("depth_train", "pretrain --out " + dir + "/warm.pt" + common + " --set depth.pretrain.pose_warmup=2").exit_code, 0);
+  ASSERT_EQ(run_tool("depth_train", "pretrain --out " + dir + "/plain.pt" + common).exit_code, 0);
+  const auto pose_column = [&](const std::string& name) {
+    std::ifstream in(dir + "/" + name + ".metrics.csv");
+    std::string line, last;
+    while (std::getline(in, line)) last = line;
+    return std::stod(last.substr(last.rfind(',') + 1));
+  };
+  EXPECT_GT(pose_column("regressed.pt"), 0.0);
+  EXPECT_GT(pose_column("warm.pt"), 0.0);
+  EXPECT_EQ(pose_column("plain.pt"), 0.0);
+  const auto disp_of = [&](const std::string& name) {
+    DispResNet disp(18, 1);
+    load_depth_model(dir + "/" + name, disp, nullptr);
+    return disp->parameters().front();
+  };
+  EXPECT_FALSE(torch::equal(disp_of("regressed.pt"), disp_of("warm.pt"))) << "the warp still used the true poses";
+  const auto pose_of = [&](const std::string& name) {
+    DispResNet disp(18, 1);
+    PoseResNet pose;
+    load_depth_model(dir + "/" + name, disp, &pose);
+    return pose->parameters().back();
+  };
+  EXPECT_FALSE(torch::equal(pose_of("regressed.pt"), pose_of("plain.pt"))) << "the regression changed nothing";
+  const CommandResult below = run_tool("depth_train", "pretrain --out " + dir + "/below.pt" + common +
+                                                          " --set depth.pretrain.pose_warmup=2 --set depth.pretrain.pose_regression=1");
+  EXPECT_EQ(below.exit_code, 2);
+  EXPECT_NE(below.output.find("depth.pretrain.pose_regression (1) below depth.pretrain.pose_warmup (2)"), std::string::npos) << below.output;
 }
