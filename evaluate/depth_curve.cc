@@ -94,10 +94,11 @@ DepthCurveFiles write_depth_curve(const std::vector<DepthCurveSeries>& series, c
   last = *iterations.rbegin();
   // The constant depth's AbsRel is the same held-out set's wherever it was measured: the first series' last.
   const double constant = points.front().back().constant_abs_rel;
-  for (const auto& [label, level] : {std::pair<std::string, double>{"constant depth", constant}, {"0.5 x constant", 0.5 * constant}}) {
+  const std::pair<std::string, double> levels[] = {{"constant depth", constant}, {"0.5 x constant (the target)", 0.5 * constant}};
+  for (const auto& [label, level] : levels) {
     PlotSeries flat;
     flat.label = label;
-    flat.color = "#7f7f7f";
+    flat.color = level == constant ? "#7f7f7f" : "#bcbd22";
     flat.dashed = true;
     flat.x = {static_cast<double>(first), static_cast<double>(last)};
     flat.y = {level, level};
