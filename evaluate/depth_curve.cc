@@ -105,14 +105,41 @@ DepthCurveFiles write_depth_curve(const std::vector<DepthCurveSeries>& series, c
     lines.push_back(flat);
   }
   fs::create_directories(out);
-  DepthCurveFiles files{(fs::path(out) / "curve.svg").string(), (fs::path(out) / "table.md").string()};
+  DepthCurveFiles files{(fs::path(out) / "curve.svg").string(), (fs::path(out) / "table.md").string(),
+                        (fs::path(out) / "curve.md").string()};
   write_file_atomically(files.svg, line_plot_svg(title, "depth training iterations", "AbsRel (median-scaled, held out)", lines));
 
+  const std::string written = "Written " + utc_timestamp() + " by `" + command + "` at revision " + git_revision() + "; " +
+                              machine_description() + ". ";
+  char cell[96];
+  std::ostringstream summary;
+  std::snprintf(cell, sizeof cell, "%.4f", constant);
+  summary << "# " << title << "\n\n" << written << "Each series' last snapshot and its lowest AbsRel, `depth_train eval` "
+          << "on the held-out set, median-scaled, every valid pixel; the constant depth's AbsRel is " << cell
+          << ". Every snapshot: [curve.md](curve.md).\n\n![AbsRel against iterations](curve.svg)\n\n"
+          << "| series | iterations | AbsRel | x the constant's | δ < 1.25 | PoseNet ATE m | lowest AbsRel (iterations) |\n"
+          << "|---|---|---|---|---|---|---|\n";
+  for (size_t i = 0; i < series.size(); ++i) {
+    const DepthCurvePoint& end = points[i].back();
+    const auto low = std::min_element(points[i].begin(), points[i].end(), [](const auto& a, const auto& b) { return a.abs_rel < b.abs_rel; });
+    summary << "| " << series[i].label << " | " << end.iteration << " |";
+    std::snprintf(cell, sizeof cell, " %.4f | %.2f | %.3f |", end.abs_rel, end.abs_rel / end.constant_abs_rel, end.a1);
+    summary << cell;
+    if (end.ate_m >= 0) {
+      std::snprintf(cell, sizeof cell, " %.4f |", end.ate_m);
+      summary << cell;
+    } else {
+      summary << " - |";
+    }
+    std::snprintf(cell, sizeof cell, " %.4f (%lld) |\n", low->abs_rel, low->iteration);
+    summary << cell;
+  }
+  write_file_atomically(files.table, summary.str());
+
   std::ostringstream md;
-  md << "# " << title << "\n\nWritten " << utc_timestamp() << " by `" << command << "` at revision " << git_revision() << "; "
-     << machine_description() << ". Each row: `depth_train eval` of the model snapshot after that many iterations "
-     << "(depth.snapshot_every) on the held-out set, median-scaled, every valid pixel; the constant depth's AbsRel is "
-     << constant << ".\n\n![AbsRel against iterations](curve.svg)\n\n| iterations |";
+  md << "# " << title << ": every snapshot\n\n" << written << "Each row: `depth_train eval` of the model snapshot after "
+     << "that many iterations (depth.snapshot_every) on the held-out set, median-scaled, every valid pixel; the constant "
+     << "depth's AbsRel is " << constant << ".\n\n![AbsRel against iterations](curve.svg)\n\n| iterations |";
   std::vector<bool> has_ate;
   for (size_t i = 0; i < series.size(); ++i) {
     const bool ate = std::any_of(points[i].begin(), points[i].end(), [](const auto& p) { return p.ate_m >= 0; });
@@ -122,7 +149,6 @@ DepthCurveFiles write_depth_curve(const std::vector<DepthCurveSeries>& series, c
   md << "\n|---|";
   for (size_t i = 0; i < series.size(); ++i) md << "---|---|" << (has_ate[i] ? "---|" : "");
   md << "\n";
-  char cell[64];
   for (long long it : iterations) {
     md << "| " << it << " |";
     for (size_t i = 0; i < series.size(); ++i) {
@@ -144,7 +170,7 @@ DepthCurveFiles write_depth_curve(const std::vector<DepthCurveSeries>& series, c
     }
     md << "\n";
   }
-  write_file_atomically(files.table, md.str());
+  write_file_atomically(files.curve, md.str());
   return files;
 }
 

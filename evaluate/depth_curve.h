@@ -23,9 +23,10 @@ struct DepthCurvePoint {
 std::vector<DepthCurvePoint> read_depth_curve(const std::string& dir);
 
 struct DepthCurveFiles {
-  std::string svg, table;
+  std::string svg, table, curve;
 };
-// out/curve.svg and out/table.md (the command, revision, machine and date above the table).
+// out/curve.svg; out/table.md, a row a series (its last snapshot and its lowest AbsRel), and out/curve.md,
+// a row a snapshot; the command, revision, machine and date above each table.
 DepthCurveFiles write_depth_curve(const std::vector<DepthCurveSeries>& series, const std::string& out, const std::string& title,
                                   const std::string& command);
 

@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
       }
       command += " --out " + curve_out + " --title '" + curve_title + "'";
       const DepthCurveFiles f = write_depth_curve(series, curve_out, curve_title, command);
-      std::printf("depth-curve: %s\n             %s\n", f.svg.c_str(), f.table.c_str());
+      std::printf("depth-curve: %s\n             %s\n             %s\n", f.svg.c_str(), f.table.c_str(), f.curve.c_str());
     } else if (*aggregate_cmd) {
       const ReportResult r = write_parts_report(part_dirs, parts_out);
       std::printf("aggregate: %s (%d evaluations, %zu files)\n           %s\n", r.index_html.c_str(), r.evaluations, r.files.size(),

@@ -61,7 +61,10 @@ TEST(DepthCurve, SnapshotsTablesReadBackByIterationAndAreTabulated) {
 
   const DepthCurveFiles f = write_depth_curve({{"PoseNet's poses", dir + "/posenet"}, {"true poses", dir + "/true"}},
                                               dir + "/out", "A curve", "evaluate depth-curve ...");
-  const std::string table = read(f.table);
+  const std::string summary = read(f.table);
+  EXPECT_NE(summary.find("| PoseNet's poses | 500 | 0.2000 | 0.43 | 0.700 | 0.0123 | 0.2000 (500) |"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("| true poses | 250 | 0.2500 | 0.54 | 0.600 | - | 0.2500 (250) |"), std::string::npos) << summary;
+  const std::string table = read(f.curve);
   EXPECT_NE(table.find("| iterations | PoseNet's poses: AbsRel | δ < 1.25 | PoseNet ATE m | true poses: AbsRel | δ < 1.25 |"),
             std::string::npos) << table;
   EXPECT_NE(table.find("| 250 | 0.3000 | 0.500 | 0.0456 | 0.2500 | 0.600 |"), std::string::npos) << table;
