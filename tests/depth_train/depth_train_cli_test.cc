@@ -230,11 +230,26 @@ TEST(DepthTrainCli, PrecisionIsRecordedAsRunAndFallsBackWithAMessage) {
 
 // depth.pose_learning_rate_factor scales PoseNet's rate alone: at 0 two iterations from a model leave its
 // PoseNet exactly as it was while DispResNet learns; at the default both learn.
+// A 2 x 12-frame stage1 sequences file in dir, and depth_train's arguments for it (batch 1, 1 thread).
+static std::string tiny_pretrain_args(const std::string& dir) {
+  const std::string reg = " --registry " + dir + "/registry.sqlite";
+  EXPECT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 12 --seed 4 --out " + dir + "/seq.h5" + reg).exit_code, 0);
+  return " --data " + dir + "/seq.h5 --batch-size 1 --threads 1 --set depth.calibration_frames=2" + reg;
+}
+
+// Every parameter of a equal to b's, bit for bit.
+static bool same(const torch::nn::Module& a, const torch::nn::Module& b) {
+  const auto pa = a.parameters(), pb = b.parameters();
+  if (pa.size() != pb.size()) return false;
+  for (size_t i = 0; i < pa.size(); ++i) {
+    if (!torch::equal(pa[i], pb[i])) return false;
+  }
+  return true;
+}
+
 TEST(DepthTrainCli, PoseLearningRateFactorScalesPoseNetAlone) {
   const std::string dir = fresh_dir("depth_pose_lr");
-  const std::string reg = " --registry " + dir + "/registry.sqlite";
-  ASSERT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 12 --seed 4 --out " + dir + "/seq.h5" + reg).exit_code, 0);
-  const std::string common = " --data " + dir + "/seq.h5 --iterations 2 --batch-size 1 --threads 1 --set depth.calibration_frames=2" + reg;
+  const std::string common = tiny_pretrain_args(dir) + " --iterations 2";
   ASSERT_EQ(run_tool("depth_train", "pretrain --out " + dir + "/start.pt" + common).exit_code, 0);
   const CommandResult frozen = run_tool("depth_train", "pretrain --init " + dir + "/start.pt --out " + dir + "/frozen.pt" + common +
                                                            " --set depth.pose_learning_rate_factor=0");
@@ -245,13 +260,6 @@ TEST(DepthTrainCli, PoseLearningRateFactorScalesPoseNetAlone) {
     PoseResNet pose;
     load_depth_model(dir + "/" + name, disp, &pose);
     return std::make_pair(disp, pose);
-  };
-  const auto same = [](const torch::nn::Module& a, const torch::nn::Module& b) {
-    const auto pa = a.parameters(), pb = b.parameters();
-    for (size_t i = 0; i < pa.size(); ++i) {
-      if (!torch::equal(pa[i], pb[i])) return false;
-    }
-    return true;
   };
   const auto [disp0, pose0] = networks("start.pt");
   const auto [disp_frozen, pose_frozen] = networks("frozen.pt");
@@ -272,9 +280,7 @@ TEST(DepthTrainCli, PoseLearningRateFactorScalesPoseNetAlone) {
 // depth.snapshot_every writes a model file of each N-th iteration and leaves the training as it was.
 TEST(DepthTrainCli, SnapshotsAreTheModelsOfTheirIterationsAndChangeNothing) {
   const std::string dir = fresh_dir("depth_snapshots");
-  const std::string reg = " --registry " + dir + "/registry.sqlite";
-  ASSERT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 12 --seed 4 --out " + dir + "/seq.h5" + reg).exit_code, 0);
-  const std::string common = " --data " + dir + "/seq.h5 --batch-size 1 --threads 1 --set depth.calibration_frames=2" + reg;
+  const std::string common = tiny_pretrain_args(dir);
   const CommandResult with = run_tool("depth_train", "pretrain --iterations 4 --out " + dir + "/with.pt" + common +
                                                          " --set depth.snapshot_every=2");
   ASSERT_EQ(with.exit_code, 0) << with.output;
@@ -288,13 +294,6 @@ TEST(DepthTrainCli, SnapshotsAreTheModelsOfTheirIterationsAndChangeNothing) {
     load_depth_model(dir + "/" + name, disp, nullptr);
     return disp;
   };
-  const auto same = [](const torch::nn::Module& a, const torch::nn::Module& b) {
-    const auto pa = a.parameters(), pb = b.parameters();
-    for (size_t i = 0; i < pa.size(); ++i) {
-      if (!torch::equal(pa[i], pb[i])) return false;
-    }
-    return true;
-  };
   EXPECT_TRUE(same(*disp_of("with.pt"), *disp_of("without.pt"))) << "snapshots changed the training";
   EXPECT_TRUE(same(*disp_of("with.pt.snapshots/it_000004.pt"), *disp_of("with.pt")));
   EXPECT_TRUE(same(*disp_of("with.pt.snapshots/it_000002.pt"), *disp_of("two.pt")));
@@ -304,9 +303,7 @@ TEST(DepthTrainCli, SnapshotsAreTheModelsOfTheirIterationsAndChangeNothing) {
 // regressed on the true ones (its L1 logged), so the depth learns otherwise than under the warm start.
 TEST(DepthTrainCli, PoseRegressionOutlastsTheWarmStart) {
   const std::string dir = fresh_dir("depth_pose_regression");
-  const std::string reg = " --registry " + dir + "/registry.sqlite";
-  ASSERT_EQ(run_tool("collect", "--world stage1 --sequences 2 --length 12 --seed 4 --out " + dir + "/seq.h5" + reg).exit_code, 0);
-  const std::string common = " --data " + dir + "/seq.h5 --iterations 2 --batch-size 1 --threads 1 --set depth.calibration_frames=2" + reg;
+  const std::string common = tiny_pretrain_args(dir) + " --iterations 2";
   const CommandResult regressed = run_tool("depth_train", "pretrain --out " + dir + "/regressed.pt" + common +
                                                               " --set depth.pretrain.pose_regression=2");
   ASSERT_EQ(regressed.exit_code, 0) << regressed.output;
