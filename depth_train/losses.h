@@ -35,6 +35,9 @@ struct LossWeights {
   // own (depth.<stage>.pose_regression beyond the warm start: the regression keeps PoseNet near the truth
   // while its poses already drive the depth).
   bool true_pose_warp = true;
+  // Beyond the warm start, while PoseNet is regressed: whether it learns from the regression alone (its poses
+  // drive the warp without a gradient back to it; depth.pose_regression_alone) or from the photometric terms too.
+  bool pose_regression_alone = false;
 };
 
 // (1 - SSIM) / 2, clamped to [0, 1], over 3x3 windows with reflection padding; [B,C,H,W].

@@ -61,9 +61,15 @@ SnippetLoss snippet_objective(DispResNet& disp, PoseResNet& pose, const torch::T
   reference_depths.erase(reference_depths.begin());
   std::vector<torch::Tensor> poses, poses_inv, warp_poses, warp_poses_inv;
   if (run_pose) poses_both_ways(poses, poses_inv);
+  const bool detach = regress && !warm_start && weights.pose_regression_alone;
   for (size_t r = 0; r < references.size(); ++r) {
-    warp_poses.push_back(warm_start ? ref_from_target[static_cast<int64_t>(r)] : poses[r]);
-    warp_poses_inv.push_back(warm_start ? target_from_ref[static_cast<int64_t>(r)] : poses_inv[r]);
+    if (warm_start) {
+      warp_poses.push_back(ref_from_target[static_cast<int64_t>(r)]);
+      warp_poses_inv.push_back(target_from_ref[static_cast<int64_t>(r)]);
+    } else {
+      warp_poses.push_back(detach ? poses[r].detach() : poses[r]);
+      warp_poses_inv.push_back(detach ? poses_inv[r].detach() : poses_inv[r]);
+    }
   }
   SnippetLoss loss = snippet_loss(target, references, target_depths, reference_depths, warp_poses, warp_poses_inv, K, weights);
   if (weights.supervision > 0 && target_gt.defined()) {

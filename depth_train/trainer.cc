@@ -70,6 +70,7 @@ TrainSettings read_train_settings(const Config& c, const std::string& stage) {
                      ") below " + p + "pose_warmup (" + std::to_string(s.pose_warmup) +
                      "): the warm start regresses PoseNet throughout");
   }
+  s.pose_regression_alone = c.get<bool>("depth.pose_regression_alone", s.pose_regression_alone);
   s.pose_warmup_translation_scale =
       c.get_in_range<double>("depth.pose_warmup_translation_scale", s.pose_warmup_translation_scale, 0, 1e3, true);
   s.warmup_trains_pose_net = c.get<bool>("depth.warmup_trains_pose_net", s.warmup_trains_pose_net);
@@ -255,6 +256,7 @@ LossWeights loss_weights(const TrainSettings& s) {
   w.best_reference = s.best_reference;
   w.supervision = s.supervision_weight;
   w.warmup_trains_pose = s.warmup_trains_pose_net;
+  w.pose_regression_alone = s.pose_regression_alone;
   if (w.supervision > 0) spdlog::info("ground-truth depth supervision, weight {} (not in the paper's objective)", w.supervision);
   if (s.pose_warmup > 0) {
     spdlog::info("pose warm start: the first {} iterations warp with the true poses{} (not in the paper's objective; "
@@ -263,8 +265,9 @@ LossWeights loss_weights(const TrainSettings& s) {
   }
   if (s.pose_regression > s.pose_warmup) {
     spdlog::info("pose regression: PoseNet's own poses drive the warp from iteration {}, and PoseNet is regressed on the "
-                 "true poses until iteration {} (not in the paper's objective; no depth labels)",
-                 s.pose_warmup, s.pose_regression);
+                 "true poses until iteration {}{} (not in the paper's objective; no depth labels)",
+                 s.pose_warmup, s.pose_regression,
+                 s.pose_regression_alone ? ", from that alone (depth.pose_regression_alone)" : "");
   }
   return w;
 }

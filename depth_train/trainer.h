@@ -43,6 +43,9 @@ struct TrainSettings {
   // depth.<stage>.pose_regression: PoseNet is regressed on the true poses for the first N iterations (at least
   // pose_warmup, its default), the warp using PoseNet's own poses from pose_warmup on (not in the paper).
   int64_t pose_regression = 0;
+  // depth.pose_regression_alone: while regressed beyond the warm start, PoseNet learns from the regression
+  // alone; its poses drive the warp without a gradient back to it.
+  bool pose_regression_alone = false;
   // depth.pose_warmup_translation_scale: the warm start's translations in units of 1/scale metres, so the
   // depth it implies stays near the network's initial scale (disparity ~5: about 0.2; the scene is metres
   // away) and PoseNet's x 0.01 outputs can reach them. The metric scale is calibrated afterwards anyway,

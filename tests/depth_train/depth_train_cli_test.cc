@@ -337,3 +337,32 @@ TEST(DepthTrainCli, PoseRegressionOutlastsTheWarmStart) {
   EXPECT_EQ(below.exit_code, 2);
   EXPECT_NE(below.output.find("depth.pretrain.pose_regression (1) below depth.pretrain.pose_warmup (2)"), std::string::npos) << below.output;
 }
+
+// depth.pose_regression_alone: PoseNet's poses drive the warp without a gradient back to it, so PoseNet
+// learns exactly what the regression alone teaches it (the photometric terms switched off), and the depth
+// network still learns from the warp (every run starts from the same seed's weights).
+TEST(DepthTrainCli, PoseRegressionAloneTeachesPoseNetOnlyTheTruePoses) {
+  const std::string dir = fresh_dir("depth_pose_regression_alone");
+  const std::string common = tiny_pretrain_args(dir) + " --iterations 2 --set depth.pretrain.pose_regression=2";
+  const CommandResult alone = run_tool("depth_train", "pretrain --out " + dir + "/alone.pt" + common +
+                                                          " --set depth.pose_regression_alone=true");
+  ASSERT_EQ(alone.exit_code, 0) << alone.output;
+  EXPECT_NE(alone.output.find("from that alone (depth.pose_regression_alone)"), std::string::npos) << alone.output;
+  ASSERT_EQ(run_tool("depth_train", "pretrain --out " + dir + "/regression_only.pt" + common +
+                                        " --set depth.photometric_weight=0 --set depth.smoothness_weight=0 "
+                                        "--set depth.geometry_weight=0").exit_code, 0);
+  ASSERT_EQ(run_tool("depth_train", "pretrain --out " + dir + "/coupled.pt" + common).exit_code, 0);
+  const auto networks = [&](const std::string& name) {
+    DispResNet disp(18, 1);
+    PoseResNet pose;
+    load_depth_model(dir + "/" + name, disp, &pose);
+    return std::make_pair(disp, pose);
+  };
+  const auto [disp_alone, pose_alone] = networks("alone.pt");
+  const auto [disp_only, pose_only] = networks("regression_only.pt");
+  const auto [disp_coupled, pose_coupled] = networks("coupled.pt");
+  EXPECT_TRUE(same(*pose_alone, *pose_only)) << "the warp's terms reached PoseNet";
+  EXPECT_FALSE(same(*pose_coupled, *pose_only)) << "the coupled run's PoseNet learned from the regression alone too";
+  // With every depth term at 0 the depth network keeps its initial weights (Adam moves nothing on zero gradients).
+  EXPECT_FALSE(same(*disp_alone, *disp_only)) << "the depth network did not learn from the warp";
+}
