@@ -300,16 +300,26 @@ TEST(DepthTrainCli, SnapshotsAreTheModelsOfTheirIterationsAndChangeNothing) {
 }
 
 // depth.<stage>.pose_regression beyond the warm start: PoseNet's poses drive the warp and PoseNet is still
-// regressed on the true ones (its L1 logged), so the depth learns otherwise than under the warm start.
-TEST(DepthTrainCli, PoseRegressionOutlastsTheWarmStart) {
+// regressed on the true ones (its L1 logged), so the depth learns otherwise than under the warm start. With
+// depth.pose_regression_alone the poses drive the warp without a gradient back to PoseNet, so it learns exactly
+// what the regression alone teaches it (every depth term at 0), while the depth network learns from the warp.
+// Every run starts from the same seed's weights.
+TEST(DepthTrainCli, PoseRegressionOutlastsTheWarmStartAndMayTeachPoseNetAlone) {
   const std::string dir = fresh_dir("depth_pose_regression");
   const std::string common = tiny_pretrain_args(dir) + " --iterations 2";
-  const CommandResult regressed = run_tool("depth_train", "pretrain --out " + dir + "/regressed.pt" + common +
-                                                              " --set depth.pretrain.pose_regression=2");
+  const std::string regression = " --set depth.pretrain.pose_regression=2";
+  const CommandResult regressed = run_tool("depth_train", "pretrain --out " + dir + "/regressed.pt" + common + regression);
   ASSERT_EQ(regressed.exit_code, 0) << regressed.output;
   EXPECT_NE(regressed.output.find("PoseNet's own poses drive the warp from iteration 0"), std::string::npos) << regressed.output;
   ASSERT_EQ(run_tool("depth_train", "pretrain --out " + dir + "/warm.pt" + common + " --set depth.pretrain.pose_warmup=2").exit_code, 0);
   ASSERT_EQ(run_tool("depth_train", "pretrain --out " + dir + "/plain.pt" + common).exit_code, 0);
+  const CommandResult alone = run_tool("depth_train", "pretrain --out " + dir + "/alone.pt" + common + regression +
+                                                          " --set depth.pose_regression_alone=true");
+  ASSERT_EQ(alone.exit_code, 0) << alone.output;
+  EXPECT_NE(alone.output.find("from that alone (depth.pose_regression_alone)"), std::string::npos) << alone.output;
+  ASSERT_EQ(run_tool("depth_train", "pretrain --out " + dir + "/regression_only.pt" + common + regression +
+                                        " --set depth.photometric_weight=0 --set depth.smoothness_weight=0 "
+                                        "--set depth.geometry_weight=0").exit_code, 0);
   const auto pose_column = [&](const std::string& name) {
     std::ifstream in(dir + "/" + name + ".metrics.csv");
     std::string line, last;
@@ -319,50 +329,25 @@ TEST(DepthTrainCli, PoseRegressionOutlastsTheWarmStart) {
   EXPECT_GT(pose_column("regressed.pt"), 0.0);
   EXPECT_GT(pose_column("warm.pt"), 0.0);
   EXPECT_EQ(pose_column("plain.pt"), 0.0);
-  const auto disp_of = [&](const std::string& name) {
-    DispResNet disp(18, 1);
-    load_depth_model(dir + "/" + name, disp, nullptr);
-    return disp->parameters().front();
-  };
-  EXPECT_FALSE(torch::equal(disp_of("regressed.pt"), disp_of("warm.pt"))) << "the warp still used the true poses";
-  const auto pose_of = [&](const std::string& name) {
-    DispResNet disp(18, 1);
-    PoseResNet pose;
-    load_depth_model(dir + "/" + name, disp, &pose);
-    return pose->parameters().back();
-  };
-  EXPECT_FALSE(torch::equal(pose_of("regressed.pt"), pose_of("plain.pt"))) << "the regression changed nothing";
-  const CommandResult below = run_tool("depth_train", "pretrain --out " + dir + "/below.pt" + common +
-                                                          " --set depth.pretrain.pose_warmup=2 --set depth.pretrain.pose_regression=1");
-  EXPECT_EQ(below.exit_code, 2);
-  EXPECT_NE(below.output.find("depth.pretrain.pose_regression (1) below depth.pretrain.pose_warmup (2)"), std::string::npos) << below.output;
-}
-
-// depth.pose_regression_alone: PoseNet's poses drive the warp without a gradient back to it, so PoseNet
-// learns exactly what the regression alone teaches it (the photometric terms switched off), and the depth
-// network still learns from the warp (every run starts from the same seed's weights).
-TEST(DepthTrainCli, PoseRegressionAloneTeachesPoseNetOnlyTheTruePoses) {
-  const std::string dir = fresh_dir("depth_pose_regression_alone");
-  const std::string common = tiny_pretrain_args(dir) + " --iterations 2 --set depth.pretrain.pose_regression=2";
-  const CommandResult alone = run_tool("depth_train", "pretrain --out " + dir + "/alone.pt" + common +
-                                                          " --set depth.pose_regression_alone=true");
-  ASSERT_EQ(alone.exit_code, 0) << alone.output;
-  EXPECT_NE(alone.output.find("from that alone (depth.pose_regression_alone)"), std::string::npos) << alone.output;
-  ASSERT_EQ(run_tool("depth_train", "pretrain --out " + dir + "/regression_only.pt" + common +
-                                        " --set depth.photometric_weight=0 --set depth.smoothness_weight=0 "
-                                        "--set depth.geometry_weight=0").exit_code, 0);
-  ASSERT_EQ(run_tool("depth_train", "pretrain --out " + dir + "/coupled.pt" + common).exit_code, 0);
   const auto networks = [&](const std::string& name) {
     DispResNet disp(18, 1);
     PoseResNet pose;
     load_depth_model(dir + "/" + name, disp, &pose);
     return std::make_pair(disp, pose);
   };
+  const auto [disp_regressed, pose_regressed] = networks("regressed.pt");
+  const auto [disp_warm, pose_warm] = networks("warm.pt");
+  const auto [disp_plain, pose_plain] = networks("plain.pt");
   const auto [disp_alone, pose_alone] = networks("alone.pt");
   const auto [disp_only, pose_only] = networks("regression_only.pt");
-  const auto [disp_coupled, pose_coupled] = networks("coupled.pt");
+  EXPECT_FALSE(same(*disp_regressed, *disp_warm)) << "the warp still used the true poses";
+  EXPECT_FALSE(same(*pose_regressed, *pose_plain)) << "the regression changed nothing";
   EXPECT_TRUE(same(*pose_alone, *pose_only)) << "the warp's terms reached PoseNet";
-  EXPECT_FALSE(same(*pose_coupled, *pose_only)) << "the coupled run's PoseNet learned from the regression alone too";
+  EXPECT_FALSE(same(*pose_regressed, *pose_only)) << "coupled, PoseNet learned from the regression alone too";
   // With every depth term at 0 the depth network keeps its initial weights (Adam moves nothing on zero gradients).
   EXPECT_FALSE(same(*disp_alone, *disp_only)) << "the depth network did not learn from the warp";
+  const CommandResult below = run_tool("depth_train", "pretrain --out " + dir + "/below.pt" + common +
+                                                          " --set depth.pretrain.pose_warmup=2 --set depth.pretrain.pose_regression=1");
+  EXPECT_EQ(below.exit_code, 2);
+  EXPECT_NE(below.output.find("depth.pretrain.pose_regression (1) below depth.pretrain.pose_warmup (2)"), std::string::npos) << below.output;
 }
