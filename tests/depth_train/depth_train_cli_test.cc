@@ -237,6 +237,14 @@ static std::string tiny_pretrain_args(const std::string& dir) {
   return " --data " + dir + "/seq.h5 --batch-size 1 --threads 1 --set depth.calibration_frames=2" + reg;
 }
 
+// A model file's DispResNet (ResNet18, one scale) and PoseResNet.
+static std::pair<DispResNet, PoseResNet> networks_of(const std::string& path) {
+  DispResNet disp(18, 1);
+  PoseResNet pose;
+  load_depth_model(path, disp, &pose);
+  return {disp, pose};
+}
+
 // Every parameter of a equal to b's, bit for bit.
 static bool same(const torch::nn::Module& a, const torch::nn::Module& b) {
   const auto pa = a.parameters(), pb = b.parameters();
@@ -255,12 +263,7 @@ TEST(DepthTrainCli, PoseLearningRateFactorScalesPoseNetAlone) {
                                                            " --set depth.pose_learning_rate_factor=0");
   ASSERT_EQ(frozen.exit_code, 0) << frozen.output;
   ASSERT_EQ(run_tool("depth_train", "pretrain --init " + dir + "/start.pt --out " + dir + "/both.pt" + common).exit_code, 0);
-  const auto networks = [&](const std::string& name) {
-    DispResNet disp(18, 1);
-    PoseResNet pose;
-    load_depth_model(dir + "/" + name, disp, &pose);
-    return std::make_pair(disp, pose);
-  };
+  const auto networks = [&](const std::string& name) { return networks_of(dir + "/" + name); };
   const auto [disp0, pose0] = networks("start.pt");
   const auto [disp_frozen, pose_frozen] = networks("frozen.pt");
   const auto [disp_both, pose_both] = networks("both.pt");
@@ -329,12 +332,7 @@ TEST(DepthTrainCli, PoseRegressionOutlastsTheWarmStartAndMayTeachPoseNetAlone) {
   EXPECT_GT(pose_column("regressed.pt"), 0.0);
   EXPECT_GT(pose_column("warm.pt"), 0.0);
   EXPECT_EQ(pose_column("plain.pt"), 0.0);
-  const auto networks = [&](const std::string& name) {
-    DispResNet disp(18, 1);
-    PoseResNet pose;
-    load_depth_model(dir + "/" + name, disp, &pose);
-    return std::make_pair(disp, pose);
-  };
+  const auto networks = [&](const std::string& name) { return networks_of(dir + "/" + name); };
   const auto [disp_regressed, pose_regressed] = networks("regressed.pt");
   const auto [disp_warm, pose_warm] = networks("warm.pt");
   const auto [disp_plain, pose_plain] = networks("plain.pt");
