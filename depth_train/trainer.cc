@@ -418,16 +418,16 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
       o->lr(s.learning_rate * factor);
       return o;
     };
-    const std::vector<torch::Tensor> head = nets.pose->decoder[3]->parameters();
-    std::vector<torch::Tensor> body;
-    for (const auto& p : nets.pose->parameters()) {
-      if (std::none_of(head.begin(), head.end(), [&](const torch::Tensor& h) { return h.is_same(p); })) body.push_back(p);
-    }
     groups.emplace_back(nets.disp->parameters());
-    groups.emplace_back(body, options_at(s.pose_learning_rate_factor));
     if (s.pose_head_learning_rate_factor == 1.0) {
-      for (const auto& h : head) groups.back().params().push_back(h);
-    } else {
+      groups.emplace_back(nets.pose->parameters(), options_at(s.pose_learning_rate_factor));
+    } else {  // PoseNet's last layer in a group of its own
+      const std::vector<torch::Tensor> head = nets.pose->decoder[3]->parameters();
+      std::vector<torch::Tensor> body;
+      for (const auto& p : nets.pose->parameters()) {
+        if (std::none_of(head.begin(), head.end(), [&](const torch::Tensor& h) { return h.is_same(p); })) body.push_back(p);
+      }
+      groups.emplace_back(body, options_at(s.pose_learning_rate_factor));
       groups.emplace_back(head, options_at(s.pose_learning_rate_factor * s.pose_head_learning_rate_factor));
     }
   }

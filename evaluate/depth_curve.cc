@@ -76,7 +76,6 @@ DepthCurveFiles write_depth_curve(const std::vector<DepthCurveSeries>& series, c
   std::vector<std::vector<DepthCurvePoint>> points;
   std::vector<PlotSeries> lines;
   std::set<long long> iterations;
-  long long first = 0, last = 0;
   for (size_t i = 0; i < series.size(); ++i) {
     points.push_back(read_depth_curve(series[i].dir));
     PlotSeries line;
@@ -90,8 +89,7 @@ DepthCurveFiles write_depth_curve(const std::vector<DepthCurveSeries>& series, c
     }
     lines.push_back(line);
   }
-  first = *iterations.begin();
-  last = *iterations.rbegin();
+  const long long first = *iterations.begin(), last = *iterations.rbegin();
   // The constant depth's AbsRel is the same held-out set's wherever it was measured: the first series' last.
   const double constant = points.front().back().constant_abs_rel;
   const std::pair<std::string, double> levels[] = {{"constant depth", constant}, {"0.5 x constant (the target)", 0.5 * constant}};
