@@ -73,7 +73,7 @@ def check_command(page, n, line):
         if not os.access(os.path.join(bin_dir, name), os.X_OK):
             problems.append(f"{where}: {first}: not built in {bin_dir}")
             return
-        sub = words[1] if len(words) > 1 and re.match(r"^[a-z]+$", words[1]) else ""
+        sub = words[1] if len(words) > 1 and re.match(r"^[a-z][a-z-]*$", words[1]) else ""
         text = help_text(name, sub)
         if sub and "--help" not in line and ("The following argument was not expected" in text or "not a subcommand" in text):
             sub = ""
