@@ -47,6 +47,10 @@ void save_adam(const torch::optim::Adam& adam, const std::string& path) {
   save_torch_archive(archive, path);
 }
 
+void clear_adam_state(torch::optim::Adam& adam, const std::vector<at::Tensor>& params) {
+  for (const at::Tensor& p : params) adam.state().erase(key_of(p));
+}
+
 void load_adam(torch::optim::Adam& adam, const std::string& path, const c10::Device& device) {
   torch::serialize::InputArchive archive;
   try {

@@ -24,6 +24,7 @@
 #include "core/step_csv.h"
 #include "core/tensorboard_events.h"
 #include "core/threads.h"
+#include "depth_train/adam_file.h"
 #include "depth_train/depth_metrics.h"
 #include "depth_train/depth_sample_image.h"
 #include "depth_train/losses.h"
@@ -71,6 +72,7 @@ TrainSettings read_train_settings(const Config& c, const std::string& stage) {
                      "): the warm start regresses PoseNet throughout");
   }
   s.pose_regression_alone = c.get<bool>("depth.pose_regression_alone", s.pose_regression_alone);
+  s.pose_adam_reset = c.get<bool>("depth.pose_adam_reset", s.pose_adam_reset);
   s.pose_warmup_translation_scale =
       c.get_in_range<double>("depth.pose_warmup_translation_scale", s.pose_warmup_translation_scale, 0, 1e3, true);
   s.warmup_trains_pose_net = c.get<bool>("depth.warmup_trains_pose_net", s.warmup_trains_pose_net);
@@ -324,6 +326,15 @@ class TrainingMetrics {
   std::unique_ptr<EventWriter> events_;
 };
 
+// What PoseNet's gradient comes from at iteration `it`: the regression on the true poses (bit 1) and the
+// warp's terms (bit 2); 0 while PoseNet is not run.
+int pose_gradient_sources(const TrainSettings& s, int64_t it) {
+  const bool warm = it < s.pose_warmup;
+  const bool regressed = it < s.pose_regression && (!warm || s.warmup_trains_pose_net);
+  const bool warped = !warm && !(s.pose_regression_alone && it < s.pose_regression);
+  return (regressed ? 1 : 0) | (warped ? 2 : 0);
+}
+
 // One iteration: a batch drawn from (seed, iteration), the snippet objective, one Adam step.
 SnippetLoss train_step(const SnippetDataset& data, Networks& nets, torch::optim::Adam& adam, LossWeights& weights,
                        const TrainSettings& s, const TrainRequest& req, const torch::Device& device, int64_t it) {
@@ -463,6 +474,13 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   } remove_orphan_csv{*metrics, req, ckpt};
   registry.record_run(run_id, [&] {
     for (int64_t it = start; it < s.iterations; ++it) {
+      if (s.pose_adam_reset && it > 0 && pose_gradient_sources(s, it) != pose_gradient_sources(s, it - 1)) {
+        clear_adam_state(adam, nets.pose->parameters());
+        spdlog::info("iteration {}: PoseNet's Adam moments cleared, its gradient now from {} (depth.pose_adam_reset)", it,
+                     pose_gradient_sources(s, it) == 3   ? "the regression and the warp"
+                     : pose_gradient_sources(s, it) == 2 ? "the warp"
+                                                         : "the regression");
+      }
       const SnippetLoss loss = train_step(data, nets, adam, weights, s, req, device, it);
       if (it == start) summary.first_loss = loss.total.item<double>();
       summary.last_loss = loss.total.item<double>();

@@ -46,6 +46,10 @@ struct TrainSettings {
   // depth.pose_regression_alone: while regressed beyond the warm start, PoseNet learns from the regression
   // alone; its poses drive the warp without a gradient back to it.
   bool pose_regression_alone = false;
+  // depth.pose_adam_reset: PoseNet's Adam moments are cleared at each iteration where what it learns from
+  // changes (the regression, the warp's terms, or both). Moments built on one source's gradients make the
+  // first steps on another's several times the rate; the depth network's Adam is untouched.
+  bool pose_adam_reset = false;
   // depth.pose_warmup_translation_scale: the warm start's translations in units of 1/scale metres, so the
   // depth it implies stays near the network's initial scale (disparity ~5: about 0.2; the scene is metres
   // away) and PoseNet's x 0.01 outputs can reach them. The metric scale is calibrated afterwards anyway,

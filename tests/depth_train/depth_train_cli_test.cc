@@ -280,6 +280,52 @@ TEST(DepthTrainCli, PoseLearningRateFactorScalesPoseNetAlone) {
   EXPECT_FALSE(same(*pose_head->encoder, *pose0->encoder)) << "PoseNet's encoder did not learn";
 }
 
+// depth.pose_adam_reset: where PoseNet's gradient changes source (here the regression ends after 2 iterations
+// and the warp's terms take over), its next Adam step is a fresh optimizer's first, which moves every weight by
+// the learning rate (m / sqrt(v) is the gradient's sign; the terms weigh 1000 times their defaults so that
+// Adam's epsilon, 1e-8, is small beside every gradient); the depth network's Adam goes on as it was.
+TEST(DepthTrainCli, PoseAdamResetMakesPoseNetsStepAtTheHandoverAFreshAdamsFirst) {
+  const std::string dir = fresh_dir("depth_pose_adam_reset");
+  const double rate = 1e-3;
+  const std::string common = tiny_pretrain_args(dir) + " --iterations 3 --set depth.snapshot_every=1" +
+                             " --set depth.pretrain.learning_rate=" + std::to_string(rate) +
+                             " --set depth.pretrain.pose_regression=2 --set depth.pose_regression_alone=true" +
+                             " --set depth.photometric_weight=1000 --set depth.smoothness_weight=100 --set depth.geometry_weight=500";
+  const CommandResult reset = run_tool("depth_train", "pretrain --out " + dir + "/reset.pt" + common + " --set depth.pose_adam_reset=true");
+  ASSERT_EQ(reset.exit_code, 0) << reset.output;
+  EXPECT_NE(reset.output.find("iteration 2: PoseNet's Adam moments cleared, its gradient now from the warp"), std::string::npos)
+      << reset.output;
+  ASSERT_EQ(run_tool("depth_train", "pretrain --out " + dir + "/kept.pt" + common).exit_code, 0);
+  const auto networks = [&](const std::string& name) { return networks_of(dir + "/" + name); };
+  const auto [disp_reset_2, pose_reset_2] = networks("reset.pt.snapshots/it_000002.pt");
+  const auto [disp_kept_2, pose_kept_2] = networks("kept.pt.snapshots/it_000002.pt");
+  const auto [disp_reset, pose_reset] = networks("reset.pt");
+  const auto [disp_kept, pose_kept] = networks("kept.pt");
+  ASSERT_TRUE(same(*pose_reset_2, *pose_kept_2)) << "the reset changed the iterations before it";
+  EXPECT_TRUE(same(*disp_reset, *disp_kept)) << "the depth network's Adam was touched";
+  EXPECT_FALSE(same(*pose_reset, *pose_kept)) << "PoseNet's step was the same without the reset";
+  // The share of PoseNet's moved weights that moved by the rate (to 0.1 %), and the largest move in rates.
+  const auto step_in_rates = [&](const PoseResNet& before, const PoseResNet& after) {
+    const auto pb = before->parameters(), pa = after->parameters();
+    int64_t moved = 0, at_rate = 0;
+    double largest = 0;
+    for (size_t i = 0; i < pb.size(); ++i) {
+      const torch::Tensor ratio = (pa[i] - pb[i]).abs().to(torch::kDouble) / rate;
+      const torch::Tensor nonzero = ratio.gt(0);
+      moved += nonzero.sum().item<int64_t>();
+      at_rate += (ratio - 1).abs().lt(1e-3).logical_and(nonzero).sum().item<int64_t>();
+      largest = std::max(largest, ratio.max().item<double>());
+    }
+    return std::make_pair(static_cast<double>(at_rate) / static_cast<double>(std::max<int64_t>(moved, 1)), largest);
+  };
+  const auto [share_reset, largest_reset] = step_in_rates(pose_reset_2, pose_reset);
+  const auto [share_kept, largest_kept] = step_in_rates(pose_kept_2, pose_kept);
+  EXPECT_GT(share_reset, 0.9) << "largest " << largest_reset << " rates; without the reset " << share_kept << ", largest "
+                              << largest_kept;
+  EXPECT_LT(largest_reset, 1.001);
+  EXPECT_LT(share_kept, 0.5) << "without the reset the step was a fresh Adam's too (largest " << largest_kept << " rates)";
+}
+
 // depth.snapshot_every writes a model file of each N-th iteration and leaves the training as it was.
 TEST(DepthTrainCli, SnapshotsAreTheModelsOfTheirIterationsAndChangeNothing) {
   const std::string dir = fresh_dir("depth_snapshots");
