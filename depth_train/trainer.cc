@@ -335,6 +335,15 @@ int pose_gradient_sources(const TrainSettings& s, int64_t it) {
   return (regressed ? 1 : 0) | (warped ? 2 : 0);
 }
 
+const char* pose_gradient_sources_name(int sources) {
+  switch (sources) {
+    case 3: return "the regression and the warp";
+    case 2: return "the warp";
+    case 1: return "the regression";
+    default: return "nothing (PoseNet not run)";
+  }
+}
+
 // One iteration: a batch drawn from (seed, iteration), the snippet objective, one Adam step.
 SnippetLoss train_step(const SnippetDataset& data, Networks& nets, torch::optim::Adam& adam, LossWeights& weights,
                        const TrainSettings& s, const TrainRequest& req, const torch::Device& device, int64_t it) {
@@ -474,12 +483,11 @@ TrainSummary run_training(const TrainSettings& s, const TrainRequest& req, const
   } remove_orphan_csv{*metrics, req, ckpt};
   registry.record_run(run_id, [&] {
     for (int64_t it = start; it < s.iterations; ++it) {
-      if (s.pose_adam_reset && it > 0 && pose_gradient_sources(s, it) != pose_gradient_sources(s, it - 1)) {
+      const int pose_sources = pose_gradient_sources(s, it);
+      if (s.pose_adam_reset && it > 0 && pose_sources != pose_gradient_sources(s, it - 1)) {
         clear_adam_state(adam, nets.pose->parameters());
         spdlog::info("iteration {}: PoseNet's Adam moments cleared, its gradient now from {} (depth.pose_adam_reset)", it,
-                     pose_gradient_sources(s, it) == 3   ? "the regression and the warp"
-                     : pose_gradient_sources(s, it) == 2 ? "the warp"
-                                                         : "the regression");
+                     pose_gradient_sources_name(pose_sources));
       }
       const SnippetLoss loss = train_step(data, nets, adam, weights, s, req, device, it);
       if (it == start) summary.first_loss = loss.total.item<double>();

@@ -297,8 +297,8 @@ TEST(DepthTrainCli, PoseAdamResetMakesPoseNetsStepAtTheHandoverAFreshAdamsFirst)
       << reset.output;
   ASSERT_EQ(run_tool("depth_train", "pretrain --out " + dir + "/kept.pt" + common).exit_code, 0);
   const auto networks = [&](const std::string& name) { return networks_of(dir + "/" + name); };
-  const auto [disp_reset_2, pose_reset_2] = networks("reset.pt.snapshots/it_000002.pt");
-  const auto [disp_kept_2, pose_kept_2] = networks("kept.pt.snapshots/it_000002.pt");
+  const PoseResNet pose_reset_2 = networks("reset.pt.snapshots/it_000002.pt").second;
+  const PoseResNet pose_kept_2 = networks("kept.pt.snapshots/it_000002.pt").second;
   const auto [disp_reset, pose_reset] = networks("reset.pt");
   const auto [disp_kept, pose_kept] = networks("kept.pt");
   ASSERT_TRUE(same(*pose_reset_2, *pose_kept_2)) << "the reset changed the iterations before it";
