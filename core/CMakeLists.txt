@@ -1,6 +1,6 @@
 add_library(dcuprl_core
   atomic_file.cc blocks.cc build_info.cc machine_info.cc cli.cc config.cc disk_space.cc fault_injection.cc file_system_kind.cc h5.cc motion.cc
-  progress.cc registry.cc registry_fold.cc registry_records.cc rng.cc sequences_io.cc
+  phase_clock.cc progress.cc registry.cc registry_fold.cc registry_records.cc rng.cc sequences_io.cc
   sha256.cc signals.cc step_csv.cc tensorboard_events.cc threads.cc)
 target_include_directories(dcuprl_core PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS}
   PRIVATE ${CMAKE_BINARY_DIR}/generated)

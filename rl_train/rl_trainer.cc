@@ -19,6 +19,7 @@
 #include "core/atomic_file.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "core/phase_clock.h"
 #include "core/progress.h"
 #include "core/registry.h"
 #include "core/rng.h"
@@ -259,6 +260,7 @@ class Trainer {
   int64_t run_id_ = 0;
   std::unique_ptr<TrainingLog> log_;
   std::unique_ptr<Progress> progress_;
+  PhaseClock clock_;  // where train()'s wall time goes (observations: the depth network's), logged at its end
 };
 
 AgentOptions agent_options(const RlSettings& s, const RlRequest& req) {
@@ -347,26 +349,32 @@ void Trainer::open_run(const std::string& config_json) {
 void Trainer::train() {
   progress_ = std::make_unique<Progress>("rl_train " + s_.method.name, static_cast<uint64_t>(s_.steps), "steps",
                                          static_cast<uint64_t>(st_.step));
+  const int64_t first_step = st_.step;
   registry_->record_run(run_id_, [&] {
     while (st_.step < s_.steps) {
-      if (!st_.episode_open) begin_episode();
       float action[2];
-      choose_action(action);
+      if (!st_.episode_open) begin_episode();
+      clock_.time("acting", [&] { choose_action(action); });
       step_and_store(action);
-      if (st_.step > s_.init_random_steps) update();
+      if (st_.step > s_.init_random_steps) clock_.time("updates", [&] { update(); });
       progress_->advance(1);
-      if (st_.step % s_.eval_every == 0 || st_.step == s_.steps) evaluate();
-      if (st_.step % s_.checkpoint_every == 0 || st_.step == s_.steps || stop_requested()) save_checkpoint();
+      if (st_.step % s_.eval_every == 0 || st_.step == s_.steps) clock_.time("evaluations", [&] { evaluate(); });
+      if (st_.step % s_.checkpoint_every == 0 || st_.step == s_.steps || stop_requested()) {
+        clock_.time("checkpoints", [&] { save_checkpoint(); });
+      }
       throw_if_stop_requested("rl_train");
     }
     progress_->finish();
+    spdlog::info("rl_train: wall time of this run's {} steps by phase: {}", s_.steps - first_step, clock_.summary());
     registry_->add_file_artifact(run_id_, "rl_state", (ckpt_ / "state.json").string());
   });
 }
 
 void Trainer::begin_episode() {
-  env_.reset({0}, {derive_seed(req_.seed, "rl.train_episode", static_cast<uint64_t>(st_.episode))}, max_steps_);
-  train_obs_.observe(env_, {0}, frame_.data());
+  clock_.time("env steps", [&] {
+    env_.reset({0}, {derive_seed(req_.seed, "rl.train_episode", static_cast<uint64_t>(st_.episode))}, max_steps_);
+  });
+  clock_.time("observations", [&] { train_obs_.observe(env_, {0}, frame_.data()); });
   replay_.start_episode(frame_.data());
   st_.episode_open = true;
   st_.episode_return = 0;
@@ -387,10 +395,10 @@ void Trainer::choose_action(float action[2]) {
 }
 
 void Trainer::step_and_store(const float action[2]) {
-  env_.step({action[0], action[1]});
+  clock_.time("env steps", [&] { env_.step({action[0], action[1]}); });
   const EnvState& es = env_.state(0);
   const StepResult& r = env_.last_step(0);
-  train_obs_.observe(env_, {0}, frame_.data());
+  clock_.time("observations", [&] { train_obs_.observe(env_, {0}, frame_.data()); });
   replay_.add_step(action, static_cast<float>(r.reward), r.crashed, frame_.data());
   st_.episode_return += r.reward;
   st_.episode_actions.push_back(action[0]);

@@ -117,6 +117,12 @@ TEST(RlTrainCli, ResumeContinuesExactly) {
   CommandResult rest = run_tool("rl_train", "--out " + dir + "/b --steps 40 --resume" + kTiny + reg);
   ASSERT_EQ(rest.exit_code, 0) << rest.output;
   EXPECT_FALSE(std::filesystem::exists(dir + "/b/checkpoint.old"));
+  // The log says where the resumed part's time went, phase by phase.
+  const size_t phases = rest.output.find("wall time of this run's 20 steps by phase: ");
+  ASSERT_NE(phases, std::string::npos) << rest.output;
+  for (const char* phase : {"env steps ", "observations ", "acting ", "updates ", "evaluations ", "checkpoints "}) {
+    EXPECT_NE(rest.output.find(phase, phases), std::string::npos) << phase << " missing: " << rest.output.substr(phases);
+  }
 
   const auto a = nlohmann::json::parse(read_text(dir + "/a/checkpoint/state.json"));
   const auto b = nlohmann::json::parse(read_text(dir + "/b/checkpoint/state.json"));
