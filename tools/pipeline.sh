@@ -10,9 +10,11 @@
 # Environment: DCUPRL_SEEDS (training seeds; default the profile's pipeline.seeds: "1", paper and compare
 # "1 2 3"; agents of seeds after the first get a _seed<N> suffix), DCUPRL_EVAL_SEED (default 7), DCUPRL_RUNS_DIR
 # (default runs), DCUPRL_CORES (default nproc), DCUPRL_JOB_THREADS (each job's --threads, default 2; results
-# are bit-identical for a given value whatever the cores and the order of jobs), DCUPRL_EVAL_SHARDS (default 1),
-# DCUPRL_DEVICE (cpu|cuda), DCUPRL_PART (N: only part N of the profile's pipeline.parts, its result files
-# kept in <runs>/<profile>/parts/partN/ and the report of the parts there in parts/report/),
+# are bit-identical for a given value whatever the cores and the order of jobs), DCUPRL_AGENT_THREADS (the
+# rl_train and evaluate jobs' --threads: default the profile's pipeline.agent_threads, else DCUPRL_JOB_THREADS),
+# DCUPRL_EVAL_SHARDS (default 1), DCUPRL_DEVICE (cpu|cuda), DCUPRL_PART (N: only part N of the profile's
+# pipeline.parts, its result files kept in <runs>/<profile>/parts/partN/ and the report of the parts there in
+# parts/report/),
 # DCUPRL_SET ("rl.KEY=VALUE ...": on top of the profile for every rl_train job, a lever to measure over seeds;
 # give it a DCUPRL_RUNS_DIR of its own), DCUPRL_BIN_DIR (use these binaries: no setup, no build; the tests use it).
 set -euo pipefail
@@ -32,6 +34,7 @@ fi
 config=(profile="$profile" runs="$runs" bin="$bin" threads="${DCUPRL_JOB_THREADS:-2}"
         eval_seed="${DCUPRL_EVAL_SEED:-7}" eval_shards="${DCUPRL_EVAL_SHARDS:-1}" device="${DCUPRL_DEVICE:-cpu}"
         started="$(date -u +%Y-%m-%dT%H:%M:%SZ)")
+[ -n "${DCUPRL_AGENT_THREADS:-}" ] && config+=(agent_threads="$DCUPRL_AGENT_THREADS")
 [ -n "${DCUPRL_SEEDS:-}" ] && config+=(seeds="$DCUPRL_SEEDS")
 [ -n "${DCUPRL_PART:-}" ] && config+=(part="$DCUPRL_PART")
 [ -n "${DCUPRL_SET:-}" ] && config+=(set="$DCUPRL_SET")

@@ -130,6 +130,7 @@ case "$case_name" in
     for bad in "DCUPRL_SEEDS=1 x|'seeds': 'x' is not an integer" "DCUPRL_SEEDS=2 2|'seeds': '2 2' repeats a seed" \
                "DCUPRL_EVAL_SHARDS=0|'eval_shards': '0' is not a positive integer" \
                "DCUPRL_JOB_THREADS=two|'threads': 'two' is not an integer" \
+               "DCUPRL_AGENT_THREADS=0|'agent_threads': '0' is not a positive integer" \
                "DCUPRL_DEVICE=tpu|'device': 'tpu' is neither cpu nor cuda" \
                "DCUPRL_PART=3|'part': '3': profile smoke has 2 parts" "DCUPRL_PART=x|'part': 'x' is not an integer" \
                "DCUPRL_SET=depth.stride=2|'set': 'depth.stride=2': expected rl.KEY=VALUE" \
@@ -146,12 +147,17 @@ case "$case_name" in
     fi
     expect_in "$scratch/log" "workflow config entry 'sed': unknown" "unknown entry"
     [ ! -e "$runs" ] || fail "a failed configuration left $runs behind (a job started)"
-    # A lever's settings (DCUPRL_SET) reach every rl_train command (a dry run prints them) and nothing else.
+    # A lever's settings (DCUPRL_SET) reach every rl_train command (a dry run prints them) and nothing else;
+    # DCUPRL_AGENT_THREADS is the rl_train and evaluate jobs' --threads, the others keep DCUPRL_JOB_THREADS.
     env DCUPRL_BIN_DIR="$bin" DCUPRL_RUNS_DIR="$runs" DCUPRL_SET="rl.reset_every=5 rl.critic_layernorm=true" \
-      "$root/tools/pipeline.sh" smoke -n -p > "$scratch/log" 2>&1 || fail "a dry run with DCUPRL_SET failed"
+      DCUPRL_AGENT_THREADS=1 "$root/tools/pipeline.sh" smoke -n -p > "$scratch/log" 2>&1 || fail "a dry run with DCUPRL_SET failed"
     [ "$(grep -c '/rl_train .*--resume --set rl.reset_every=5 --set rl.critic_layernorm=true' "$scratch/log")" -ge 2 ] ||
       fail "DCUPRL_SET not in the rl_train commands:"$'\n'"$(grep rl_train "$scratch/log" | head -n 3)"
     if grep -v '/rl_train ' "$scratch/log" | grep -q 'rl.reset_every'; then fail "DCUPRL_SET reached a job other than rl_train"; fi
+    [ "$(grep -cE '/(rl_train|evaluate run) .*--threads 1 ' "$scratch/log")" -ge 4 ] &&
+      ! grep -E '/(rl_train|evaluate run) ' "$scratch/log" | grep -q -- '--threads 2 ' &&
+      grep -E '/depth_train (pretrain|finetune) ' "$scratch/log" | grep -q -- '--threads 2 ' ||
+      fail "DCUPRL_AGENT_THREADS=1 is not the agents' --threads alone:"$'\n'"$(grep -E 'threads' "$scratch/log" | head -n 6)"
     [ ! -e "$runs" ] || fail "a dry run left $runs behind"
     ;;
 
