@@ -68,6 +68,9 @@ rl:                        # rl_train (CURL-SAC + PER, REFERENCE.md); reduced, s
   crop: 28
   hidden: 256              # paper 1024: 1.7 x cheaper updates at 28 px (docs, rl_train)
   init_temperature: 0.01   # CURL's constructor default; the paper's 0.1 drowns the +0.01-a-step reward
+  reset_every: 4000        # paper (CURL): 0. After every 4,000th update the actor's and the Q MLPs are drawn anew
+                           # (Nikishin et al. 2022): over five seeds moving success 90-98 % but seed 5's 76 %, IQM
+                           # 94.0, where without resets 32-96 %, IQM 83.3 (docs/experiments.md)
   reward:                  # the task, over the world's reward block (rl_train and evaluate)
     kind: speed            # the alive reward x forward speed / maximum: hovering earns nothing (paper: kind
                            # paper, which stationary wins by hovering; docs, rl_train)
