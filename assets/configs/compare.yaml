@@ -1,8 +1,8 @@
 # compare: the paper's comparison at a reduced but learning scale: the four methods and Depth-CUPRL on
 # ground-truth depth (the upper bound), on stage1 over five training seeds and on stage2 over three. The data,
 # depth network, agents, task and budget are quick's, the same for every method; each agent is tested on
-# 100 episodes. About 8 hours on a 2-core machine, so it runs in five parts of at most 2 hours
-# (DCUPRL_PART=N tools/pipeline.sh compare; docs/workflow.md). Counts and sizes are reduced from the
+# 100 episodes. About 6-7 hours on a 2-core machine with two one-thread agents side by side, so it runs in four
+# parts of about 1.5-2 hours (DCUPRL_PART=N tools/pipeline.sh compare; docs/workflow.md). Counts and sizes are reduced from the
 # paper's, and the report's header says which.
 profile: compare
 threads: 0                 # thread budget of each process (0: all cores)
@@ -91,12 +91,13 @@ pipeline:                  # what workflow/Snakefile runs of this profile (no st
   methods: [depth_cuprl, curl_depth, curl_rgb, sac_cnn_prio]
   seeds: {stage1: [1, 2, 3, 4, 5], stage2: [1, 2, 3]}  # training seeds per world (DCUPRL_SEEDS: these on both);
                            # stage1's first also seeds the data
-  parts:                   # DCUPRL_PART=N runs part N (the data and depth first, on a fresh runs folder)
-    - {stage1: [1]}        # with the data and depth: about 80 min
-    - {stage1: [2, 3]}     # about 2 h each
-    - {stage1: [4, 5]}
-    - {stage2: [1, 2]}
-    - {stage2: [3]}
+  parts:                   # DCUPRL_PART=N runs part N (the data and depth first, on a fresh runs folder: ~25 min)
+    - {stage1: [1, 2]}     # about 45 min a world and seed with one-thread agents side by side
+    - {stage1: [3, 4]}
+    - {stage1: [5], stage2: [1]}
+    - {stage2: [2, 3]}
+  agent_threads: 1         # rl_train and evaluate jobs: two one-thread agents side by side on 2 cores did 1.6 x the
+                           # decisions of one 2-thread agent (docs/experiments.md); the depth jobs keep 2 threads
   pretrain: {worlds: "procedural:100:16", sequences: 32, length: 100}  # depth pretraining on procedural worlds
   heldout: {sequences: 8, length: 100}  # a held-out stage1 set for the depth metrics
   stage1_set: [collect.avoid_clearance_m=0.75]  # as quick: the finetune data comes nearer than 1.0 m (docs)
