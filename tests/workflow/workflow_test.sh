@@ -146,6 +146,15 @@ case "$case_name" in
       fail "an unknown config entry was accepted"
     fi
     expect_in "$scratch/log" "workflow config entry 'sed': unknown" "unknown entry"
+    # A bad value in a profile is named by the profile's file and key (a copy of the workflow and profiles).
+    mkdir -p "$scratch/tree/workflow" "$scratch/tree/assets"
+    cp "$root/workflow/Snakefile" "$scratch/tree/workflow/" && cp -r "$root/assets/configs" "$scratch/tree/assets/"
+    sed -i 's/^pipeline:.*/&\n  agent_threads: 0/' "$scratch/tree/assets/configs/smoke.yaml"
+    if snakemake -s "$scratch/tree/workflow/Snakefile" --directory "$scratch/tree" -n --config profile=smoke bin="$bin" \
+         runs="$runs" > "$scratch/log" 2>&1; then
+      fail "a profile's pipeline.agent_threads: 0 was accepted"
+    fi
+    expect_in "$scratch/log" "smoke.yaml: pipeline.agent_threads: expected a positive integer, found 0" "profile agent_threads"
     [ ! -e "$runs" ] || fail "a failed configuration left $runs behind (a job started)"
     # A lever's settings (DCUPRL_SET) reach every rl_train command (a dry run prints them) and nothing else;
     # DCUPRL_AGENT_THREADS is the rl_train and evaluate jobs' --threads, the others keep DCUPRL_JOB_THREADS.
