@@ -5,17 +5,17 @@
 
 namespace dcuprl {
 
-void PhaseClock::add(const std::string& phase, double seconds) {
+void PhaseClock::add(std::string_view phase, double seconds) {
   for (auto& [name, total] : phases_) {
     if (name == phase) {
       total += seconds;
       return;
     }
   }
-  phases_.emplace_back(phase, seconds);
+  phases_.emplace_back(std::string(phase), seconds);
 }
 
-double PhaseClock::seconds(const std::string& phase) const {
+double PhaseClock::seconds(std::string_view phase) const {
   for (const auto& [name, total] : phases_) {
     if (name == phase) return total;
   }

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 namespace dcuprl {
 namespace {
 
@@ -20,10 +23,15 @@ TEST(PhaseClock, SumsEachPhaseAndSharesTheTotalInTheOrderThePhasesFirstRan) {
 TEST(PhaseClock, TimeRunsTheWorkOnceAndAddsItsWallTime) {
   PhaseClock clock;
   int runs = 0;
-  clock.time("work", [&] { ++runs; });
-  clock.time("work", [&] { ++runs; });
+  // A sleep lasts at least what it asks: the clock must count both (a lower bound, not a speed).
+  const auto nap = [&] {
+    ++runs;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  };
+  clock.time("work", nap);
+  clock.time("work", nap);
   EXPECT_EQ(runs, 2);
-  EXPECT_GE(clock.seconds("work"), 0.0);
+  EXPECT_GE(clock.seconds("work"), 0.040);
   EXPECT_EQ(clock.summary().rfind("work ", 0), 0u) << clock.summary();
   EXPECT_EQ(PhaseClock().summary(), "");
 }
