@@ -96,8 +96,8 @@ pipeline:                  # what workflow/Snakefile runs of this profile (no st
     - {stage1: [3, 4]}
     - {stage1: [5], stage2: [1]}
     - {stage2: [2, 3]}
-  agent_threads: 1         # rl_train and evaluate jobs: two one-thread agents side by side on 2 cores did 1.6 x the
-                           # decisions of one 2-thread agent (docs/experiments.md); the depth jobs keep 2 threads
+  agent_threads: 1         # rl_train and evaluate jobs: two one-thread agents side by side on 2 cores did 1.4-1.6 x
+                           # the decisions of one 2-thread agent (docs/performance.md); the depth jobs keep 2 threads
   pretrain: {worlds: "procedural:100:16", sequences: 32, length: 100}  # depth pretraining on procedural worlds
   heldout: {sequences: 8, length: 100}  # a held-out stage1 set for the depth metrics
   stage1_set: [collect.avoid_clearance_m=0.75]  # as quick: the finetune data comes nearer than 1.0 m (docs)
