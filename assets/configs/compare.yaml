@@ -92,7 +92,7 @@ pipeline:                  # what workflow/Snakefile runs of this profile (no st
   seeds: {stage1: [1, 2, 3, 4, 5], stage2: [1, 2, 3]}  # training seeds per world (DCUPRL_SEEDS: these on both);
                            # stage1's first also seeds the data
   parts:                   # DCUPRL_PART=N runs part N (the data and depth first, on a fresh runs folder: ~25 min)
-    - {stage1: [1, 2]}     # about 45 min a world and seed with one-thread agents side by side
+    - {stage1: [1, 2]}     # about 40 min a world and seed with one-thread agents side by side (part 1: 38)
     - {stage1: [3, 4]}
     - {stage1: [5], stage2: [1]}
     - {stage2: [2, 3]}

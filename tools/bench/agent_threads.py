@@ -62,7 +62,7 @@ def group(args, scratch, members):
 
 def table(args, side, alone, revision, written):
     phases = list(alone["runs"][0]["phases_s"])
-    lines = [f"# Two one-thread agents side by side against one 2-thread agent", "",
+    lines = ["# Two one-thread agents side by side against one 2-thread agent", "",
              f"Written {written} by `{' '.join(sys.argv)}` at revision {revision}; {machine_text()}. "
              f"`rl_train --method depth_cuprl` on stage1, predicted depth, {args.steps} decisions a run "
              f"({os.path.basename(args.config)}); seconds from each run's own phase line.", "",
@@ -105,11 +105,10 @@ def main():
          "side_by_side": side, "alone": alone, "ratio": side["decisions_per_s"] / alone["decisions_per_s"]}, indent=1) + "\n")
     write_atomically(os.path.join(args.out, "table.md"), table(args, side, alone, revision, written))
     print(open(os.path.join(args.out, "table.md")).read())
-    blocks = subprocess.run(["grep", "-lF", f"<!-- results {os.path.basename(args.out)} -->", os.path.join(root, "README.md")] +
-                            [os.path.join(root, "docs", f) for f in os.listdir(os.path.join(root, "docs")) if f.endswith(".md")],
-                            capture_output=True)
-    if blocks.stdout:
-        subprocess.run([sys.executable, os.path.join(root, "tools", "results_block.py"), "write", os.path.basename(args.out)], check=True)
+    name = os.path.basename(args.out)
+    pages = [os.path.join(root, "README.md")] + [os.path.join(root, "docs", f) for f in os.listdir(os.path.join(root, "docs")) if f.endswith(".md")]
+    if any(f"<!-- results {name} -->" in open(page, encoding="utf-8").read() for page in pages):
+        subprocess.run([sys.executable, os.path.join(root, "tools", "results_block.py"), "write", name], check=True)
 
 
 if __name__ == "__main__":
