@@ -24,4 +24,4 @@ for part in "$src"/parts/part*/; do
 done
 "$bin/evaluate" aggregate "$dest"/part*/ --out "$dest/report"
 # The README's and the docs pages' copies of the report's tables, where they have a block for this name.
-if grep -qF "<!-- results $name -->" "$root/README.md" "$root"/docs/*.md; then python3 "$root/tools/results_block.py" write "$name"; fi
+python3 "$root/tools/results_block.py" refresh "$name"

@@ -4,6 +4,8 @@
   results_block.py write NAME   replace the block <!-- results NAME --> ... <!-- /results NAME --> of
                                 README.md and of every docs/*.md that has one with the over-seeds tables of
                                 docs/results/NAME/report/summary.md
+  results_block.py refresh NAME the same where a page has such a block, and nothing (no error) where none has:
+                                what the commands that write docs/results/NAME/ call
   results_block.py check        every such block equals what `write` would put there
 
 A block holds, per world, the report's "Over training seeds" table (or, while the kept parts give one seed a
@@ -57,7 +59,7 @@ def block_text(name, page):
 
 
 def main():
-    if len(sys.argv) == 3 and sys.argv[1] == "write":
+    if len(sys.argv) == 3 and sys.argv[1] in ("write", "refresh"):
         name = sys.argv[2]
         written = 0
         for page in pages:
@@ -69,7 +71,7 @@ def main():
                 f.write(text)
             os.replace(page + ".partial", page)
             written += 1
-        if not written:
+        if not written and sys.argv[1] == "write":
             raise SystemExit(f"results_block.py: neither README.md nor docs/*.md has a block <!-- results {name} --> ... "
                              f"<!-- /results {name} -->")
     elif len(sys.argv) == 2 and sys.argv[1] == "check":

@@ -105,10 +105,7 @@ def main():
          "side_by_side": side, "alone": alone, "ratio": side["decisions_per_s"] / alone["decisions_per_s"]}, indent=1) + "\n")
     write_atomically(os.path.join(args.out, "table.md"), table(args, side, alone, revision, written))
     print(open(os.path.join(args.out, "table.md")).read())
-    name = os.path.basename(args.out)
-    pages = [os.path.join(root, "README.md")] + [os.path.join(root, "docs", f) for f in os.listdir(os.path.join(root, "docs")) if f.endswith(".md")]
-    if any(f"<!-- results {name} -->" in open(page, encoding="utf-8").read() for page in pages):
-        subprocess.run([sys.executable, os.path.join(root, "tools", "results_block.py"), "write", name], check=True)
+    subprocess.run([sys.executable, os.path.join(root, "tools", "results_block.py"), "refresh", os.path.basename(args.out)], check=True)
 
 
 if __name__ == "__main__":

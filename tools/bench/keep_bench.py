@@ -115,10 +115,7 @@ def main():
     # The README's and the docs pages' copies, where a page has a block for this folder (docs/results/NAME).
     name = os.path.basename(os.path.normpath(args.out))
     if os.path.samefile(os.path.dirname(os.path.abspath(os.path.normpath(args.out))), os.path.join(root, "docs", "results")):
-        pages = [os.path.join(root, "README.md")] + [os.path.join(root, "docs", f) for f in os.listdir(os.path.join(root, "docs"))
-                                                      if f.endswith(".md")]
-        if any(f"<!-- results {name} -->" in open(p, encoding="utf-8").read() for p in pages):
-            return subprocess.run([sys.executable, os.path.join(root, "tools", "results_block.py"), "write", name]).returncode
+        return subprocess.run([sys.executable, os.path.join(root, "tools", "results_block.py"), "refresh", name]).returncode
     return 0
 
 
