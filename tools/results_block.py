@@ -9,7 +9,8 @@
   results_block.py check        every such block equals what `write` would put there
 
 A block holds, per world, the report's "Over training seeds" table (or, while the kept parts give one seed a
-world, its "Results on" table), then the line that names its source. Where docs/results/NAME/ holds a
+world, its "Results on" table), then its Runs table (each part's revision, machine, dates and wall time) under
+the header's parts and hours, then the line that names its source. Where docs/results/NAME/ holds a
 table.md instead of a report (tools/bench/compare_reference.sh, bench_roofline or tools/bench/keep_bench.py
 --out), the block is that file's table and notes, then the line naming it. Links are relative to the page.
 """
@@ -52,9 +53,14 @@ def block_text(name, page):
             out.append(f"**{world}**, one training seed so far:\n\n" + "\n".join(table) + "\n")
     if not out:
         raise SystemExit(f"results_block.py: {path}: no 'Over training seeds' or 'Results on' table")
+    # How the numbers were made: the header's parts and hours, and each part's revision, machine, dates and time.
+    header = re.search(r"^Profile: .*$", text, re.M)
+    runs = re.search(r"^## Runs\n\n((?:\|.*\n)+)", text, re.M)
+    if runs:
+        out.append("**Runs**" + (f" ({header.group(0).split('. ', 1)[-1].rstrip('.')})" if header else "") +
+                   ":\n\n" + runs.group(1))
     rel = os.path.relpath(path, os.path.dirname(page))
-    out.append(f"From [{rel}]({rel}) (written {written.group(1) if written else '?'} by `tools/keep_results.sh`; "
-               "revisions, machines and dates in its Runs table).\n")
+    out.append(f"From [{rel}]({rel}) (written {written.group(1) if written else '?'} by `tools/keep_results.sh`).\n")
     return "\n".join(out)
 
 
