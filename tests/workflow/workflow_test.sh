@@ -101,6 +101,14 @@ m = json.load(open(sys.argv[1]))
 assert m["format"] == "dcuprl.results_part" and m["part"] == 1 and len(m["plan"]) == 2, m
 assert m["wall_s"] > 0 and m["job_s"] > 0 and len(m["depth_model_sha256"]) == 64, m
 assert sorted(m["evaluations"]) == sorted(set(m["evaluations"])) and len(m["evaluations"]) == 11, m["evaluations"]
+# Two sittings: the one whose rl_train job was killed, ended at its jobs' last log write, and the rerun.
+s = m["sittings"]
+assert [x["ended_by"] for x in s] == ["interrupt", "manifest"] and m["started"] == s[0]["started"], s
+assert s[0]["started"] <= s[0]["finished"] <= s[1]["started"] <= s[1]["finished"] == m["finished"], s
+def seconds(t):
+    import datetime
+    return datetime.datetime.strptime(t, "%Y-%m-%dT%H:%M:%SZ").timestamp()
+assert abs(m["wall_s"] - sum(seconds(x["finished"]) - seconds(x["started"]) for x in s)) < 1e-6, (m["wall_s"], s)
 PY
   expect_in "$out/parts/report/summary.md" "part 2 of 2 (stage2 seed 1) is missing" "the report of part 1 alone"
   expect_in "$log" "pipeline (smoke, part 1) produced" "part 1's last words"
