@@ -207,8 +207,12 @@ ReportModel gather_parts(const std::vector<std::string>& part_dirs) {
     const double part_jobs = m.value("job_s", 0.0);
     wall += m["wall_s"].get<double>(), jobs += part_jobs;
     const std::string depth = m.value("depth_model_sha256", "");
+    // A part resumed in a later session: its wall time is the sum of its sittings, not finished - started.
+    const size_t sittings = m.contains("sittings") && m["sittings"].is_array() ? m["sittings"].size() : 1;
+    std::string wall_text = hours(m["wall_s"].get<double>());
+    if (sittings > 1) wall_text += " in " + std::to_string(sittings) + " sittings";
     model.runs.rows.push_back({std::to_string(p.number), plan_text(plan[p.number - 1]), m["revision"], m["machine"], m["started"],
-                               m["finished"], hours(m["wall_s"].get<double>()), hours(part_jobs), depth.substr(0, 12)});
+                               m["finished"], wall_text, hours(part_jobs), depth.substr(0, 12)});
     revisions.insert(m["revision"].get<std::string>());
     if (!depth.empty()) depth_models.insert(depth);
     for (const auto& name : m["evaluations"]) {

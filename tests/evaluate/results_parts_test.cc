@@ -88,6 +88,20 @@ TEST(ResultsParts, AMissingPartIsNamedAndThePresentOnesReported) {
   EXPECT_EQ(m.runs.rows[0][6], "2.00 h");
 }
 
+TEST(ResultsParts, APartResumedInALaterSittingSaysSo) {
+  const fs::path dir = dcuprl::testing::fresh_dir("parts_sittings");
+  write_part(dir / "part1", 1, {{1, 9}, {2, 5}});
+  json m = json::parse(dcuprl::testing::read_text((dir / "part1/manifest.json").string()));
+  m["sittings"] = json::array({{{"started", "2026-12-23T00:00:00Z"}, {"finished", "2026-12-23T00:30:00Z"}},
+                               {{"started", "2026-12-24T01:30:00Z"}, {"finished", "2026-12-24T03:00:00Z"}}});
+  m["finished"] = "2026-12-24T03:00:00Z";
+  m["wall_s"] = 7200.0;
+  write(dir / "part1/manifest.json", m.dump());
+  const ReportModel r = gather_parts({(dir / "part1").string()});
+  ASSERT_EQ(r.runs.rows.size(), 1u);
+  EXPECT_EQ(r.runs.rows[0][6], "2.00 h in 2 sittings");  // the sum, not the 27 h from the first start to the end
+}
+
 TEST(ResultsParts, SeedsOfAllPartsMeetInOneGroup) {
   const fs::path dir = dcuprl::testing::fresh_dir("parts_all");
   write_part(dir / "part1", 1, {{1, 9}, {2, 5}});
