@@ -1,8 +1,9 @@
 # compare: the paper's comparison at a reduced but learning scale: the four methods and Depth-CUPRL on
 # ground-truth depth (the upper bound), on stage1 over five training seeds and on stage2 over three. The data,
 # depth network, agents, task and budget are quick's, the same for every method; each agent is tested on
-# 100 episodes. About 6-7 hours on a 2-core machine with two one-thread agents side by side, so it runs in
-# four parts of about 1.5-2 hours (DCUPRL_PART=N tools/pipeline.sh compare; docs/workflow.md). Counts and sizes
+# 100 episodes. Under 6 hours on a 2-core machine with two one-thread agents side by side, in four parts each
+# under 2.5 hours (DCUPRL_PART=N tools/pipeline.sh compare; docs/workflow.md; each part's time in the Runs table
+# of docs/results/compare/report/summary.md). Counts and sizes
 # are reduced from the paper's, and the report's header says which.
 profile: compare
 threads: 0                 # thread budget of each process (0: all cores)
