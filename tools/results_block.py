@@ -54,10 +54,10 @@ def block_text(name, page):
     if not out:
         raise SystemExit(f"results_block.py: {path}: no 'Over training seeds' or 'Results on' table")
     # How the numbers were made: the header's parts and hours, and each part's revision, machine, dates and time.
-    header = re.search(r"^Profile: .*$", text, re.M)
+    header = re.search(r"^Profile: .*?(Parts present: .*?)\.?$", text, re.M)
     runs = re.search(r"^## Runs\n\n((?:\|.*\n)+)", text, re.M)
     if runs:
-        out.append("**Runs**" + (f" ({header.group(0).split('. ', 1)[-1].rstrip('.')})" if header else "") +
+        out.append("**Runs**" + (f" ({header.group(1)})" if header else "") +
                    ":\n\n" + runs.group(1))
     rel = os.path.relpath(path, os.path.dirname(page))
     out.append(f"From [{rel}]({rel}) (written {written.group(1) if written else '?'} by `tools/keep_results.sh`).\n")
