@@ -6,7 +6,6 @@ namespace {
 namespace nn = torch::nn;
 namespace F = torch::nn::functional;
 
-constexpr double kDispScale = 10.0, kDispMin = 0.01;
 const std::vector<int64_t> kDecoderChannels = {16, 32, 64, 128, 256};
 
 // Conv3x3 with reflection padding, then ELU (monodepth2's ConvBlock), or without ELU for the outputs.
@@ -56,7 +55,7 @@ std::vector<torch::Tensor> DispResNetImpl::forward(const torch::Tensor& normaliz
     if (i < scales && (is_training() || i == 0)) {
       const size_t conv_index = 10 + static_cast<size_t>(i);
       disparities[static_cast<size_t>(i)] =
-          kDispScale * torch::sigmoid(decoder[conv_index]->as<Conv3x3>()->forward(x)) + kDispMin;
+          kDisparityScale * torch::sigmoid(decoder[conv_index]->as<Conv3x3>()->forward(x)) + kDisparityMin;
     }
   }
   if (!is_training()) disparities.resize(1);

@@ -13,6 +13,9 @@
 
 namespace dcuprl {
 
+// disparity = kDisparityScale sigmoid(x) + kDisparityMin (SC-SfMLearner's DispResNet).
+inline constexpr double kDisparityScale = 10.0, kDisparityMin = 0.01;
+
 // Input of every network: images normalised as (x / 255 - 0.45) / 0.225.
 torch::Tensor normalize_images(const torch::Tensor& uint8_or_unit_images);
 

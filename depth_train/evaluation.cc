@@ -117,7 +117,8 @@ EvalSummary measure_depth(const DepthModel& model, const FrameStore& store, cons
 // What the registry row records as the run's configuration: the flags it ran with.
 std::string eval_config_json(const EvalRequest& req) {
   nlohmann::json run = {{"model", req.model},   {"data", req.data},       {"every", req.every}, {"pose_stride", req.pose_stride},
-                        {"device", req.device}, {"samples", req.samples_png}, {"precision", precision_name(req.precision)}};
+                        {"device", req.device}, {"samples", req.samples_png}, {"precision", precision_name(req.precision)},
+                        {"inference_graph", depth_graph_name(req.graph)}};
   return nlohmann::json{{"run", run}}.dump();
 }
 
@@ -125,7 +126,7 @@ std::string eval_config_json(const EvalRequest& req) {
 
 EvalSummary run_eval(const EvalRequest& req) {
   // Inputs are checked before the run gets its registry row (as training does): a bad path leaves none.
-  auto model = DepthModel::load(req.model, req.device, 32, req.precision);
+  auto model = DepthModel::load(req.model, req.device, 32, req.precision, req.graph);
   auto store = open_frame_store(req.data);
   for (const StoredSequence& s : store->sequences()) {
     if (!s.has_depth) throw InputError(req.data + ": " + s.name + ": no ground-truth depth to evaluate against");
@@ -208,7 +209,7 @@ std::string format_eval_table(const EvalSummary& s) {
 }
 
 void run_predict(const PredictRequest& req) {
-  auto model = DepthModel::load(req.model, req.device, 32, req.precision);
+  auto model = DepthModel::load(req.model, req.device, 32, req.precision, req.graph);
   auto store = open_frame_store(req.data);
   if (fs::exists(req.out)) throw InputError(req.out + ": already exists; remove it first");
   PartialFile file(req.out);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "depth_train/depth_metrics.h"
+#include "depth_train/depth_model.h"
 #include "depth_train/eval_table.h"
 #include "depth_train/pose_evaluation.h"
 #include "depth_train/precision.h"
@@ -23,6 +24,7 @@ struct EvalRequest {
   int every = 1;  // evaluate every n-th frame
   int pose_stride = 0;  // PoseNet's accuracy over snippets of frames this far apart (depth.stride); 0: not measured
   Precision precision = Precision::fp32;  // of the network's forward pass (resolved)
+  DepthGraph graph = DepthGraph::eager;   // depth.inference_graph
 };
 
 struct EvalSummary {
@@ -40,6 +42,7 @@ std::string format_eval_table(const EvalSummary& summary);  // read back by pars
 struct PredictRequest {
   std::string model, data, out, registry_path = "runs/registry.sqlite", device = "cpu";
   Precision precision = Precision::fp32;
+  DepthGraph graph = DepthGraph::eager;
 };
 void run_predict(const PredictRequest& request);
 

@@ -100,6 +100,7 @@ int main(int argc, char** argv) {
     cv::setNumThreads(1);
     at::set_num_threads(thread_budget());
     const Precision resolved = configured_precision(config, "depth.precision", precision, device);
+    const DepthGraph graph = read_depth_graph(config);  // eval and predict run it; every command checks it
     if (*pretrain || *finetune) {
       const std::string stage = *pretrain ? "pretrain" : "finetune";
       const std::string other = *pretrain ? "finetune" : "pretrain";
@@ -160,6 +161,7 @@ int main(int argc, char** argv) {
       eval.pose_stride = eval_settings.stride;
       eval.device = device;
       eval.precision = resolved;
+      eval.graph = graph;
       const EvalSummary s = run_eval(eval);
       std::fputs(format_eval_table(s).c_str(), stdout);
       return;
@@ -167,6 +169,7 @@ int main(int argc, char** argv) {
     predict.registry_path = common.registry_path;
     predict.device = device;
     predict.precision = resolved;
+    predict.graph = graph;
     run_predict(predict);
     std::printf("%s: written\n", predict.out.c_str());
   });

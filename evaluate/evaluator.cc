@@ -44,6 +44,7 @@ EvaluationSettings read_evaluation_settings(const Config& c) {
   s.episodes = c.get_in_range<int64_t>("evaluate.episodes", s.episodes, 1, 1e8);
   s.reward_edit = profile_reward_edit(c);
   s.precision = read_precision(c, "evaluate.precision");
+  s.depth_graph = read_depth_graph(c);
   const std::string actions = c.get<std::string>("evaluate.actions", "mean");
   if (actions != "mean" && actions != "sampled") {
     throw InputError(c.origin_of("evaluate.actions") + ": evaluate.actions: expected mean or sampled, found " + actions);
@@ -192,7 +193,7 @@ ResolvedEvaluation resolve_evaluation(const EvaluationSettings& s, const Evaluat
   std::unique_ptr<ObservationSource> source;
   if (policy->observes()) {
     source = std::make_unique<ObservationSource>(policy->frame_kind(), depth_model, policy->obs_size(), s.batch, req.device,
-                                                 s.precision);
+                                                 s.precision, s.depth_graph);
     h.obs_size = source->size();  // the stored observation frames are the source's, one per step
     h.obs_channels = source->frame_channels();
   }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "collect/world_spec.h"
+#include "depth_train/depth_model.h"
 #include "depth_train/precision.h"
 #include "evaluate/statistics.h"
 
@@ -24,6 +25,7 @@ struct EvaluationSettings {
   int64_t episodes = 1000;        // default of --episodes
   RewardEdit reward_edit;         // the profile's rl.reward over the world's (the agents' training task)
   Precision precision = Precision::fp32;  // evaluate.precision: the depth network's and the agent's trunk (resolved)
+  DepthGraph depth_graph = DepthGraph::eager;  // depth.inference_graph: how the depth network runs
   bool sampled_actions = false;   // evaluate.actions: mean (the paper's evaluation) | sampled (as in training)
 };
 EvaluationSettings read_evaluation_settings(const Config& config);  // keys evaluate.*

@@ -10,11 +10,11 @@
 namespace dcuprl {
 
 ObservationSource::ObservationSource(FrameKind kind, const std::string& depth_model_path, int size, int max_batch,
-                                     const std::string& device, Precision precision)
+                                     const std::string& device, Precision precision, DepthGraph graph)
     : kind_(kind), size_(size) {
   if (kind == FrameKind::predicted_depth) {
     if (depth_model_path.empty()) throw InputError("--depth-model is required unless --depth-source groundtruth");
-    model_ = DepthModel::load(depth_model_path, device, max_batch, precision);
+    model_ = DepthModel::load(depth_model_path, device, max_batch, precision, graph);
   }
 }
 

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
+#include "depth_train/depth_model.h"
 #include "depth_train/precision.h"
 
 namespace dcuprl {
 
-class DepthModel;
 class VectorEnv;
 
 enum class FrameKind { predicted_depth, groundtruth_depth, rgb };
@@ -19,9 +19,10 @@ enum class FrameKind { predicted_depth, groundtruth_depth, rgb };
 class ObservationSource {
  public:
   // model: required for predicted_depth (its input size must be the camera's); max_batch fixes its batch;
-  // precision is the depth network's (resolved).
+  // precision and graph are the depth network's (precision resolved).
   ObservationSource(FrameKind kind, const std::string& depth_model_path, int size, int max_batch,
-                    const std::string& device, Precision precision = Precision::fp32);
+                    const std::string& device, Precision precision = Precision::fp32,
+                    DepthGraph graph = DepthGraph::eager);
   ~ObservationSource();
 
   FrameKind kind() const { return kind_; }

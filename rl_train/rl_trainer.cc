@@ -93,6 +93,7 @@ RlSettings read_rl_settings(const Config& c, const std::string& method) {
   a.target_entropy = c.get_in_range<double>("rl.target_entropy", a.target_entropy, -100, 100);  // paper (CURL): -|A| = -2
   a.curl = s.method.curl;
   a.precision = read_precision(c, "rl.precision");
+  s.depth_graph = read_depth_graph(c);
   s.reward_edit = profile_reward_edit(c);
   ReplayOptions& r = s.replay;
   r.capacity = c.get_in_range<int64_t>("rl.replay_capacity", r.capacity, 10, 1e9);
@@ -285,8 +286,8 @@ Trainer::Trainer(const RlSettings& s, const RlRequest& req, const std::string& c
       world_(World::load(req.world, s.reward_edit)),
       max_steps_(episode_limit(s, *world_)),
       model_path_(kind_ == FrameKind::predicted_depth ? req.depth_model : ""),
-      train_obs_(kind_, model_path_, s.agent.obs_size, 1, req.device, s.agent.precision),
-      eval_obs_(kind_, model_path_, s.agent.obs_size, s.eval_episodes, req.device, s.agent.precision),
+      train_obs_(kind_, model_path_, s.agent.obs_size, 1, req.device, s.agent.precision, s.depth_graph),
+      eval_obs_(kind_, model_path_, s.agent.obs_size, s.eval_episodes, req.device, s.agent.precision, s.depth_graph),
       env_(world_, 1, thread_budget()),
       eval_env_(world_, s.eval_episodes, thread_budget()),
       agent_(agent_options(s, req), derive_seed(req.seed, "rl.init")),

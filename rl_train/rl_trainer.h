@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "collect/world_spec.h"
+#include "depth_train/depth_model.h"
 #include "rl_train/agent.h"
 #include "rl_train/replay_buffer.h"
 #include "rl_train/training_log.h"
@@ -40,6 +41,7 @@ struct RlSettings {
   int updates_per_step = 1;
   int64_t eval_every = 1000;
   int eval_episodes = 10;
+  DepthGraph depth_graph = DepthGraph::eager;  // depth.inference_graph: how the depth network runs
   BestBy best_by = BestBy::mean_return;
   int64_t max_episode_steps = 0;  // 0: the world's limit (control periods, whatever the action repeat)
   int action_repeat = 1;          // control periods an action is held (steps, eval_every: decisions)

@@ -24,6 +24,8 @@ collect:
 depth:                     # depth_train (SC-SfMLearner, REFERENCE.md)
   layers: 18               # ResNet18 encoder (50 for ResNet50)
   precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (docs, Performance)
+  inference_graph: eager   # eager | frozen (BatchNorm folded, oneDNN-prepacked weights; fp32 CPU only): how
+                           # rl_train, evaluate and depth_train eval run the network (docs/performance.md)
   width: 96                # network input: the 160 x 128 frames resized (docs, depth_train): learns within
   height: 64               # a few hundred iterations where 160 x 128 does not, and 2.6 x faster (docs)
   batch_size: 4

@@ -19,6 +19,8 @@ collect:
 depth:
   layers: 18
   precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (docs, Performance)
+  inference_graph: eager   # eager | frozen (BatchNorm folded, oneDNN-prepacked weights; fp32 CPU only): how
+                           # rl_train, evaluate and depth_train eval run the network (docs/performance.md)
   width: 160
   height: 128
   batch_size: 4

@@ -7,6 +7,8 @@ collect:
 depth:
   batch_size: 1
   precision: fp32          # fp32 | bf16: autocast where the CPU has AVX512_BF16, else fp32 (docs, Performance)
+  inference_graph: eager   # eager | frozen (BatchNorm folded, oneDNN-prepacked weights; fp32 CPU only): how
+                           # rl_train, evaluate and depth_train eval run the network (docs/performance.md)
   checkpoint_every: 2
   log_every: 1
   calibration_frames: 8

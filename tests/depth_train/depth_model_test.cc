@@ -6,6 +6,8 @@
 
 #include "../cli_runner.h"
 #include "collected_stage1.h"
+#include "core/config.h"
+#include "core/error.h"
 #include "core/sequences_io.h"
 #include "depth_train/depth_model.h"
 #include "depth_train/frame_store.h"
@@ -72,4 +74,41 @@ TEST(DepthModel, ASmallerNetworkPredictsAtTheFrameSize) {
   const double r1 = 0.25 * d[31][48].item<float>() + 0.75 * d[32][48].item<float>();
   const double disparity = 0.2 * r0 + 0.8 * r1;
   EXPECT_NEAR(depth[64 * 160 + 80], 1.0 / disparity, 1e-4 / disparity);
+}
+
+// depth.inference_graph frozen: the same depths as eager to float rounding, independent of the batch as
+// eager's are; fp32 on the CPU only, and a bad config value names its key.
+TEST(DepthModel, TheFrozenGraphPredictsWhatTheEagerOneDoes) {
+  const std::string dir = fresh_dir("depth_model_frozen");
+  torch::manual_seed(6);
+  DispResNet disp(18, 1);
+  PoseResNet pose;
+  DepthModelMeta meta;
+  meta.width = 96;
+  meta.height = 64;
+  meta.scale = 3.0;
+  save_depth_model(dir + "/m.pt", disp, pose, meta);
+  auto eager = DepthModel::load(dir + "/m.pt", "cpu", 2);
+  auto frozen = DepthModel::load(dir + "/m.pt", "cpu", 2, Precision::fp32, DepthGraph::frozen);
+  EXPECT_EQ(frozen->graph(), DepthGraph::frozen);
+  auto store = open_frame_store(collected_stage1());
+  std::vector<uint8_t> frames(2 * 160 * 128 * 3);
+  for (int k = 0; k < 2; ++k) store->read_rgb(0, k, frames.data() + k * 160 * 128 * 3);
+  std::vector<float> a(2 * 160 * 128), b(2 * 160 * 128), alone(160 * 128);
+  eager->predict(frames.data(), 2, 160, 128, a.data());
+  frozen->predict(frames.data(), 2, 160, 128, b.data());
+  float worst = 0;
+  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(b[i] - a[i]) / a[i]);
+  EXPECT_LT(worst, 1e-4f);
+  frozen->predict(frames.data() + 160 * 128 * 3, 1, 160, 128, alone.data());
+  EXPECT_TRUE(std::equal(alone.begin(), alone.end(), b.begin() + 160 * 128));
+  EXPECT_THROW(DepthModel::load(dir + "/m.pt", "cpu", 2, Precision::bf16, DepthGraph::frozen), InputError);
+  Config config = Config::from_text("depth: {inference_graph: fused}", "bad.yaml");
+  try {
+    read_depth_graph(config);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("depth.inference_graph"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("fused"), std::string::npos) << e.what();
+  }
 }

@@ -10,6 +10,8 @@
 
 #include "core/rng.h"
 #include "depth_train/depth_model.h"
+#include "depth_train/depth_networks.h"
+#include "depth_train/frozen_disp_net.h"
 #include "depth_train/losses.h"
 #include "depth_train/snippet_objective.h"
 #include "tools/bench/bench_inputs.h"
@@ -118,28 +120,53 @@ void BM_Inference(benchmark::State& state) {
 }
 BENCHMARK(BM_Inference)->ArgNames({"batch", "bf16"})->Args({1, 0})->Args({32, 0})->Args({1, 1})->Args({32, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
 
+// The same through the frozen graph (depth.inference_graph: frozen; fp32 only): what compare_reference.sh
+// sets beside the reference's eager DispResNet as well.
+void BM_InferenceFrozen(benchmark::State& state) {
+  set_threads();
+  const int64_t B = state.range(0);
+  auto model = DepthModel::load(untrained_depth_model("bench_depth_model.pt"), "cpu", static_cast<int>(B), Precision::fp32,
+                                DepthGraph::frozen);
+  std::vector<uint8_t> rgb(static_cast<size_t>(B) * 160 * 128 * 3);
+  Rng rng(1);
+  for (auto& v : rgb) v = static_cast<uint8_t>(rng.uniform_int(256));
+  std::vector<float> depth(static_cast<size_t>(B) * 160 * 128);
+  for (auto _ : state) model->predict(rgb.data(), B, 160, 128, depth.data());
+  state.SetLabel("fp32 frozen");
+  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_InferenceFrozen)->ArgNames({"batch"})->Arg(1)->Arg(32)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
+
 // The options DESIGN.md asks to measure side by side against the >= 100 frames/s target, on the bare
 // network at batch 32: channels-last memory format (oneDNN's preferred layout), and a lower input
-// resolution (128 x 96: what the same network costs on 0.6x the pixels). Arg: 0 plain, 1 channels-last,
-// 2 plain at 128 x 96.
+// resolution (128 x 96: what the same network costs on 0.6x the pixels), and the frozen graph
+// (depth_train/frozen_disp_net.h: BatchNorm folded, oneDNN-prepacked weights). Arg: 0 plain, 1 channels-last,
+// 2 plain at 128 x 96, 3 frozen; batch 32, or 1 at 96 x 64 (rl_train's observation) with the second arg.
 void BM_InferenceOptions(benchmark::State& state) {
   set_threads();
-  const int64_t B = 32, option = state.range(0);
-  const int64_t H = option == 2 ? 96 : 128, W = option == 2 ? 128 : 160;
+  const int64_t option = state.range(0), single = state.range(1), B = single ? 1 : 32;
+  const int64_t H = single ? 64 : option == 2 ? 96 : 128, W = single ? 96 : option == 2 ? 128 : 160;
   DispResNet disp(18, 1);
   disp->eval();
   torch::NoGradGuard no_grad;
   torch::Tensor x = normalize_images(torch::rand({B, 3, H, W}));
+  if (option == 3) {
+    FrozenDispNet frozen(disp);
+    for (auto _ : state) benchmark::DoNotOptimize(frozen.forward(x).data_ptr<float>());
+  }
   if (option == 1) {
     for (auto& p : disp->parameters()) {
       if (p.dim() == 4) p.set_data(p.contiguous(torch::MemoryFormat::ChannelsLast));
     }
     x = x.contiguous(torch::MemoryFormat::ChannelsLast);
   }
-  for (auto _ : state) benchmark::DoNotOptimize(disp->forward(x)[0].data_ptr<float>());
-  state.SetLabel(option == 0 ? "160x128 NCHW" : option == 1 ? "160x128 channels-last" : "128x96 NCHW");
+  if (option != 3) {
+    for (auto _ : state) benchmark::DoNotOptimize(disp->forward(x)[0].data_ptr<float>());
+  }
+  const char* labels[] = {"NCHW", "channels-last", "NCHW", "frozen"};
+  state.SetLabel(std::to_string(W) + "x" + std::to_string(H) + " " + labels[option]);
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_InferenceOptions)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
+BENCHMARK(BM_InferenceOptions)->ArgNames({"option", "batch1"})->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({3, 0})->Args({0, 1})->Args({3, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
 
 }  // namespace

@@ -78,7 +78,7 @@ for r in $(seq 1 "$ROUNDS"); do
     reference scsfm-inference --batch 1 --min-seconds 5 --precision "$p"
     reference scsfm-inference --batch 32 --min-seconds 5 --precision "$p"
   done
-  project bench_depth 'BM_Inference/'
+  project bench_depth 'BM_Inference(Frozen)?/'
 done
 
 revision=$(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
@@ -116,6 +116,10 @@ rows = [
      "BM_Inference/batch:1/bf16:{}/min_time:5.000/real_time", "frames/s"),
     ("DispResNet inference, batch 32, 160 x 128", "SC-SfMLearner DispResNet inference, batch 32, 160 x 128",
      "BM_Inference/batch:32/bf16:{}/min_time:5.000/real_time", "frames/s"),
+    ("DispResNet inference, batch 1, frozen graph (depth.inference_graph, fp32 only)",
+     "SC-SfMLearner DispResNet inference, batch 1, 160 x 128", "BM_InferenceFrozen/batch:1/min_time:5.000/real_time", "frames/s"),
+    ("DispResNet inference, batch 32, frozen graph (depth.inference_graph, fp32 only)",
+     "SC-SfMLearner DispResNet inference, batch 32, 160 x 128", "BM_InferenceFrozen/batch:32/min_time:5.000/real_time", "frames/s"),
 ]
 med = lambda v: statistics.median(v) if v else float("nan")
 fmt = lambda x: "n/a" if x != x else f"{x:.3g}"
@@ -125,7 +129,8 @@ lines = [f"| work ({os.environ['THREADS']} threads) | reference fp32 | project f
 table, notes = [], []
 for label, ref_key, our_key, unit in rows:
     r32, r16 = med(ref.get((ref_key, "fp32"), [])), med(ref.get((ref_key, "bf16"), []))
-    f32, b16 = med(ours.get(our_key.format(0), [])), med(ours.get(our_key.format(1), []))
+    f32 = med(ours.get(our_key.format(0), []))
+    b16 = med(ours.get(our_key.format(1), [])) if "{}" in our_key else float("nan")  # fp32-only work: no bf16
     error = ref_errors.get((ref_key, "bf16"))
     table.append({"work": label, "unit": unit, "reference_fp32": r32, "reference_bf16": r16, "fp32": f32, "bf16": b16,
                   "reference_bf16_error": error, "reference_fp32_runs": ref.get((ref_key, "fp32"), []),

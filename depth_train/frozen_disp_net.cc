@@ -1,0 +1,131 @@
+#include "depth_train/frozen_disp_net.h"
+
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace dcuprl {
+namespace {
+
+namespace nn = torch::nn;
+
+// The TorchScript text of DispResNet's eval-mode forward, one statement per operation, each weight an
+// attribute of the module named by its state_dict path with '.' -> '_'.
+class ForwardSource {
+ public:
+  explicit ForwardSource(torch::jit::Module& target) : target_(target) {}
+
+  std::string conv(nn::Module& parent, const std::string& path, const std::string& in) {
+    auto& c = *parent.named_children()[leaf(path)]->as<nn::Conv2d>();
+    const auto stride = *c.options.stride();
+    const auto pad = c10::get<torch::ExpandingArray<2>>(c.options.padding());
+    const std::string bias = c.options.bias() ? attribute(path + ".bias", c.bias) : "None";
+    return let("torch.conv2d(" + in + ", " + attribute(path + ".weight", c.weight) + ", " + bias + ", [" +
+               std::to_string(stride[0]) + ", " + std::to_string(stride[1]) + "], [" + std::to_string((*pad)[0]) +
+               ", " + std::to_string((*pad)[1]) + "])");
+  }
+
+  std::string batch_norm(nn::Module& parent, const std::string& path, const std::string& in) {
+    auto& b = *parent.named_children()[leaf(path)]->as<nn::BatchNorm2d>();
+    std::ostringstream eps;
+    eps.precision(17);
+    eps << b.options.eps();
+    return let("torch.batch_norm(" + in + ", " + attribute(path + ".weight", b.weight) + ", " +
+               attribute(path + ".bias", b.bias) + ", " + attribute(path + ".running_mean", b.running_mean) + ", " +
+               attribute(path + ".running_var", b.running_var) + ", False, 0.0, " + eps.str() + ", False)");
+  }
+
+  std::string let(const std::string& expression) {
+    const std::string name = "v" + std::to_string(next_++);
+    body_ << "    " << name << " = " << expression << "\n";
+    return name;
+  }
+
+  std::string text(const std::string& result) const {
+    return "def forward(self, x: Tensor) -> Tensor:\n" + body_.str() + "    return " + result + "\n";
+  }
+
+ private:
+  static std::string leaf(const std::string& path) { return path.substr(path.rfind('.') + 1); }
+
+  std::string attribute(const std::string& path, const torch::Tensor& value) {
+    std::string name = path;
+    for (char& ch : name) ch = ch == '.' ? '_' : ch;
+    if (!target_.hasattr(name)) target_.register_attribute(name, c10::TensorType::get(), value.detach().clone());
+    return "self." + name;
+  }
+
+  torch::jit::Module& target_;
+  std::ostringstream body_;
+  int next_ = 0;
+};
+
+// A ResNet block (resnet.cc): conv-BatchNorm pairs with ReLU between them, the shortcut (downsample or
+// identity), then ReLU of the sum.
+std::string block(ForwardSource& src, nn::Module& blk, const std::string& path, const std::string& in) {
+  auto children = blk.named_children();
+  std::string x = in;
+  for (int k = 1; children.contains("conv" + std::to_string(k)); ++k) {
+    const std::string n = std::to_string(k);
+    x = src.batch_norm(blk, path + ".bn" + n, src.conv(blk, path + ".conv" + n, x));
+    if (children.contains("conv" + std::to_string(k + 1))) x = src.let("torch.relu(" + x + ")");
+  }
+  std::string shortcut = in;
+  if (children.contains("downsample")) {
+    auto& down = *children["downsample"];
+    shortcut = src.batch_norm(down, path + ".downsample.1", src.conv(down, path + ".downsample.0", in));
+  }
+  return src.let("torch.relu(" + x + " + " + shortcut + ")");
+}
+
+// monodepth2's ConvBlock as depth_networks.cc has it: reflection pad 1, 3x3 convolution, ELU or not.
+std::string conv3x3(ForwardSource& src, nn::ModuleList& decoder, size_t k, const std::string& in, bool elu) {
+  const std::string padded = src.let("torch.reflection_pad2d(" + in + ", [1, 1, 1, 1])");
+  const std::string y = src.conv(*decoder[k], "decoder." + std::to_string(k) + ".conv", padded);
+  return elu ? src.let("torch.elu(" + y + ")") : y;
+}
+
+}  // namespace
+
+FrozenDispNet::FrozenDispNet(DispResNet& disp) : module_("DispResNetInference") {
+  ForwardSource src(module_);
+  auto& enc = *disp->encoder->encoder;
+  const std::string e = "encoder.encoder";
+  std::vector<std::string> features;
+  features.push_back(src.let("torch.relu(" + src.batch_norm(enc, e + ".bn1", src.conv(enc, e + ".conv1", "x")) + ")"));
+  std::string x = src.let("torch.max_pool2d(" + features.back() + ", [3, 3], [2, 2], [1, 1])");
+  nn::Sequential* layers[] = {&enc.layer1, &enc.layer2, &enc.layer3, &enc.layer4};
+  for (int l = 0; l < 4; ++l) {
+    nn::Sequential& layer = *layers[l];
+    for (size_t i = 0; i < layer->size(); ++i) {
+      x = block(src, *layer[i], e + ".layer" + std::to_string(l + 1) + "." + std::to_string(i), x);
+    }
+    features.push_back(x);
+  }
+  // The decoder of DispResNetImpl::forward in eval mode: only the full-resolution disparity.
+  nn::ModuleList& decoder = disp->decoder;
+  size_t k = 0;
+  for (int i = 4; i >= 0; --i) {
+    x = conv3x3(src, decoder, k++, x, true);
+    x = src.let("torch.upsample_nearest2d(" + x + ", [" + x + ".size(2) * 2, " + x + ".size(3) * 2], 2.0, 2.0)");
+    if (i > 0) x = src.let("torch.cat([" + x + ", " + features[static_cast<size_t>(i - 1)] + "], 1)");
+    x = conv3x3(src, decoder, k++, x, true);
+  }
+  const std::string logits = conv3x3(src, decoder, 10, x, false);
+  std::ostringstream disparity;
+  disparity.precision(17);
+  disparity << kDisparityScale << " * torch.sigmoid(" << logits << ") + " << kDisparityMin;
+  module_.define(src.text(src.let(disparity.str())));
+  module_.eval();
+  module_ = torch::jit::freeze(module_);
+  module_ = torch::jit::optimize_for_inference(module_);
+}
+
+torch::Tensor FrozenDispNet::forward(const torch::Tensor& normalized_rgb) {
+  if (!normalized_rgb.device().is_cpu() || normalized_rgb.scalar_type() != torch::kFloat) {
+    throw std::invalid_argument("FrozenDispNet: fp32 CPU input only");
+  }
+  return module_.forward({normalized_rgb}).toTensor();
+}
+
+}  // namespace dcuprl
