@@ -84,12 +84,9 @@ void DepthModel::predict(const uint8_t* rgb, int64_t n, int frame_width, int fra
     {
       const AutocastGuard autocast(m.precision, m.device.is_cuda());
       const torch::Tensor frames = m.input.to(m.device).permute({0, 3, 1, 2});
-      if (m.frozen) {
-        const torch::Tensor x = normalize_images(resize_images(frames, m.meta.height, m.meta.width).contiguous());
-        disparity = resize_disparity(m.frozen->forward(x), h, w);
-      } else {
-        disparity = frame_disparity(m.disp, frames, m.meta.height, m.meta.width);
-      }
+      disparity = m.frozen ? frame_disparity([&](const torch::Tensor& x) { return m.frozen->forward(x); }, frames,
+                                             m.meta.height, m.meta.width)
+                           : frame_disparity(m.disp, frames, m.meta.height, m.meta.width);
     }
     disparity = disparity.to(torch::kFloat);
     torch::Tensor metric = (m.meta.scale / disparity).slice(0, 0, count).to(torch::kCPU).contiguous();

@@ -26,9 +26,13 @@ torch::Tensor resize_disparity(const torch::Tensor& disparity, int64_t height, i
                                        .align_corners(false));
 }
 
-torch::Tensor frame_disparity(DispResNet& disp, const torch::Tensor& frames, int64_t height, int64_t width) {
+torch::Tensor frame_disparity(const DisparityNetwork& network, const torch::Tensor& frames, int64_t height, int64_t width) {
   const torch::Tensor x = resize_images(frames, height, width);
-  return resize_disparity(disp->forward(normalize_images(x.contiguous()))[0], frames.size(2), frames.size(3));
+  return resize_disparity(network(normalize_images(x.contiguous())), frames.size(2), frames.size(3));
+}
+
+torch::Tensor frame_disparity(DispResNet& disp, const torch::Tensor& frames, int64_t height, int64_t width) {
+  return frame_disparity([&](const torch::Tensor& x) { return disp->forward(x)[0]; }, frames, height, width);
 }
 
 std::array<double, 9> resized_intrinsics(const std::array<double, 9>& K, int64_t frame_width, int64_t frame_height,

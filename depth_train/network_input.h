@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 
 #include "depth_train/depth_networks.h"
 
@@ -22,7 +23,11 @@ torch::Tensor resize_disparity(const torch::Tensor& disparity, int64_t height, i
 
 // DispResNet's disparity for uint8 frames [N,3,h,w] (on the network's device) at the frame size: resized to
 // the network input height x width, normalised, run, and the full-resolution disparity resized back. The
-// one inference path of DepthModel and of the trainer's scale calibration.
+// one inference path of DepthModel and of the trainer's scale calibration. `network` maps the normalised
+// input to its full-resolution disparity [N,1,height,width]: DispResNet's or the frozen graph's
+// (depth_train/frozen_disp_net.h).
+using DisparityNetwork = std::function<torch::Tensor(const torch::Tensor&)>;
+torch::Tensor frame_disparity(const DisparityNetwork& network, const torch::Tensor& frames, int64_t height, int64_t width);
 torch::Tensor frame_disparity(DispResNet& disp, const torch::Tensor& frames, int64_t height, int64_t width);
 
 // Row-major 3 x 3 intrinsics of a frame_width x frame_height frame, for the frame resized to width x height.

@@ -100,23 +100,26 @@ void BM_TrainStepPhases(benchmark::State& state) {
 }
 BENCHMARK(BM_TrainStepPhases)->ArgNames({"bf16"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(10);
 
-void BM_Inference(benchmark::State& state) {
-  set_threads();
-  const int64_t B = state.range(0);
-  const std::string path = untrained_depth_model("bench_depth_model.pt");
-  const Precision precision = state.range(1) ? Precision::bf16 : Precision::fp32;
-  if (!precision_available(state, precision)) return;
-  auto model = DepthModel::load(path, "cpu", static_cast<int>(B), precision);
-  // Random pixels, as the reference's torch.rand in compare_reference.sh: a constant frame ran the same
-  // network 5-8 % faster here (335 against 360 ms a batch at fp32, one run after the other). bench_evaluate
-  // times it on rendered frames.
+// Random pixels, as the reference's torch.rand in compare_reference.sh: a constant frame ran the same
+// network 5-8 % faster here (335 against 360 ms a batch at fp32, one run after the other). bench_evaluate
+// times it on rendered frames.
+void time_predict(benchmark::State& state, const DepthModel& model, int64_t B, const std::string& label) {
   std::vector<uint8_t> rgb(static_cast<size_t>(B) * 160 * 128 * 3);
   Rng rng(1);
   for (auto& v : rgb) v = static_cast<uint8_t>(rng.uniform_int(256));
   std::vector<float> depth(static_cast<size_t>(B) * 160 * 128);
-  for (auto _ : state) model->predict(rgb.data(), B, 160, 128, depth.data());
-  state.SetLabel(precision_name(precision));
+  for (auto _ : state) model.predict(rgb.data(), B, 160, 128, depth.data());
+  state.SetLabel(label);
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
+}
+
+void BM_Inference(benchmark::State& state) {
+  set_threads();
+  const int64_t B = state.range(0);
+  const Precision precision = state.range(1) ? Precision::bf16 : Precision::fp32;
+  if (!precision_available(state, precision)) return;
+  auto model = DepthModel::load(untrained_depth_model("bench_depth_model.pt"), "cpu", static_cast<int>(B), precision);
+  time_predict(state, *model, B, precision_name(precision));
 }
 BENCHMARK(BM_Inference)->ArgNames({"batch", "bf16"})->Args({1, 0})->Args({32, 0})->Args({1, 1})->Args({32, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
 
@@ -127,13 +130,7 @@ void BM_InferenceFrozen(benchmark::State& state) {
   const int64_t B = state.range(0);
   auto model = DepthModel::load(untrained_depth_model("bench_depth_model.pt"), "cpu", static_cast<int>(B), Precision::fp32,
                                 DepthGraph::frozen);
-  std::vector<uint8_t> rgb(static_cast<size_t>(B) * 160 * 128 * 3);
-  Rng rng(1);
-  for (auto& v : rgb) v = static_cast<uint8_t>(rng.uniform_int(256));
-  std::vector<float> depth(static_cast<size_t>(B) * 160 * 128);
-  for (auto _ : state) model->predict(rgb.data(), B, 160, 128, depth.data());
-  state.SetLabel("fp32 frozen");
-  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
+  time_predict(state, *model, B, "fp32 frozen");
 }
 BENCHMARK(BM_InferenceFrozen)->ArgNames({"batch"})->Arg(1)->Arg(32)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
 
