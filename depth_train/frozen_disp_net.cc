@@ -41,8 +41,8 @@ class ForwardSource {
     return name;
   }
 
-  std::string text(const std::string& result) const {
-    return "def forward(self, x: Tensor) -> Tensor:\n" + body_.str() + "    return " + result + "\n";
+  std::string text(const std::string& result, const std::string& type = "Tensor") const {
+    return "def forward(self, x: Tensor) -> " + type + ":\n" + body_.str() + "    return " + result + "\n";
   }
 
  private:
@@ -85,10 +85,8 @@ std::string conv3x3(ForwardSource& src, nn::ModuleList& decoder, size_t k, const
   return elu ? src.let("torch.elu(" + y + ")") : y;
 }
 
-}  // namespace
-
-FrozenDispNet::FrozenDispNet(DispResNet& disp) : module_("DispResNetInference") {
-  ForwardSource src(module_);
+// The encoder's statements; -> its five feature maps, finest first.
+std::vector<std::string> encoder_features(ForwardSource& src, DispResNet& disp) {
   auto& enc = *disp->encoder->encoder;
   const std::string e = "encoder.encoder";
   std::vector<std::string> features;
@@ -102,8 +100,16 @@ FrozenDispNet::FrozenDispNet(DispResNet& disp) : module_("DispResNetInference") 
     }
     features.push_back(x);
   }
-  // The decoder of DispResNetImpl::forward in eval mode: only the full-resolution disparity.
+  return features;
+}
+
+// The whole eval-mode forward of DispResNetImpl (only the full-resolution disparity), prepacked.
+torch::jit::Module prepacked_network(DispResNet& disp) {
+  torch::jit::Module module("DispResNetInference");
+  ForwardSource src(module);
+  const std::vector<std::string> features = encoder_features(src, disp);
   nn::ModuleList& decoder = disp->decoder;
+  std::string x = features[4];
   size_t k = 0;
   for (int i = 4; i >= 0; --i) {
     x = conv3x3(src, decoder, k++, x, true);
@@ -115,17 +121,47 @@ FrozenDispNet::FrozenDispNet(DispResNet& disp) : module_("DispResNetInference") 
   std::ostringstream disparity;
   disparity.precision(17);
   disparity << kDisparityScale << " * torch.sigmoid(" << logits << ") + " << kDisparityMin;
-  module_.define(src.text(src.let(disparity.str())));
-  module_.eval();
-  module_ = torch::jit::freeze(module_);
-  module_ = torch::jit::optimize_for_inference(module_);
+  module.define(src.text(src.let(disparity.str())));
+  module.eval();
+  torch::jit::Module frozen = torch::jit::freeze(module);
+  return torch::jit::optimize_for_inference(frozen);
+}
+
+// The encoder alone, frozen (BatchNorm folded) but not converted to oneDNN's tensors, so that it keeps the
+// channels-last layout of its input for the padded decoder.
+torch::jit::Module frozen_encoder(DispResNet& disp) {
+  torch::jit::Module module("DispResNetEncoderInference");
+  ForwardSource src(module);
+  const std::vector<std::string> features = encoder_features(src, disp);
+  std::string tuple = features[0];
+  for (size_t i = 1; i < features.size(); ++i) tuple += ", " + features[i];
+  module.define(src.text("(" + tuple + ")", "Tuple[Tensor, Tensor, Tensor, Tensor, Tensor]"));
+  module.eval();
+  return torch::jit::freeze(module);
+}
+
+}  // namespace
+
+FrozenDispNet::FrozenDispNet(DispResNet& disp, int64_t large_batch)
+    : large_batch_(large_batch),
+      prepacked_(prepacked_network(disp)),
+      encoder_(frozen_encoder(disp)),
+      decoder_(decoder_convolutions(disp->decoder)) {
+  for (auto* copies : {&decoder_.weight, &decoder_.bias}) {
+    for (auto& t : *copies) t = t.detach().clone();
+  }
 }
 
 torch::Tensor FrozenDispNet::forward(const torch::Tensor& normalized_rgb) {
   if (!normalized_rgb.device().is_cpu() || normalized_rgb.scalar_type() != torch::kFloat) {
     throw std::invalid_argument("FrozenDispNet: fp32 CPU input only");
   }
-  return module_.forward({normalized_rgb}).toTensor();
+  if (normalized_rgb.size(0) < large_batch_) return prepacked_.forward({normalized_rgb}).toTensor();
+  const auto layout = at::MemoryFormat::ChannelsLast;
+  const auto encoded = encoder_.forward({normalized_rgb.contiguous(layout)}).toTuple();
+  std::vector<torch::Tensor> features;
+  for (const auto& f : encoded->elements()) features.push_back(f.toTensor());
+  return padded_decoder_disparity(features, decoder_, layout);
 }
 
 }  // namespace dcuprl

@@ -1,25 +1,37 @@
-// FrozenDispNet: DispResNet's inference pass (eval mode, full-resolution disparity only) as a frozen
-// TorchScript graph that LibTorch's optimize_for_inference rewrites for oneDNN: BatchNorm folded into the
-// convolutions, weights prepacked once instead of reordered on every call, activations fused where oneDNN
-// fuses them (what torch.jit.freeze + torch.jit.optimize_for_inference do for a PyTorch user). The network's
-// weights are copied in at construction; later changes to the DispResNet are not seen. fp32 on the CPU only.
-// Its disparities differ from DispResNet::forward's by float rounding (the folded weights), not by the math.
+// FrozenDispNet: DispResNet's inference pass (eval mode, full-resolution disparity only) as frozen
+// TorchScript graphs, BatchNorm folded into the convolutions (torch.jit.freeze), in one of two forms by the
+// batch size. Small batches run the whole network rewritten by LibTorch's optimize_for_inference for oneDNN:
+// weights prepacked once instead of reordered on every call, activations fused (what torch.jit.freeze +
+// torch.jit.optimize_for_inference do for a PyTorch user). That rewrite converts every activation to and
+// from oneDNN's layout around the decoder's pads, upsampling and concatenations, which costs more than the
+// prepacking saves once the batch is large; large batches run the frozen encoder on channels-last tensors and
+// the padded decoder (padded_decoder.h), where oneDNN reads and writes channels-last without reorders. The
+// network's weights are copied in at construction; later changes to the DispResNet are not seen. fp32 on the
+// CPU only. Its disparities differ from DispResNet::forward's by float rounding (the folded weights and the
+// convolutions' layout), not by the math.
 #pragma once
 #include <torch/csrc/jit/api/module.h>
 #include <torch/torch.h>
 
 #include "depth_train/depth_networks.h"
+#include "depth_train/padded_decoder.h"
 
 namespace dcuprl {
 
 class FrozenDispNet {
  public:
-  explicit FrozenDispNet(DispResNet& disp);
+  // Batches of at least large_batch frames run the channels-last graph. bench_depth's BM_FrozenGraphs at
+  // 96 x 64, 2 threads: the prepacked graph 10 % faster at batch 8, the channels-last one 14 % at batch 16.
+  static constexpr int64_t kLargeBatch = 12;
+  explicit FrozenDispNet(DispResNet& disp, int64_t large_batch = kLargeBatch);
   // normalized_rgb [B,3,H,W] fp32 (normalize_images) -> disparity [B,1,H,W], as DispResNet::forward()[0].
   torch::Tensor forward(const torch::Tensor& normalized_rgb);
 
  private:
-  torch::jit::Module module_;
+  int64_t large_batch_;
+  torch::jit::Module prepacked_;  // the whole network, for oneDNN
+  torch::jit::Module encoder_;    // the encoder's five feature maps
+  DecoderConvolutions decoder_;
 };
 
 }  // namespace dcuprl

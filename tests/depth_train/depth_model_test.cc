@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/sequences_io.h"
 #include "depth_train/depth_model.h"
+#include "depth_train/frozen_disp_net.h"
 #include "depth_train/frame_store.h"
 #include "depth_train/model_file.h"
 
@@ -89,19 +90,22 @@ TEST(DepthModel, TheFrozenGraphPredictsWhatTheEagerOneDoes) {
   meta.scale = 3.0;
   save_depth_model(dir + "/m.pt", disp, pose, meta);
   auto eager = DepthModel::load(dir + "/m.pt", "cpu", 2);
-  auto frozen = DepthModel::load(dir + "/m.pt", "cpu", 2, Precision::fp32, DepthGraph::frozen);
-  EXPECT_EQ(frozen->graph(), DepthGraph::frozen);
   auto store = open_frame_store(collected_stage1());
   std::vector<uint8_t> frames(2 * 160 * 128 * 3);
   for (int k = 0; k < 2; ++k) store->read_rgb(0, k, frames.data() + k * 160 * 128 * 3);
   std::vector<float> a(2 * 160 * 128), b(2 * 160 * 128), alone(160 * 128);
   eager->predict(frames.data(), 2, 160, 128, a.data());
-  frozen->predict(frames.data(), 2, 160, 128, b.data());
-  float worst = 0;
-  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(b[i] - a[i]) / a[i]);
-  EXPECT_LT(worst, 1e-4f);
-  frozen->predict(frames.data() + 160 * 128 * 3, 1, 160, 128, alone.data());
-  EXPECT_TRUE(std::equal(alone.begin(), alone.end(), b.begin() + 160 * 128));
+  // A batch of 2 runs the prepacked graph, one of FrozenDispNet::kLargeBatch the channels-last one.
+  for (int max_batch : {2, static_cast<int>(FrozenDispNet::kLargeBatch)}) {
+    auto frozen = DepthModel::load(dir + "/m.pt", "cpu", max_batch, Precision::fp32, DepthGraph::frozen);
+    EXPECT_EQ(frozen->graph(), DepthGraph::frozen);
+    frozen->predict(frames.data(), 2, 160, 128, b.data());
+    float worst = 0;
+    for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(b[i] - a[i]) / a[i]);
+    EXPECT_LT(worst, 1e-4f) << "max batch " << max_batch;
+    frozen->predict(frames.data() + 160 * 128 * 3, 1, 160, 128, alone.data());
+    EXPECT_TRUE(std::equal(alone.begin(), alone.end(), b.begin() + 160 * 128)) << "max batch " << max_batch;
+  }
   EXPECT_THROW(DepthModel::load(dir + "/m.pt", "cpu", 2, Precision::bf16, DepthGraph::frozen), InputError);
   Config config = Config::from_text("depth: {inference_graph: fused}", "bad.yaml");
   try {

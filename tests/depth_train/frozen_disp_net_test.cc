@@ -1,4 +1,4 @@
-// The frozen, oneDNN-optimised inference graph against DispResNet's eager eval-mode forward.
+// The frozen inference graphs (prepacked and channels-last) and the padded decoder against DispResNet's eager eval-mode forward.
 #include <gtest/gtest.h>
 
 #include "depth_train/frozen_disp_net.h"
@@ -29,15 +29,23 @@ void expect_same_as_eager(int layers, int64_t batch) {
   torch::NoGradGuard no_grad;
   const torch::Tensor x = normalize_images(torch::randint(0, 256, {batch, 3, 64, 96}, torch::kByte));
   const torch::Tensor eager = disp->forward(x)[0];
-  FrozenDispNet frozen(disp);
-  const torch::Tensor fast = frozen.forward(x);
-  ASSERT_EQ(fast.sizes(), eager.sizes());
-  // Float rounding of the folded weights only: disparities in [0.01, 10.01] agree to 1e-4 relative.
-  EXPECT_LT(((fast - eager).abs() / eager).max().item<float>(), 1e-4f) << "ResNet" << layers << ", batch " << batch;
   EXPECT_GT((eager - eager.mean()).abs().max().item<float>(), 1e-3f);  // not a constant map
-  // The weights were copied: changing the network afterwards leaves the frozen graph as it was.
+  // Both forms: the prepacked graph (the batch below large_batch) and the channels-last one.
+  FrozenDispNet prepacked(disp, batch + 1), channels_last(disp, 1);
+  for (FrozenDispNet* frozen : {&prepacked, &channels_last}) {
+    const torch::Tensor fast = frozen->forward(x);
+    ASSERT_EQ(fast.sizes(), eager.sizes());
+    EXPECT_TRUE(fast.is_contiguous());
+    // Float rounding of the folded weights only: disparities in [0.01, 10.01] agree to 1e-4 relative.
+    EXPECT_LT(((fast - eager).abs() / eager).max().item<float>(), 1e-4f)
+        << "ResNet" << layers << ", batch " << batch << (frozen == &prepacked ? ", prepacked" : ", channels-last");
+  }
+  // The weights were copied: changing the network afterwards leaves the frozen graphs as they were.
+  const torch::Tensor before = prepacked.forward(x), before_cl = channels_last.forward(x);
   disp->decoder[10]->as<torch::nn::Module>()->parameters()[0].add_(1.0);
-  EXPECT_TRUE(torch::equal(frozen.forward(x), fast));
+  disp->encoder->parameters()[0].add_(1.0);
+  EXPECT_TRUE(torch::equal(prepacked.forward(x), before));
+  EXPECT_TRUE(torch::equal(channels_last.forward(x), before_cl));
 }
 
 }  // namespace
@@ -48,6 +56,25 @@ TEST(FrozenDispNet, ResNet18MatchesEagerForward) {
 }
 
 TEST(FrozenDispNet, ResNet50MatchesEagerForward) { expect_same_as_eager(50, 2); }
+
+// The padded decoder in the plain layout runs the same convolutions on the same numbers as the plain decoder
+// (pad, upsample, cat), so DispResNet's inference (eval mode, no gradients: the padded decoder) gives the
+// plain decoder's disparity (eval mode with gradients) bit for bit.
+TEST(PaddedDecoder, GivesThePlainDecodersDisparityBitForBit) {
+  torch::manual_seed(6);
+  DispResNet disp(18, 4);
+  disp->eval();
+  const torch::Tensor x = normalize_images(torch::randint(0, 256, {2, 3, 64, 96}, torch::kByte));
+  const torch::Tensor plain = disp->forward(x)[0].detach();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor inference = disp->forward(x)[0];
+  const torch::Tensor padded =
+      padded_decoder_disparity(disp->encoder->forward(x), decoder_convolutions(disp->decoder), at::MemoryFormat::Contiguous);
+  ASSERT_EQ(padded.sizes(), plain.sizes());
+  EXPECT_TRUE(torch::equal(padded, plain)) << "max |difference| " << (padded - plain).abs().max().item<float>();
+  EXPECT_TRUE(torch::equal(inference, plain));
+  EXPECT_GT((plain - plain.mean()).abs().max().item<float>(), 1e-3f);  // not a constant map
+}
 
 TEST(FrozenDispNet, RefusesWhatItWasNotBuiltFor) {
   DispResNet disp(18, 4);

@@ -166,4 +166,21 @@ void BM_InferenceOptions(benchmark::State& state) {
 }
 BENCHMARK(BM_InferenceOptions)->ArgNames({"option", "batch1"})->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({3, 0})->Args({0, 1})->Args({3, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5);
 
+// The frozen graph's two forms (frozen_disp_net.h) by batch size at quick's 96 x 64, on the bare network:
+// where the channels-last graph overtakes the prepacked one sets FrozenDispNet::kLargeBatch.
+// Args: graph 0 prepacked, 1 channels-last; the batch.
+void BM_FrozenGraphs(benchmark::State& state) {
+  set_threads();
+  const int64_t channels_last = state.range(0), B = state.range(1);
+  DispResNet disp(18, 1);
+  disp->eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = normalize_images(torch::rand({B, 3, 64, 96}));
+  FrozenDispNet frozen(disp, channels_last ? 1 : B + 1);
+  for (auto _ : state) benchmark::DoNotOptimize(frozen.forward(x).data_ptr<float>());
+  state.SetLabel(channels_last ? "channels-last" : "prepacked");
+  state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_FrozenGraphs)->ArgNames({"channels_last", "batch"})->ArgsProduct({{0, 1}, {1, 2, 4, 8, 16, 32}})->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2);
+
 }  // namespace
