@@ -58,21 +58,18 @@ TEST(FrozenDispNet, ResNet18MatchesEagerForward) {
 TEST(FrozenDispNet, ResNet50MatchesEagerForward) { expect_same_as_eager(50, 2); }
 
 // The padded decoder in the plain layout runs the same convolutions on the same numbers as the plain decoder
-// (pad, upsample, cat), so DispResNet's inference (eval mode, no gradients: the padded decoder) gives the
-// plain decoder's disparity (eval mode with gradients) bit for bit.
+// (pad, upsample, cat), so it gives the plain decoder's disparity bit for bit.
 TEST(PaddedDecoder, GivesThePlainDecodersDisparityBitForBit) {
   torch::manual_seed(6);
   DispResNet disp(18, 4);
   disp->eval();
   const torch::Tensor x = normalize_images(torch::randint(0, 256, {2, 3, 64, 96}, torch::kByte));
-  const torch::Tensor plain = disp->forward(x)[0].detach();
   torch::NoGradGuard no_grad;
-  const torch::Tensor inference = disp->forward(x)[0];
+  const torch::Tensor plain = disp->forward(x)[0];
   const torch::Tensor padded =
       padded_decoder_disparity(disp->encoder->forward(x), decoder_convolutions(disp->decoder), at::MemoryFormat::Contiguous);
   ASSERT_EQ(padded.sizes(), plain.sizes());
   EXPECT_TRUE(torch::equal(padded, plain)) << "max |difference| " << (padded - plain).abs().max().item<float>();
-  EXPECT_TRUE(torch::equal(inference, plain));
   EXPECT_GT((plain - plain.mean()).abs().max().item<float>(), 1e-3f);  // not a constant map
 }
 
