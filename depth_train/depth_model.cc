@@ -53,7 +53,7 @@ std::unique_ptr<DepthModel> DepthModel::load(const std::string& path, const std:
   m.max_batch = std::max(1, max_batch);
   m.precision = precision;
   m.graph = graph;
-  if (graph == DepthGraph::frozen) m.frozen = std::make_unique<FrozenDispNet>(m.disp);
+  if (graph == DepthGraph::frozen) m.frozen = std::make_unique<FrozenDispNet>(m.disp, FrozenDispNet::form_for_batch(m.max_batch));
   m.sha256 = sha256_file(path);
   m.path = path;
   return model;

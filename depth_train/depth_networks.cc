@@ -1,5 +1,8 @@
 #include "depth_train/depth_networks.h"
 
+#include <ATen/autocast_mode.h>
+
+#include "depth_train/padded_decoder.h"
 
 namespace dcuprl {
 namespace {
@@ -45,6 +48,11 @@ DispResNetImpl::DispResNetImpl(int layers, int scales_) : scales(scales_) {
 
 std::vector<torch::Tensor> DispResNetImpl::forward(const torch::Tensor& normalized_rgb, int64_t image_sets) {
   const std::vector<torch::Tensor> features = encoder->forward(normalized_rgb, image_sets);
+  if (!is_training() && !torch::GradMode::is_enabled() && normalized_rgb.device().is_cpu() &&
+      normalized_rgb.scalar_type() == torch::kFloat && !at::autocast::is_cpu_enabled()) {
+    // fp32 CPU inference: the same disparity bit for bit, without the separate pad, upsample and cat copies.
+    return {padded_decoder_disparity(features, decoder_convolutions(decoder), at::MemoryFormat::Contiguous)};
+  }
   std::vector<torch::Tensor> disparities(static_cast<size_t>(scales));
   torch::Tensor x = features[4];
   size_t k = 0;

@@ -142,11 +142,10 @@ torch::jit::Module frozen_encoder(DispResNet& disp) {
 
 }  // namespace
 
-FrozenDispNet::FrozenDispNet(DispResNet& disp, int64_t large_batch)
-    : large_batch_(large_batch),
-      prepacked_(prepacked_network(disp)),
-      encoder_(frozen_encoder(disp)),
-      decoder_(decoder_convolutions(disp->decoder)) {
+FrozenDispNet::FrozenDispNet(DispResNet& disp, FrozenForm form)
+    : form_(form), graph_(form == FrozenForm::prepacked ? prepacked_network(disp) : frozen_encoder(disp)) {
+  if (form != FrozenForm::channels_last) return;
+  decoder_ = decoder_convolutions(disp->decoder);
   for (auto* copies : {&decoder_.weight, &decoder_.bias}) {
     for (auto& t : *copies) t = t.detach().clone();
   }
@@ -156,9 +155,9 @@ torch::Tensor FrozenDispNet::forward(const torch::Tensor& normalized_rgb) {
   if (!normalized_rgb.device().is_cpu() || normalized_rgb.scalar_type() != torch::kFloat) {
     throw std::invalid_argument("FrozenDispNet: fp32 CPU input only");
   }
-  if (normalized_rgb.size(0) < large_batch_) return prepacked_.forward({normalized_rgb}).toTensor();
+  if (form_ == FrozenForm::prepacked) return graph_.forward({normalized_rgb}).toTensor();
   const auto layout = at::MemoryFormat::ChannelsLast;
-  const auto encoded = encoder_.forward({normalized_rgb.contiguous(layout)}).toTuple();
+  const auto encoded = graph_.forward({normalized_rgb.contiguous(layout)}).toTuple();
   std::vector<torch::Tensor> features;
   for (const auto& f : encoded->elements()) features.push_back(f.toTensor());
   return padded_decoder_disparity(features, decoder_, layout);

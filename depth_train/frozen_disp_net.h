@@ -1,6 +1,6 @@
 // FrozenDispNet: DispResNet's inference pass (eval mode, full-resolution disparity only) as frozen
-// TorchScript graphs, BatchNorm folded into the convolutions (torch.jit.freeze), in one of two forms by the
-// batch size. Small batches run the whole network rewritten by LibTorch's optimize_for_inference for oneDNN:
+// TorchScript, BatchNorm folded into the convolutions (torch.jit.freeze), in one of two forms, the faster one
+// for the batch size the caller runs (DepthModel's batch is fixed). Small batches run the whole network rewritten by LibTorch's optimize_for_inference for oneDNN:
 // weights prepacked once instead of reordered on every call, activations fused (what torch.jit.freeze +
 // torch.jit.optimize_for_inference do for a PyTorch user). That rewrite converts every activation to and
 // from oneDNN's layout around the decoder's pads, upsampling and concatenations, which costs more than the
@@ -18,20 +18,24 @@
 
 namespace dcuprl {
 
+enum class FrozenForm { prepacked, channels_last };
+
 class FrozenDispNet {
  public:
-  // Batches of at least large_batch frames run the channels-last graph. bench_depth's BM_FrozenGraphs at
-  // 96 x 64, 2 threads: the prepacked graph 10 % faster at batch 8, the channels-last one 14 % at batch 16.
+  // From kLargeBatch frames on, channels-last. bench_depth's BM_FrozenGraphs at 96 x 64, 2 threads: the
+  // prepacked graph 10 % faster at batch 8, the channels-last one 14 % at batch 16.
   static constexpr int64_t kLargeBatch = 12;
-  explicit FrozenDispNet(DispResNet& disp, int64_t large_batch = kLargeBatch);
+  static FrozenForm form_for_batch(int64_t batch) {
+    return batch < kLargeBatch ? FrozenForm::prepacked : FrozenForm::channels_last;
+  }
+  FrozenDispNet(DispResNet& disp, FrozenForm form);
   // normalized_rgb [B,3,H,W] fp32 (normalize_images) -> disparity [B,1,H,W], as DispResNet::forward()[0].
   torch::Tensor forward(const torch::Tensor& normalized_rgb);
 
  private:
-  int64_t large_batch_;
-  torch::jit::Module prepacked_;  // the whole network, for oneDNN
-  torch::jit::Module encoder_;    // the encoder's five feature maps
-  DecoderConvolutions decoder_;
+  FrozenForm form_;
+  torch::jit::Module graph_;     // prepacked: the whole network; channels-last: the encoder's five feature maps
+  DecoderConvolutions decoder_;  // channels-last only: copies of the decoder's convolutions
 };
 
 }  // namespace dcuprl

@@ -3,8 +3,8 @@
 // [B, C, H+2, W+2] buffer whose border is then mirrored, and the ELU's output goes into the inside of the next
 // padded buffer. The plain decoder writes each joined activation three times (upsampled, concatenated,
 // padded); this writes it once. The copies are exact: in the plain layout the disparity is the plain
-// decoder's bit for bit (tested). Channels-last buffers let
-// oneDNN's convolutions skip their reorders (FrozenDispNet's large batches); the rounding then differs.
+// decoder's bit for bit (DispResNetImpl::forward uses it for fp32 CPU inference). Channels-last buffers
+// let oneDNN's convolutions skip their reorders (FrozenDispNet's large batches); the rounding then differs.
 #pragma once
 #include <torch/torch.h>
 

@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstring>
 #include <map>
@@ -21,12 +22,19 @@ struct Tally {
 std::atomic<Tally*> active{nullptr};
 thread_local int counted_depth = 0;  // counted operators open on this thread (one inside another: not again)
 
-// An int[] argument; SymInt[] ones hold plain ints on the CPU and on CUDA alike.
-std::vector<int64_t> int_list(const c10::IValue& v) {
-  if (v.isIntList()) return v.toIntVector();
+// A convolution's int[] argument (stride, padding, dilation) for the two spatial dimensions; SymInt[] ones
+// hold plain ints on the CPU and on CUDA alike. One value stands for both, as aten::convolution reads it:
+// at::conv2d's defaults pass [1], [0], [1], and only nn::Conv2d expands them to two.
+std::array<int64_t, 2> spatial_pair(const c10::IValue& v) {
   std::vector<int64_t> out;
-  for (const c10::IValue& e : v.toListRef()) out.push_back(e.isInt() ? e.toInt() : e.toSymInt().expect_int());
-  return out;
+  if (v.isIntList()) {
+    out = v.toIntVector();
+  } else {
+    for (const c10::IValue& e : v.toListRef()) out.push_back(e.isInt() ? e.toInt() : e.toSymInt().expect_int());
+  }
+  if (out.size() == 1) return {out[0], out[0]};
+  if (out.size() != 2) throw std::logic_error("WorkCounter: a 2-d convolution argument of " + std::to_string(out.size()) + " values");
+  return {out[0], out[1]};
 }
 
 std::string dims(c10::IntArrayRef s) {
@@ -56,7 +64,7 @@ void count_convolution(Tally& tally, c10::ArrayRef<const c10::IValue> in) {
   // (input, weight, bias, stride, padding, dilation, transposed, output_padding, groups)
   const at::Tensor x = in[0].toTensor(), weight = in[1].toTensor();
   if (x.dim() != 4) return;  // 1-d and 3-d convolutions: none in these networks
-  const std::vector<int64_t> stride = int_list(in[3]), padding = int_list(in[4]), dilation = int_list(in[5]);
+  const std::array<int64_t, 2> stride = spatial_pair(in[3]), padding = spatial_pair(in[4]), dilation = spatial_pair(in[5]);
   const bool transposed = in[6].toBool();
   const int64_t groups = in[8].toInt(), n = x.size(0);
   const int64_t kh = weight.size(2), kw = weight.size(3);
@@ -78,7 +86,7 @@ void count_convolution_backward(Tally& tally, c10::ArrayRef<const c10::IValue> i
   //  output_mask[3]): the input gradient and the weight gradient each cost the forward's MACs.
   const at::Tensor grad = in[0].toTensor(), x = in[1].toTensor(), weight = in[2].toTensor();
   if (grad.dim() != 4 || in[7].toBool()) return;
-  const std::vector<int64_t> stride = int_list(in[4]);
+  const std::array<int64_t, 2> stride = spatial_pair(in[4]);
   const c10::List<bool> mask = in[10].toBoolList();
   const int64_t passes = (mask.get(0) ? 1 : 0) + (mask.get(1) ? 1 : 0);
   if (passes == 0) return;

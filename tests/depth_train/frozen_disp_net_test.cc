@@ -30,8 +30,7 @@ void expect_same_as_eager(int layers, int64_t batch) {
   const torch::Tensor x = normalize_images(torch::randint(0, 256, {batch, 3, 64, 96}, torch::kByte));
   const torch::Tensor eager = disp->forward(x)[0];
   EXPECT_GT((eager - eager.mean()).abs().max().item<float>(), 1e-3f);  // not a constant map
-  // Both forms: the prepacked graph (the batch below large_batch) and the channels-last one.
-  FrozenDispNet prepacked(disp, batch + 1), channels_last(disp, 1);
+  FrozenDispNet prepacked(disp, FrozenForm::prepacked), channels_last(disp, FrozenForm::channels_last);
   for (FrozenDispNet* frozen : {&prepacked, &channels_last}) {
     const torch::Tensor fast = frozen->forward(x);
     ASSERT_EQ(fast.sizes(), eager.sizes());
@@ -58,25 +57,30 @@ TEST(FrozenDispNet, ResNet18MatchesEagerForward) {
 TEST(FrozenDispNet, ResNet50MatchesEagerForward) { expect_same_as_eager(50, 2); }
 
 // The padded decoder in the plain layout runs the same convolutions on the same numbers as the plain decoder
-// (pad, upsample, cat), so it gives the plain decoder's disparity bit for bit.
+// (pad, upsample, cat), so it gives the plain decoder's disparity bit for bit, and DispResNet's inference
+// (eval mode, no gradients: the padded decoder) is its eval-mode forward with gradients (the plain one).
 TEST(PaddedDecoder, GivesThePlainDecodersDisparityBitForBit) {
   torch::manual_seed(6);
   DispResNet disp(18, 4);
   disp->eval();
   const torch::Tensor x = normalize_images(torch::randint(0, 256, {2, 3, 64, 96}, torch::kByte));
+  const torch::Tensor plain = disp->forward(x)[0].detach();  // gradients on: the plain decoder
   torch::NoGradGuard no_grad;
-  const torch::Tensor plain = disp->forward(x)[0];
+  const torch::Tensor inference = disp->forward(x)[0];  // inference: the padded decoder
   const torch::Tensor padded =
       padded_decoder_disparity(disp->encoder->forward(x), decoder_convolutions(disp->decoder), at::MemoryFormat::Contiguous);
   ASSERT_EQ(padded.sizes(), plain.sizes());
   EXPECT_TRUE(torch::equal(padded, plain)) << "max |difference| " << (padded - plain).abs().max().item<float>();
+  EXPECT_TRUE(torch::equal(inference, plain));
   EXPECT_GT((plain - plain.mean()).abs().max().item<float>(), 1e-3f);  // not a constant map
 }
 
 TEST(FrozenDispNet, RefusesWhatItWasNotBuiltFor) {
   DispResNet disp(18, 4);
   disp->eval();
-  FrozenDispNet frozen(disp);
   torch::NoGradGuard no_grad;
-  EXPECT_THROW(frozen.forward(torch::zeros({1, 3, 64, 96}, torch::kDouble)), std::invalid_argument);
+  for (FrozenForm form : {FrozenForm::prepacked, FrozenForm::channels_last}) {
+    FrozenDispNet frozen(disp, form);
+    EXPECT_THROW(frozen.forward(torch::zeros({1, 3, 64, 96}, torch::kDouble)), std::invalid_argument);
+  }
 }

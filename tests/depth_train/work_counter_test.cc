@@ -40,6 +40,24 @@ TEST(WorkCounter, ConvolutionsCountOutputsTimesKernelTimesInputChannels) {
   EXPECT_EQ(c.layers[1].layer, "conv 3x3/1 8->16 at 10x12 x1");
 }
 
+// at::conv2d with its defaults passes one-element stride, padding and dilation lists ([1], [0], [1]) that
+// stand for both dimensions; a counter that read a second element would count garbage.
+TEST(WorkCounter, OneValueListsStandForBothDimensions) {
+  const torch::Tensor x = torch::rand({1, 8, 10, 12}), w = torch::rand({16, 8, 3, 3});
+  WorkCount c;
+  {
+    torch::NoGradGuard no_grad;
+    WorkCounter counter;
+    at::conv2d(x, w);                                 // 8 x 10 out
+    at::conv2d(x, w, {}, /*stride=*/2, /*padding=*/1);  // 5 x 6 out
+    c = counter.count();
+  }
+  EXPECT_DOUBLE_EQ(c.convolution_macs, (16.0 * 8 * 10 + 16.0 * 5 * 6) * (8 * 3 * 3));
+  ASSERT_EQ(c.layers.size(), 2u);
+  EXPECT_EQ(c.layers[0].layer, "conv 3x3/1 8->16 at 8x10 x1");
+  EXPECT_EQ(c.layers[1].layer, "conv 3x3/2 8->16 at 5x6 x1");
+}
+
 TEST(WorkCounter, BackwardCountsTheInputAndWeightGradientsItComputes) {
   auto first = conv(3, 4, 3, 1, 1), second = conv(4, 5, 3, 1, 1);
   const torch::Tensor x = torch::rand({2, 3, 6, 7});  // no gradient wanted: the first layer's input grad is skipped

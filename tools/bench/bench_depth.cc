@@ -148,7 +148,7 @@ void BM_InferenceOptions(benchmark::State& state) {
   torch::NoGradGuard no_grad;
   torch::Tensor x = normalize_images(torch::rand({B, 3, H, W}));
   if (option == 3) {
-    FrozenDispNet frozen(disp);
+    FrozenDispNet frozen(disp, FrozenDispNet::form_for_batch(B));
     for (auto _ : state) benchmark::DoNotOptimize(frozen.forward(x).data_ptr<float>());
   }
   if (option == 1) {
@@ -176,7 +176,7 @@ void BM_FrozenGraphs(benchmark::State& state) {
   disp->eval();
   torch::NoGradGuard no_grad;
   const torch::Tensor x = normalize_images(torch::rand({B, 3, 64, 96}));
-  FrozenDispNet frozen(disp, channels_last ? 1 : B + 1);
+  FrozenDispNet frozen(disp, channels_last ? FrozenForm::channels_last : FrozenForm::prepacked);
   for (auto _ : state) benchmark::DoNotOptimize(frozen.forward(x).data_ptr<float>());
   state.SetLabel(channels_last ? "channels-last" : "prepacked");
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(state.iterations() * B), benchmark::Counter::kIsRate);
